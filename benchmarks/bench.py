@@ -1,0 +1,134 @@
+"""Benchmark of the EMT core: writes ``benchmarks/results.json``.
+
+Figures (one core, the machine otherwise idle):
+
+- ``compile_s``: first call of the kernel in a process with an empty numba cache.
+- ``cached_start_s``: wall time of a second process that imports zigrid, builds the
+  9-bus network and takes its first step, with the cache warm (target < 2 s).
+- for each case and step: steps per wall second and the real-time factor
+  (simulated / wall seconds) over 10 s simulated, compilation excluded, output
+  recorded at 1 kHz as a run would.
+
+Run: ``make bench`` (or ``python benchmarks/bench.py``).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+for var in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(var, "1")
+
+HERE = Path(__file__).resolve().parent
+T_SIM = 10.0
+
+FIRST_STEP = """
+import time, sys
+t0 = time.perf_counter()
+from zigrid_cli.grid import load_grid
+from zigrid_cli.grid.units import load_unit_params
+from zigrid_cli.powerflow import solve_power_flow
+from zigrid_cli.solver import Simulation
+from zigrid_cli.solver.grid_network import build_grid_network
+g = load_grid("ieee9"); pf = solve_power_flow(g)
+net = build_grid_network(g, pf, {k: v.source for k, v in load_unit_params("ieee9").items()})
+sim = Simulation(net, 50e-6, t_max=1e-3)
+t1 = time.perf_counter()
+sim.advance_to(50e-6)
+t2 = time.perf_counter()
+print(t1 - t0, t2 - t1)
+"""
+
+
+def ieee9_sources_case(dt: float, t_sim: float):
+    from zigrid_cli.grid import load_grid
+    from zigrid_cli.grid.units import load_unit_params
+    from zigrid_cli.powerflow import solve_power_flow
+    from zigrid_cli.solver import Simulation
+    from zigrid_cli.solver.grid_network import build_grid_network
+
+    g = load_grid("ieee9")
+    pf = solve_power_flow(g)
+    net = build_grid_network(g, pf, {k: v.source for k, v in load_unit_params("ieee9").items()})
+    return Simulation(net, dt, t_max=t_sim, record_every=max(1, int(round(1e-3 / dt))))
+
+
+def timed_run(dt: float, t_sim: float = T_SIM, repeats: int = 3) -> dict:
+    ieee9_sources_case(dt, 1e-3).advance_to(1e-3)  # load the compiled kernel
+    walls = []
+    for _ in range(repeats):
+        sim = ieee9_sources_case(dt, t_sim)
+        t0 = time.perf_counter()
+        sim.advance_to(t_sim)
+        walls.append(time.perf_counter() - t0)
+        assert sim.status == "running"
+    wall = min(walls)
+    steps = int(round(t_sim / dt))
+    return {
+        "dt_s": dt,
+        "simulated_s": t_sim,
+        "steps": steps,
+        "wall_s": wall,
+        "wall_s_all": walls,
+        "steps_per_s": steps / wall,
+        "us_per_step": wall / steps * 1e6,
+        "real_time_factor": t_sim / wall,
+    }
+
+
+def subprocess_first_step(cache_dir: str) -> tuple[float, float, float]:
+    env = dict(os.environ, NUMBA_CACHE_DIR=cache_dir)
+    t0 = time.perf_counter()
+    out = subprocess.run([sys.executable, "-c", FIRST_STEP], env=env, check=True, capture_output=True, text=True)
+    total = time.perf_counter() - t0
+    setup, first = (float(x) for x in out.stdout.split())
+    return total, setup, first
+
+
+def main() -> None:
+    import numba
+    import numpy
+
+    with tempfile.TemporaryDirectory() as cache:
+        cold_total, _, cold_first = subprocess_first_step(cache)
+        warm_total, warm_setup, warm_first = subprocess_first_step(cache)
+    res = {
+        "machine": {
+            "python": platform.python_version(),
+            "numpy": numpy.__version__,
+            "numba": numba.__version__,
+            "cpu": platform.processor() or platform.machine(),
+            "cores_available": os.cpu_count(),
+            "threads_used": 1,
+        },
+        "compile_s": cold_first,
+        "cold_process_first_step_s": cold_total,
+        "cached_start_s": warm_total,
+        "cached_start_breakdown_s": {"import_and_build": warm_setup, "first_step_call": warm_first},
+        "ieee9_sources": {
+            "description": "IEEE 9-bus, 3 ideal sources behind X'd, constant-impedance loads, no event; 27 nodes, 90 branches",
+            "dt_50us": timed_run(50e-6),
+            "dt_2us": timed_run(2e-6, repeats=2),
+        },
+        "targets": {
+            "ieee9_sources dt_50us wall_s for 10 s": 0.1,
+            "ieee9_sources dt_2us wall_s for 10 s": 5.0,
+            "cached_start_s": 2.0,
+        },
+    }
+    out = HERE / "results.json"
+    tmp = out.with_suffix(".tmp")
+    tmp.write_text(json.dumps(res, indent=2) + "\n")
+    tmp.replace(out)
+    print(json.dumps(res, indent=2))
+
+
+if __name__ == "__main__":
+    main()

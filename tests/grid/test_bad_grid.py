@@ -1,0 +1,87 @@
+"""Bad grid data: one line naming the file, the line and the field."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from zigrid_cli.configs import configs_dir
+from zigrid_cli.errors import InputError
+from zigrid_cli.grid import load_grid
+
+BASE = (configs_dir() / "grids" / "ieee9.yaml").read_text()
+
+
+def variant(tmp_path: Path, old: str, new: str) -> Path:
+    assert old in BASE, old
+    p = tmp_path / "grid.yaml"
+    p.write_text(BASE.replace(old, new, 1))
+    return p
+
+
+def line_of(path: Path, text: str) -> int:
+    return next(i for i, ln in enumerate(path.read_text().splitlines(), 1) if text in ln)
+
+
+CASES = [
+    # (what, old text, new text, field in the message, words in the message, text on the reported line)
+    ("unknown bus in a branch", "{from: 5, to: 7,", "{from: 5, to: 17,", "lines[2].to", "unknown bus 17", "to: 17"),
+    ("negative reactance", "x_pu: 0.1700", "x_pu: -0.1700", "lines[3].x_pu", "greater than 0", "x_pu: -0.1700"),
+    ("negative transformer reactance", "x_pu: 0.0625}", "x_pu: -0.0625}", "transformers[1].x_pu", "greater than 0", "-0.0625"),
+    ("missing field", "{bus: 6, p_mw: 90.0, q_mvar: 30.0}", "{bus: 6, p_mw: 90.0}", "loads[1].q_mvar", "missing", "bus: 6"),
+    ("unknown field", "{id: 4, v_base_kv: 230.0}", "{id: 4, v_base_kv: 230.0, colour: red}", "buses[3].colour", "unknown field", "colour"),
+    ("unknown load bus", "{bus: 8, p_mw: 100.0", "{bus: 18, p_mw: 100.0", "loads[2].bus", "unknown bus 18", "bus: 18"),
+    ("duplicate bus", "{id: 9, v_base_kv: 230.0}", "{id: 8,  v_base_kv: 230.0}", "buses[8].id", "duplicate bus 8", "{id: 8,  v_base"),
+    ("wrong type", "frequency_hz: 60.0", "frequency_hz: sixty", "frequency_hz", "valid number", "sixty"),
+    ("PV unit without P", "{name: G3, bus: 3, p_mw: 85.0,", "{name: G3, bus: 3,", "units[2]", "needs p_mw", "name: G3"),
+]
+
+
+@pytest.mark.parametrize("what,old,new,field,words,on_line", CASES, ids=[c[0] for c in CASES])
+def test_bad_grid(tmp_path, what, old, new, field, words, on_line):
+    p = variant(tmp_path, old, new)
+    with pytest.raises(InputError) as exc:
+        load_grid(p)
+    msg = str(exc.value)
+    assert "\n" not in msg
+    assert msg.startswith(f"{p}:{line_of(p, on_line)}: {field}: "), msg
+    assert words in msg, msg
+
+
+def test_islanded_bus_without_source(tmp_path):
+    # Bus 3 loses its transformer and G3 moves to bus 2: bus 3 is left alone.
+    p = variant(tmp_path, "  - {from: 3, to: 9, r_pu: 0.0, x_pu: 0.0586}\n", "")
+    p.write_text(p.read_text().replace("{name: G3, bus: 3,", "{name: G3, bus: 2,"))
+    with pytest.raises(InputError) as exc:
+        load_grid(p)
+    msg = str(exc.value)
+    assert f"{p}:{line_of(p, '{id: 3,')}: buses[2].id: bus 3 is in an island with no source" in msg, msg
+
+
+def test_island_without_slack(tmp_path):
+    # Cut lines 5-7 and 6-9: buses 2, 3, 7, 8, 9 form an island with PV units only.
+    p = variant(tmp_path, "  - {from: 5, to: 7, r_pu: 0.0320, x_pu: 0.1610, b_pu: 0.306}\n", "")
+    p.write_text(p.read_text().replace("  - {from: 6, to: 9, r_pu: 0.0390, x_pu: 0.1700, b_pu: 0.358}\n", ""))
+    with pytest.raises(InputError, match=r"island with buses \[2, 3, 7, 8, 9\] has no slack unit"):
+        load_grid(p)
+
+
+@pytest.mark.parametrize(
+    "content,words",
+    [("", "file is empty"), ("name: [unclosed\n", "YAML syntax error"), ("- 1\n- 2\n", "expected a mapping")],
+)
+def test_unreadable_files(tmp_path, content, words):
+    p = tmp_path / "g.yaml"
+    p.write_text(content)
+    with pytest.raises(InputError, match=words):
+        load_grid(p)
+
+
+def test_missing_file_and_directory(tmp_path):
+    with pytest.raises(InputError, match="file not found"):
+        load_grid(tmp_path / "nope.yaml")
+    d = tmp_path / "dir.yaml"
+    d.mkdir()
+    with pytest.raises(InputError, match="is a directory"):
+        load_grid(d)

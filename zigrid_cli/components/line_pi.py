@@ -1,0 +1,57 @@
+"""Three-phase transposed line as nominal pi section(s), phases uncoupled.
+
+Per phase, per unit (``w_b`` the rated angular frequency, rad/s)::
+
+    series:  v_f - v_t = R i + L di/dt,      L = X / w_b
+    shunt:   i = (C/2) dv/dt at each end,    C = B / w_b
+
+``split_at`` (fractions of the length from the ``from`` bus, 0 < x < 1) cuts the
+line into sections with an internal node at each cut: a fault at ``location`` 0.5
+sits on the node between two half-length pi sections.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from zigrid_cli.network.builder import PHASES, NetworkBuilder
+
+
+@dataclass(frozen=True)
+class LinePi:
+    name: str
+    bus_f: int
+    bus_t: int
+    r_pu: float
+    x_pu: float
+    b_pu: float
+    f_nodes: tuple[int, int, int] | None = None  # override the from-end nodes (behind a breaker)
+    t_nodes: tuple[int, int, int] | None = None
+    split_at: tuple[float, ...] = field(default_factory=tuple)
+
+    def build(self, nb: NetworkBuilder) -> dict[float, tuple[int, int, int]]:
+        """Add the sections; return the internal nodes by cut fraction."""
+        wb = 2 * math.pi * nb.frequency_hz
+        cuts = sorted(set(self.split_at))
+        if any(not 0.0 < x < 1.0 for x in cuts):
+            raise ValueError(f"line {self.name}: split points must be inside (0, 1), got {cuts}")
+        ends = [self.f_nodes or nb.bus_nodes[self.bus_f]]
+        inner: dict[float, tuple[int, int, int]] = {}
+        for x in cuts:
+            inner[x] = nb.add_phase_nodes(f"line{self.name}@{x:g}")
+            ends.append(inner[x])
+        ends.append(self.t_nodes or nb.bus_nodes[self.bus_t])
+        fractions = [b - a for a, b in zip([0.0] + cuts, cuts + [1.0])]
+        for s, frac in enumerate(fractions):
+            n0, n1 = ends[s], ends[s + 1]
+            for p, ph in enumerate(PHASES):
+                nb.series_rl(
+                    n0[p], n1[p], frac * self.r_pu, frac * self.x_pu / wb,
+                    name=f"{self.name}.s{s}.{ph}", group=self.name,
+                )
+                if self.b_pu > 0:
+                    c_half = frac * self.b_pu / wb / 2
+                    nb.capacitor(n0[p], -1, c_half, name=f"{self.name}.s{s}.cf.{ph}", group=self.name)
+                    nb.capacitor(n1[p], -1, c_half, name=f"{self.name}.s{s}.ct.{ph}", group=self.name)
+        return inner

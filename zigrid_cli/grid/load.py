@@ -1,0 +1,85 @@
+"""Load a grid YAML and check what a schema alone cannot: references and islands."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from zigrid_cli.configs import grid_path
+from zigrid_cli.errors import InputError
+from zigrid_cli.grid.model import Grid
+from zigrid_cli.io.validation import validate
+from zigrid_cli.io.yaml_loader import LineMap, format_path, load_yaml
+
+
+def load_grid(name_or_path: str | Path) -> Grid:
+    """Read, validate and cross-check a grid; every problem is an :class:`InputError`."""
+    path = grid_path(name_or_path)
+    data, lines = load_yaml(path)
+    if not isinstance(data, dict):
+        raise InputError("expected a mapping of grid fields", file=path, line=1)
+    grid = validate(Grid, data, lines, path)
+    check_grid(grid, lines, path)
+    return grid
+
+
+def check_grid(grid: Grid, lines: LineMap, path: str | Path) -> None:
+    def fail(loc: tuple, msg: str) -> None:
+        raise InputError(msg, file=path, line=lines.line_of(loc), field=format_path(loc))
+
+    ids: dict[int, int] = {}
+    for i, bus in enumerate(grid.buses):
+        if bus.id in ids:
+            fail(("buses", i, "id"), f"duplicate bus {bus.id}")
+        ids[bus.id] = i
+
+    for group in ("lines", "transformers"):
+        for i, br in enumerate(getattr(grid, group)):
+            for end, key in ((br.from_bus, "from"), (br.to_bus, "to")):
+                if end not in ids:
+                    fail((group, i, key), f"unknown bus {end}")
+            if br.from_bus == br.to_bus:
+                fail((group, i, "to"), f"branch connects bus {br.from_bus} to itself")
+    labels: set[str] = set()
+    for i, ln in enumerate(grid.lines):
+        if ln.label in labels:
+            fail(("lines", i), f'duplicate line "{ln.label}" (give it a name)')
+        labels.add(ln.label)
+    for i, ld in enumerate(grid.loads):
+        if ld.bus not in ids:
+            fail(("loads", i, "bus"), f"unknown bus {ld.bus}")
+    names: set[str] = set()
+    for i, u in enumerate(grid.units):
+        if u.bus not in ids:
+            fail(("units", i, "bus"), f"unknown bus {u.bus}")
+        if u.name in names:
+            fail(("units", i, "name"), f"duplicate unit {u.name}")
+        names.add(u.name)
+
+    # Every island (connected set of buses) needs exactly one slack unit.
+    for island in islands(grid):
+        slack = [i for i, u in enumerate(grid.units) if u.bus in island and u.slack]
+        first = min(island, key=lambda b: ids[b])
+        if not any(u.bus in island for u in grid.units):
+            fail(("buses", ids[first], "id"), f"bus {first} is in an island with no source (buses {sorted(island)})")
+        if len(slack) == 0:
+            fail(("buses", ids[first], "id"), f"island with buses {sorted(island)} has no slack unit")
+        if len(slack) > 1:
+            fail(("units", slack[1], "slack"), f"island with buses {sorted(island)} has more than one slack unit")
+
+
+def islands(grid: Grid) -> list[set[int]]:
+    """Connected sets of buses through lines and transformers."""
+    parent = {b.id: b.id for b in grid.buses}
+
+    def find(x: int) -> int:
+        while parent[x] != x:
+            parent[x] = parent[parent[x]]
+            x = parent[x]
+        return x
+
+    for br in list(grid.lines) + list(grid.transformers):
+        parent[find(br.from_bus)] = find(br.to_bus)
+    groups: dict[int, set[int]] = {}
+    for b in grid.buses:
+        groups.setdefault(find(b.id), set()).add(b.id)
+    return list(groups.values())

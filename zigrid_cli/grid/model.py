@@ -1,0 +1,99 @@
+"""The grid description, declared once with units and ranges.
+
+Per-unit values are on the system base ``s_base_mva`` and the nominal voltage of the
+bus they attach to (``v_base_kv``, line-to-line RMS). A transformer's ``ratio`` is the
+off-nominal tap on the ``from`` side (1.0 = nominal ratio of the two bus bases).
+"""
+
+from __future__ import annotations
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", populate_by_name=True, frozen=True)
+
+
+class Bus(_Strict):
+    id: int = Field(ge=1, description="bus number")
+    v_base_kv: float = Field(gt=0, description="nominal line-to-line voltage", json_schema_extra={"unit": "kV"})
+    name: str | None = None
+
+
+class Line(_Strict):
+    """Three-phase transposed line as a nominal pi section (no mutual coupling between phases)."""
+
+    from_bus: int = Field(alias="from")
+    to_bus: int = Field(alias="to")
+    r_pu: float = Field(ge=0, description="series resistance")
+    x_pu: float = Field(gt=0, description="series reactance at the rated frequency")
+    b_pu: float = Field(ge=0, description="total shunt susceptance (half at each end)")
+    name: str | None = Field(default=None, description='defaults to "from-to", e.g. "5-7"')
+
+    @property
+    def label(self) -> str:
+        return self.name or f"{self.from_bus}-{self.to_bus}"
+
+
+class Transformer(_Strict):
+    """Two-winding transformer, grounded wye on both sides; the delta phase shift is neglected."""
+
+    from_bus: int = Field(alias="from")
+    to_bus: int = Field(alias="to")
+    r_pu: float = Field(default=0.0, ge=0, description="leakage resistance")
+    x_pu: float = Field(gt=0, description="leakage reactance at the rated frequency")
+    ratio: float = Field(default=1.0, gt=0, description="off-nominal tap on the from side")
+    name: str | None = None
+
+    @property
+    def label(self) -> str:
+        return self.name or f"T{self.from_bus}-{self.to_bus}"
+
+
+class Load(_Strict):
+    """Load given as P, Q at the power-flow voltage; modelled as constant impedance in EMT."""
+
+    bus: int
+    p_mw: float = Field(ge=0, json_schema_extra={"unit": "MW"})
+    q_mvar: float = Field(json_schema_extra={"unit": "Mvar"})
+    name: str | None = None
+
+
+class UnitSetpoint(_Strict):
+    """A generating unit as the power flow sees it: slack (V, angle) or PV (P, V)."""
+
+    name: str = Field(pattern=r"^[A-Za-z][A-Za-z0-9_]*$")
+    bus: int
+    v_set_pu: float = Field(gt=0.5, lt=1.5)
+    p_mw: float | None = Field(default=None, description="active power; omitted for the slack")
+    slack: bool = False
+    angle_deg: float = Field(default=0.0, description="slack angle")
+    rating_mva: float = Field(gt=0, json_schema_extra={"unit": "MVA"})
+
+    @model_validator(mode="after")
+    def _p_or_slack(self) -> "UnitSetpoint":
+        if not self.slack and self.p_mw is None:
+            raise ValueError("a unit that is not the slack needs p_mw")
+        return self
+
+
+class Grid(_Strict):
+    name: str
+    description: str = ""
+    frequency_hz: float = Field(gt=0, json_schema_extra={"unit": "Hz"})
+    s_base_mva: float = Field(gt=0, json_schema_extra={"unit": "MVA"})
+    buses: list[Bus] = Field(min_length=1)
+    lines: list[Line] = []
+    transformers: list[Transformer] = []
+    loads: list[Load] = []
+    units: list[UnitSetpoint] = Field(min_length=1)
+
+    def bus_index(self) -> dict[int, int]:
+        """Bus number -> position in ``buses``."""
+        return {b.id: i for i, b in enumerate(self.buses)}
+
+    def line(self, label: str) -> Line:
+        for ln in self.lines:
+            if ln.label == label:
+                return ln
+        raise KeyError(label)

@@ -1,0 +1,97 @@
+"""YAML loading that remembers where every value came from.
+
+``load_yaml(path)`` returns the plain data and a :class:`LineMap` from a key path
+(``("branches", 3, "x_pu")``) to the 1-based line of that value in the file, so a
+validation error can name the file, the line and the field.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from zigrid_cli.errors import InputError
+
+KeyPath = tuple[Any, ...]
+
+
+class LineMap:
+    """Line numbers of the values of a YAML document, by key path."""
+
+    def __init__(self, lines: dict[KeyPath, int]) -> None:
+        self._lines = lines
+
+    def line_of(self, path: KeyPath) -> int | None:
+        """Line of the value at ``path``, or of its nearest parent that is known."""
+        path = tuple(path)
+        while path:
+            if path in self._lines:
+                return self._lines[path]
+            path = path[:-1]
+        return self._lines.get((), None)
+
+
+def _walk(node: yaml.Node, path: KeyPath, lines: dict[KeyPath, int]) -> Any:
+    lines[path] = node.start_mark.line + 1
+    if isinstance(node, yaml.MappingNode):
+        out: dict[Any, Any] = {}
+        for key_node, value_node in node.value:
+            key = yaml.safe_load(yaml.serialize(key_node))
+            if key in out:
+                raise InputError(
+                    f"duplicate key {key!r}",
+                    line=key_node.start_mark.line + 1,
+                    field=format_path(path + (key,)),
+                )
+            out[key] = _walk(value_node, path + (key,), lines)
+            # The line of the key is what an editor shows for the field.
+            lines[path + (key,)] = key_node.start_mark.line + 1
+        return out
+    if isinstance(node, yaml.SequenceNode):
+        return [_walk(item, path + (i,), lines) for i, item in enumerate(node.value)]
+    return yaml.safe_load(yaml.serialize(node))
+
+
+def load_yaml(path: str | Path) -> tuple[Any, LineMap]:
+    """Read a YAML file; raise :class:`InputError` naming the file and line on any problem."""
+    path = Path(path)
+    if not path.exists():
+        raise InputError("file not found", file=path)
+    if path.is_dir():
+        raise InputError("is a directory, expected a YAML file", file=path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"cannot read: {exc}", file=path) from None
+    try:
+        root = yaml.compose(text, Loader=yaml.SafeLoader)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        problem = getattr(exc, "problem", None) or str(exc)
+        raise InputError(
+            f"YAML syntax error: {problem}",
+            file=path,
+            line=mark.line + 1 if mark is not None else None,
+        ) from None
+    if root is None:
+        raise InputError("file is empty", file=path)
+    lines: dict[KeyPath, int] = {}
+    try:
+        data = _walk(root, (), lines)
+    except InputError as exc:
+        exc.file = str(path)
+        raise InputError(exc.message, file=path, line=exc.line, field=exc.field) from None
+    return data, LineMap(lines)
+
+
+def format_path(path: KeyPath) -> str:
+    """``("branches", 3, "x_pu")`` -> ``branches[3].x_pu``."""
+    out = ""
+    for part in path:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        else:
+            out += ("." if out else "") + str(part)
+    return out

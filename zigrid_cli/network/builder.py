@@ -1,0 +1,185 @@
+"""Collect nodes and primitive branches, then freeze them into flat arrays.
+
+Sign conventions: a branch's current ``i`` flows from node ``f`` to node ``t``
+through the element; its element voltage is ``u = w_f v_f + w_t v_t - e`` where
+``e`` is the series EMF (zero unless the branch drives a source). With the default
+weights ``(1, -1)`` that is ``v_f - v_t - e``. Node ``-1`` is ground.
+
+Switches (breaker poles, fault contacts) are branches whose companion row is
+zeroed while they are open: an open switch carries exactly no current and adds
+nothing to the conductance matrix.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from zigrid_cli.network.companion import KIND_C, KIND_L, KIND_R, KIND_RL
+
+GROUND = -1
+PHASES = ("a", "b", "c")
+
+
+@dataclass(frozen=True)
+class Branch:
+    kind: int
+    f: int
+    t: int
+    r: float = 0.0
+    l: float = 0.0
+    c: float = 0.0
+    wf: float = 1.0
+    wt: float = -1.0
+    src: int = -1
+    name: str = ""
+
+
+@dataclass
+class Network:
+    """Frozen network: flat arrays the compiled kernel consumes, plus names for people."""
+
+    node_names: list[str]
+    kind: np.ndarray
+    f: np.ndarray
+    t: np.ndarray
+    wf: np.ndarray
+    wt: np.ndarray
+    r: np.ndarray
+    l: np.ndarray
+    c: np.ndarray
+    src: np.ndarray
+    branch_names: list[str]
+    emf: np.ndarray  # complex phasor of each EMF (amplitude, peak), one per source phase
+    emf_names: list[str]
+    switch_branch: np.ndarray
+    switch_closed0: np.ndarray  # initial state of each switch (1 closed)
+    devices: dict[str, np.ndarray]  # device name -> its switch indices
+    groups: dict[str, np.ndarray]  # component name -> its branch indices
+    bus_nodes: dict[int, tuple[int, int, int]]
+    frequency_hz: float
+
+    @property
+    def n_nodes(self) -> int:
+        return len(self.node_names)
+
+    @property
+    def n_branches(self) -> int:
+        return int(self.kind.size)
+
+    def node(self, name: str) -> int:
+        return self.node_names.index(name)
+
+    def branch(self, name: str) -> int:
+        return self.branch_names.index(name)
+
+
+@dataclass
+class NetworkBuilder:
+    """Mutable collector used by the components' ``build`` methods."""
+
+    frequency_hz: float = 60.0
+    node_names: list[str] = field(default_factory=list)
+    branches: list[Branch] = field(default_factory=list)
+    emf: list[complex] = field(default_factory=list)
+    emf_names: list[str] = field(default_factory=list)
+    switches: list[tuple[int, bool]] = field(default_factory=list)
+    devices: dict[str, list[int]] = field(default_factory=dict)
+    groups: dict[str, list[int]] = field(default_factory=dict)
+    bus_nodes: dict[int, tuple[int, int, int]] = field(default_factory=dict)
+
+    # -- nodes
+    def add_node(self, name: str) -> int:
+        if name in self.node_names:
+            raise ValueError(f"node {name!r} exists already")
+        self.node_names.append(name)
+        return len(self.node_names) - 1
+
+    def add_bus(self, bus: int) -> tuple[int, int, int]:
+        nodes = tuple(self.add_node(f"bus{bus}.{p}") for p in PHASES)
+        self.bus_nodes[bus] = nodes  # type: ignore[assignment]
+        return nodes  # type: ignore[return-value]
+
+    def add_phase_nodes(self, prefix: str) -> tuple[int, int, int]:
+        return tuple(self.add_node(f"{prefix}.{p}") for p in PHASES)  # type: ignore[return-value]
+
+    # -- branches
+    def _add(self, br: Branch, group: str | None) -> int:
+        self.branches.append(br)
+        k = len(self.branches) - 1
+        if group is not None:
+            self.groups.setdefault(group, []).append(k)
+        return k
+
+    def resistor(self, f: int, t: int, r: float, name: str = "", group: str | None = None) -> int:
+        if not r > 0:
+            raise ValueError(f"{name or 'resistor'}: resistance must be > 0, got {r}")
+        return self._add(Branch(KIND_R, f, t, r=r, name=name), group)
+
+    def inductor(self, f: int, t: int, l: float, name: str = "", group: str | None = None) -> int:
+        if not l > 0:
+            raise ValueError(f"{name or 'inductor'}: inductance must be > 0, got {l}")
+        return self._add(Branch(KIND_L, f, t, l=l, name=name), group)
+
+    def capacitor(self, f: int, t: int, c: float, name: str = "", group: str | None = None) -> int:
+        if not c > 0:
+            raise ValueError(f"{name or 'capacitor'}: capacitance must be > 0, got {c}")
+        return self._add(Branch(KIND_C, f, t, c=c, name=name), group)
+
+    def series_rl(
+        self,
+        f: int,
+        t: int,
+        r: float,
+        l: float,
+        name: str = "",
+        group: str | None = None,
+        wf: float = 1.0,
+        wt: float = -1.0,
+        emf: complex | None = None,
+    ) -> int:
+        """Series R-L; reduces to an inductor (R = 0) or a resistor (L = 0)."""
+        if r < 0 or l < 0 or (r == 0 and l == 0):
+            raise ValueError(f"{name or 'series RL'}: need R >= 0, L >= 0, not both zero")
+        kind = KIND_RL if (r > 0 and l > 0) else (KIND_L if l > 0 else KIND_R)
+        src = -1
+        if emf is not None:
+            self.emf.append(complex(emf))
+            self.emf_names.append(name)
+            src = len(self.emf) - 1
+        return self._add(Branch(kind, f, t, r=r, l=l, wf=wf, wt=wt, src=src, name=name), group)
+
+    def switch(self, f: int, t: int, r_on: float, closed: bool, device: str, name: str = "") -> int:
+        k = self.resistor(f, t, r_on, name=name, group=device)
+        self.switches.append((k, closed))
+        self.devices.setdefault(device, []).append(len(self.switches) - 1)
+        return k
+
+    def build(self) -> Network:
+        b = self.branches
+        used = {n for br in b for n in (br.f, br.t)} - {GROUND}
+        dangling = [self.node_names[i] for i in range(len(self.node_names)) if i not in used]
+        if dangling:
+            raise ValueError(f"nodes with nothing connected: {', '.join(dangling)}")
+        return Network(
+            node_names=list(self.node_names),
+            kind=np.array([x.kind for x in b], dtype=np.int64),
+            f=np.array([x.f for x in b], dtype=np.int64),
+            t=np.array([x.t for x in b], dtype=np.int64),
+            wf=np.array([x.wf for x in b], dtype=float),
+            wt=np.array([x.wt for x in b], dtype=float),
+            r=np.array([x.r for x in b], dtype=float),
+            l=np.array([x.l for x in b], dtype=float),
+            c=np.array([x.c for x in b], dtype=float),
+            src=np.array([x.src for x in b], dtype=np.int64),
+            branch_names=[x.name for x in b],
+            emf=np.array(self.emf, dtype=complex),
+            emf_names=list(self.emf_names),
+            switch_branch=np.array([s[0] for s in self.switches], dtype=np.int64),
+            switch_closed0=np.array([1 if s[1] else 0 for s in self.switches], dtype=np.int64),
+            devices={k: np.array(v, dtype=np.int64) for k, v in self.devices.items()},
+            groups={k: np.array(v, dtype=np.int64) for k, v in self.groups.items()},
+            bus_nodes=dict(self.bus_nodes),
+            frequency_hz=self.frequency_hz,
+        )

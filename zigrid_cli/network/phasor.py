@@ -1,0 +1,61 @@
+"""Sinusoidal steady state of the *discretised* network, for initialisation.
+
+With every EMF ``e = Re(E exp(j w t))`` sampled at the steps, the trapezoidal
+recurrence ``i_n = g u_n + a i_{n-1} + b u_{n-1}`` has the exact periodic solution
+``i_n = Re(I z^n)``, ``z = exp(j w dt)``, with ``I = Y u`` and the discrete
+admittance ``Y = (g + b/z)/(1 - a/z)`` of each branch. Solving the nodal phasor
+equations with those admittances and setting every branch's ``i_0, u_0`` from
+them starts a run exactly on its periodic steady state: a run with no event stays
+flat to round-off from the first step (the analog and discrete steady states
+differ by O((w dt)^2), the method's own error).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from zigrid_cli.errors import SimulationError
+from zigrid_cli.network.builder import Network
+from zigrid_cli.network.companion import discrete_admittance
+
+
+@dataclass(frozen=True)
+class SteadyState:
+    v: np.ndarray  # node voltage phasors
+    i: np.ndarray  # branch current phasors (f -> t)
+    u: np.ndarray  # branch element voltage phasors
+
+
+def steady_state(net: Network, coef: np.ndarray, omega: float, dt: float) -> SteadyState:
+    """``coef`` rows of zero (open switches) are branches out of service."""
+    y = discrete_admittance(coef, omega, dt)
+    y[coef[:, 0] == 0.0] = 0.0
+    n = net.n_nodes
+    Y = np.zeros((n, n), dtype=complex)
+    rhs = np.zeros(n, dtype=complex)
+    e = np.zeros(net.n_branches, dtype=complex)
+    has = net.src >= 0
+    e[has] = net.emf[net.src[has]]
+    for k in range(net.n_branches):
+        if y[k] == 0:
+            continue
+        f, t, wf, wt = net.f[k], net.t[k], net.wf[k], net.wt[k]
+        if f >= 0:
+            Y[f, f] += wf * wf * y[k]
+            rhs[f] += wf * y[k] * e[k]
+        if t >= 0:
+            Y[t, t] += wt * wt * y[k]
+            rhs[t] += wt * y[k] * e[k]
+        if f >= 0 and t >= 0:
+            Y[f, t] += wf * wt * y[k]
+            Y[t, f] += wf * wt * y[k]
+    try:
+        v = np.linalg.solve(Y, rhs)
+    except np.linalg.LinAlgError:
+        raise SimulationError("steady state: the network phasor equations are singular") from None
+    vf = np.where(net.f >= 0, v[np.maximum(net.f, 0)], 0.0)
+    vt = np.where(net.t >= 0, v[np.maximum(net.t, 0)], 0.0)
+    u = net.wf * vf + net.wt * vt - e
+    return SteadyState(v=v, i=y * u, u=u)

@@ -1,0 +1,129 @@
+"""Newton-Raphson power flow in polar coordinates.
+
+Unknowns: the angle of every non-slack bus and the magnitude of every PQ bus.
+Mismatches ``dP_i = P_i^spec - Re(V_i conj(sum_k Y_ik V_k))`` (and ``dQ`` on PQ
+buses) are driven below ``tol`` (per unit on the system base) with the full
+analytic Jacobian, solved densely (grids here have tens of buses). Loads are
+constant power; several units on one PV bus share its reactive power in
+proportion to their ratings.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from zigrid_cli.errors import SimulationError
+from zigrid_cli.grid.model import Grid
+from zigrid_cli.powerflow.ybus import build_ybus
+
+
+@dataclass(frozen=True)
+class PowerFlowResult:
+    """Solution, per unit on the system base; angles in radians."""
+
+    grid: Grid
+    v: np.ndarray  # complex bus voltages, in the order of grid.buses
+    unit_s: dict[str, complex]  # P + jQ injected by each unit, pu
+    iterations: int
+    max_mismatch: float
+
+    def vm(self) -> np.ndarray:
+        return np.abs(self.v)
+
+    def va_deg(self) -> np.ndarray:
+        return np.degrees(np.angle(self.v))
+
+    def bus_v(self, bus: int) -> complex:
+        return complex(self.v[self.grid.bus_index()[bus]])
+
+    def load_s(self) -> list[complex]:
+        """Each load's P + jQ in pu (constant power: the specification)."""
+        s = self.grid.s_base_mva
+        return [complex(ld.p_mw, ld.q_mvar) / s for ld in self.grid.loads]
+
+
+def solve_power_flow(grid: Grid, tol: float = 1e-12, max_iter: int = 30) -> PowerFlowResult:
+    Y = build_ybus(grid)
+    idx = grid.bus_index()
+    n = len(grid.buses)
+    sb = grid.s_base_mva
+
+    kind = np.zeros(n, dtype=int)  # 0 PQ, 1 PV, 2 slack
+    vm = np.ones(n)
+    va = np.zeros(n)
+    p_spec = np.zeros(n)
+    q_spec = np.zeros(n)
+    for ld in grid.loads:
+        p_spec[idx[ld.bus]] -= ld.p_mw / sb
+        q_spec[idx[ld.bus]] -= ld.q_mvar / sb
+    for u in grid.units:
+        i = idx[u.bus]
+        vm[i] = u.v_set_pu
+        if u.slack:
+            kind[i] = 2
+            va[i] = np.radians(u.angle_deg)
+        else:
+            kind[i] = max(kind[i], 1)
+            p_spec[i] += u.p_mw / sb
+
+    pvpq = np.flatnonzero(kind != 2)
+    pq = np.flatnonzero(kind == 0)
+    G, B = Y.real, Y.imag
+    it = 0
+    while True:
+        v = vm * np.exp(1j * va)
+        s = v * np.conj(Y @ v)
+        dp = p_spec[pvpq] - s.real[pvpq]
+        dq = q_spec[pq] - s.imag[pq]
+        mis = np.concatenate([dp, dq])
+        worst = float(np.max(np.abs(mis))) if mis.size else 0.0
+        if worst < tol:
+            break
+        if it >= max_iter or not np.isfinite(worst):
+            raise SimulationError(
+                f"power flow of grid {grid.name!r} did not converge in {it} iterations (mismatch {worst:.3g} pu)"
+            )
+        # Jacobian blocks from the standard polar expressions.
+        ang = va[:, None] - va[None, :]
+        cos, sin = np.cos(ang), np.sin(ang)
+        vv = vm[:, None] * vm[None, :]
+        dP_dth = vv * (G * sin - B * cos)
+        dQ_dth = -vv * (G * cos + B * sin)
+        np.fill_diagonal(dP_dth, -s.imag - B.diagonal() * vm**2)
+        np.fill_diagonal(dQ_dth, s.real - G.diagonal() * vm**2)
+        dP_dv = vm[:, None] * (G * cos + B * sin)
+        dQ_dv = vm[:, None] * (G * sin - B * cos)
+        np.fill_diagonal(dP_dv, s.real / vm + G.diagonal() * vm)
+        np.fill_diagonal(dQ_dv, s.imag / vm - B.diagonal() * vm)
+        J = np.block(
+            [
+                [dP_dth[np.ix_(pvpq, pvpq)], dP_dv[np.ix_(pvpq, pq)]],
+                [dQ_dth[np.ix_(pq, pvpq)], dQ_dv[np.ix_(pq, pq)]],
+            ]
+        )
+        dx = np.linalg.solve(J, mis)
+        va[pvpq] += dx[: pvpq.size]
+        vm[pq] += dx[pvpq.size :]
+        it += 1
+
+    # Unit injections: bus injection plus the load at that bus.
+    s_bus = s.copy()
+    for ld in grid.loads:
+        s_bus[idx[ld.bus]] += complex(ld.p_mw, ld.q_mvar) / sb
+    unit_s: dict[str, complex] = {}
+    for i in range(n):
+        here = [u for u in grid.units if idx[u.bus] == i]
+        if not here:
+            continue
+        q_total = s_bus[i].imag
+        rating = sum(u.rating_mva for u in here)
+        p_fixed = sum(u.p_mw / sb for u in here if not u.slack)
+        slack_units = [u for u in here if u.slack]
+        for u in here:
+            p = (s_bus[i].real - p_fixed) if u.slack else u.p_mw / sb
+            if slack_units and not u.slack:
+                p = u.p_mw / sb
+            unit_s[u.name] = complex(p, q_total * u.rating_mva / rating)
+    return PowerFlowResult(grid=grid, v=v, unit_s=unit_s, iterations=it, max_mismatch=worst)

@@ -1,0 +1,196 @@
+"""Python driver of the compiled loop: state, topology, factorisation cache, blocks.
+
+Numerical choices made here:
+
+- Integration: trapezoidal rule (Dommel), fixed step ``dt``; the step after every
+  topology change is two backward-Euler half steps (critical damping adjustment).
+- Start: ``"steady"`` sets every branch state from the discrete periodic steady state
+  (:mod:`zigrid_cli.network.phasor`), so a run with no event is flat from the first
+  step; ``"zero"`` starts de-energised, the sources switching on at t = 0 (the first
+  step is then damped as after any switching).
+- Topology: a factorisation is cached per switch state (a tuple of pole states),
+  so reclosing into a known state costs no inversion.
+- Time: step ``k`` ends at ``t = k dt`` exactly (integer step count, no accumulated
+  sum), so the same input gives the same output bit for bit.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from zigrid_cli.errors import SimulationError
+from zigrid_cli.network.builder import Network
+from zigrid_cli.network.companion import coefficients
+from zigrid_cli.network.factor import Factor, factorise
+from zigrid_cli.network.phasor import steady_state
+from zigrid_cli.solver import kernel as K
+
+#: Node voltage (per unit, instantaneous) beyond which a run is declared diverged.
+V_DIVERGED_PU = 10.0
+#: Steps per call of the compiled kernel when nothing else stops it earlier.
+BLOCK_STEPS = 200_000
+
+
+class Simulation:
+    """One EMT run of a :class:`Network` with step ``dt`` (seconds)."""
+
+    def __init__(
+        self,
+        net: Network,
+        dt: float,
+        *,
+        t_max: float,
+        start: str = "steady",
+        record_every: int = 1,
+        record_branches: list[str] | tuple[str, ...] = (),
+        vmax: float = V_DIVERGED_PU,
+        damp_switching: bool = True,
+    ) -> None:
+        if not dt > 0:
+            raise ValueError("dt must be > 0")
+        self.net = net
+        self.dt = float(dt)
+        self.omega = 2 * math.pi * net.frequency_hz
+        self.vmax = vmax
+        #: critical damping adjustment after topology changes (off only to show why it is on)
+        self.damp_switching = damp_switching
+        self.k = 0
+        self.cda = 0
+        self.status = "running"
+        nb = net.n_branches
+        self.coef_nominal = coefficients(net.kind, net.r, net.l, net.c, self.dt)
+        self.closed = net.switch_closed0.copy()
+        self._factors: dict[tuple[int, ...], Factor] = {}
+        coef = self._coef()
+        n = net.n_nodes
+        ground_last = lambda x: np.where(x >= 0, x, n).astype(np.int64)  # noqa: E731
+        self.br = K.Branches(
+            ground_last(net.f), ground_last(net.t), net.wf, net.wt,
+            coef[:, 0].copy(), coef[:, 1].copy(), coef[:, 2].copy(), coef[:, 3].copy(), coef[:, 4].copy(),
+            np.zeros(nb), np.zeros(nb), np.zeros(nb), np.zeros(nb),
+        )
+        src_branches = np.flatnonzero(net.src >= 0)
+        phasors = net.emf[net.src[src_branches]]
+        self.emf = K.Emfs(src_branches.astype(np.int64), phasors.real.copy(), phasors.imag.copy())
+        self.br.e[src_branches] = phasors.real  # e at t = 0
+        ns = net.switch_branch.size
+        self.sw = K.Switches(net.switch_branch, np.zeros(ns, np.int64), np.zeros(ns), np.zeros(ns, np.int64))
+        self.v = np.zeros(n + 1)  # the last entry is ground
+        if start == "steady":
+            ss = steady_state(net, coef, self.omega, self.dt)
+            self.br.i[:] = ss.i.real
+            self.br.u[:] = ss.u.real
+            self.v[:n] = ss.v.real
+        elif start == "zero":
+            self.cda = 1 if damp_switching else 0
+        else:
+            raise ValueError(f"start must be 'steady' or 'zero', got {start!r}")
+        self.sw.i_last[:] = self.br.i[net.switch_branch]
+
+        rows = int(math.floor(t_max / self.dt / record_every + 1e-9)) + 1
+        idx = np.array([net.branch(n) for n in record_branches], dtype=np.int64)
+        self.rec = K.Record(
+            int(record_every), np.zeros(rows), np.zeros((rows, n)), np.zeros((rows, idx.size)), idx,
+            np.zeros(1, np.int64),
+        )
+        self.rec.v[0] = self.v[:n]
+        self.rec.i[0] = self.br.i[idx]
+        self.rec.row[0] = 1
+        self.events: list[tuple[float, str]] = []
+        self._refactor()
+
+    # -- topology
+    def _coef(self) -> np.ndarray:
+        coef = self.coef_nominal.copy()
+        coef[self.net.switch_branch[self.closed == 0]] = 0.0
+        return coef
+
+    def _refactor(self) -> None:
+        key = tuple(int(x) for x in self.closed)
+        coef = self._coef()
+        for col, arr in enumerate((self.br.g, self.br.a_tr, self.br.b_tr, self.br.a_be, self.br.b_be)):
+            arr[:] = coef[:, col]
+        fac = self._factors.get(key)
+        if fac is None:
+            fac = factorise(self.net, self.br.g)
+            self._factors[key] = fac
+        m = int(np.max(np.diff(fac.ptr))) if fac.n_blocks else 1
+        self.sol = K.Solve(fac.ptr, fac.nodes, fac.inv_ptr, fac.inv, np.zeros(self.net.n_nodes + 1), self.v, np.zeros(m))
+
+    def _set_poles(self, poles: np.ndarray, closed: int) -> None:
+        self.closed[poles] = closed
+        if closed == 0:
+            self.br.i[self.net.switch_branch[poles]] = 0.0
+        self._refactor()
+        self.cda = 1 if self.damp_switching else 0
+
+    def _poles(self, device: str) -> np.ndarray:
+        try:
+            return self.net.devices[device]
+        except KeyError:
+            raise SimulationError(f"no switching device {device!r} in the network") from None
+
+    def open(self, device: str, immediate: bool = False) -> None:
+        """Order a device open: each pole at its next current zero, or all at once."""
+        poles = self._poles(device)
+        self.events.append((self.time, f"{device}: open order" + (" (immediate)" if immediate else "")))
+        if immediate:
+            self.sw.pending[poles] = 0
+            self._set_poles(poles, 0)
+            self.events.append((self.time, f"{device}: all poles open"))
+        else:
+            live = poles[self.closed[poles] == 1]
+            self.sw.pending[live] = 1
+            self.sw.i_last[live] = self.br.i[self.net.switch_branch[live]]
+
+    def close(self, device: str) -> None:
+        poles = self._poles(device)
+        self.sw.pending[poles] = 0
+        self._set_poles(poles, 1)
+        self.events.append((self.time, f"{device}: closed"))
+
+    # -- time
+    @property
+    def time(self) -> float:
+        return self.k * self.dt
+
+    def advance_to(self, t: float) -> None:
+        """Step until the step boundary nearest to ``t``."""
+        k_end = int(round(t / self.dt))
+        while self.k < k_end and self.status == "running":
+            n = min(k_end - self.k, BLOCK_STEPS)
+            done, status, self.cda = K.advance(
+                self.k, n, self.dt, self.omega, self.cda, self.vmax, self.br, self.emf, self.sw, self.sol, self.rec
+            )
+            self.k += done
+            if status == K.STATUS_SWITCH:
+                fired = np.flatnonzero(self.sw.fired)
+                self.sw.fired[fired] = 0
+                self.sw.pending[fired] = 0
+                for p in fired:
+                    name = self.net.branch_names[self.net.switch_branch[p]]
+                    self.events.append((self.time, f"{name}: pole open at current zero"))
+                self._set_poles(fired, 0)
+            elif status == K.STATUS_DIVERGED:
+                self.status = "diverged"
+
+    # -- results
+    @property
+    def n_rows(self) -> int:
+        return int(self.rec.row[0])
+
+    def t(self) -> np.ndarray:
+        return self.rec.t[: self.n_rows]
+
+    def node_v(self, name: str) -> np.ndarray:
+        return self.rec.v[: self.n_rows, self.net.node(name)]
+
+    def bus_v(self, bus: int) -> np.ndarray:
+        """Recorded phase voltages of a bus, shape (rows, 3)."""
+        return self.rec.v[: self.n_rows, list(self.net.bus_nodes[bus])]
+
+    def branch_i(self, name: str) -> np.ndarray:
+        names = [self.net.branch_names[k] for k in self.rec.branches]
+        return self.rec.i[: self.n_rows, names.index(name)]
