@@ -8,7 +8,7 @@ import time
 import numpy as np
 import typer
 
-from zigrid_cli.errors import ZigridError
+from zigrid_cli.errors import SimulationError, ZigridError
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, help="zigrid: EMT studies of low- and zero-inertia grids.")
 
@@ -32,13 +32,15 @@ def steady_state(
 
     g = load_grid(grid)
     pf = solve_power_flow(g)
-    sources = {k: v.source for k, v in load_unit_params(g.name).items()}
+    sources = {k: v.source for k, v in load_unit_params(g).items()}
     net = build_grid_network(g, pf, sources)
     every = max(1, int(round(1e-3 / dt)))
     sim = Simulation(net, dt, t_max=t_end, record_every=every)
     t0 = time.perf_counter()
     sim.advance_to(t_end)
     wall = time.perf_counter() - t0
+    if sim.status == "diverged":
+        raise SimulationError(f"the run diverged at t = {sim.time:.6f} s (a node voltage beyond {sim.vmax:g} pu)")
     t = sim.t()
     typer.echo(f"grid {g.name}: power flow in {pf.iterations} iterations (mismatch {pf.max_mismatch:.1e} pu)")
     typer.echo(f"EMT: {net.n_nodes} nodes, {net.n_branches} branches, dt {dt * 1e6:g} us, {t_end:g} s in {wall:.3f} s wall")

@@ -58,8 +58,9 @@ def test_poles_open_at_their_current_zero():
     assert len([e for e in sim.events if "pole open at current zero" in e[1]]) == 3
 
 
-def chopped_inductor(damp: bool):
-    """Source - R - L - breaker to ground; the breaker chops the full inductor current."""
+def chopped_inductor(damp: bool, immediate: bool = True):
+    """Source - R - L - breaker to ground; the breaker chops the inductor current:
+    all of it (immediate, at the peak) or what is left at the step after its zero."""
     nb = NetworkBuilder(frequency_hz=F)
     n1, n2 = nb.add_node("n1"), nb.add_node("n2")
     nb.series_rl(n1, -1, 0.01, 0.0, name="src", emf=1.0 + 0j)
@@ -69,10 +70,12 @@ def chopped_inductor(damp: bool):
     sim = Simulation(nb.build(), dt, t_max=0.1, record_branches=["L"], damp_switching=damp)
     # Open at the current peak, immediately (an ideal chop).
     sim.advance_to(1.0 / F + 0.25 / F)
-    i0 = sim.br.i[kl]
-    sim.open("BRK", immediate=True)
-    t_open = sim.time
+    i0, _ = sim.branch_state(kl)
+    sim.open("BRK", immediate=immediate)
     sim.advance_to(0.1)
+    t_open = next(t for t, what in sim.events if "open" in what and "order" not in what)
+    if not immediate:
+        i0 = sim.branch_i("L")[np.flatnonzero(sim.t() < t_open)[-1] + 1]
     t = sim.t()
     v_l = sim.node_v("n1") - sim.node_v("n2")
     return v_l[t > t_open + 1.5 * dt], i0, dt
@@ -95,6 +98,17 @@ def test_no_chatter_with_critical_damping_adjustment():
     kick = 2 * (0.1 / W) / dt * abs(i0)
     assert kick > 10
     assert np.max(np.abs(v)) < 1e-9 * kick
+
+
+def test_chatter_after_current_zero_opening():
+    """The default opening chops only what is left one step past the zero; without
+    the damping that small chop still rings undamped, with it the voltage is 0."""
+    v, i_chop, dt = chopped_inductor(damp=False, immediate=False)
+    kick = 2 * (0.1 / W) / dt * abs(i_chop)
+    assert 0 < abs(i_chop) < W * 10.0 * dt * 1.01  # at most w I dt of a 10 pu current
+    assert np.all(np.abs(v) > 0.9 * kick) and np.all(np.sign(v[1:]) == -np.sign(v[:-1]))
+    v, i_chop, dt = chopped_inductor(damp=True, immediate=False)
+    assert np.max(np.abs(v)) < 1e-9 * 2 * (0.1 / W) / dt * abs(i_chop)
 
 
 def test_reclose_restores_steady_state():

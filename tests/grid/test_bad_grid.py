@@ -34,6 +34,9 @@ CASES = [
     ("unknown load bus", "{bus: 8, p_mw: 100.0", "{bus: 18, p_mw: 100.0", "loads[2].bus", "unknown bus 18", "bus: 18"),
     ("duplicate bus", "{id: 9, v_base_kv: 230.0}", "{id: 8,  v_base_kv: 230.0}", "buses[8].id", "duplicate bus 8", "{id: 8,  v_base"),
     ("wrong type", "frequency_hz: 60.0", "frequency_hz: sixty", "frequency_hz", "valid number", "sixty"),
+    ("infinite value", "x_pu: 0.0920", "x_pu: .inf", "lines[1].x_pu", "finite number", ".inf"),
+    ("empty load", "{bus: 6, p_mw: 90.0, q_mvar: 30.0}", "{bus: 6, p_mw: 0.0, q_mvar: 0.0}", "loads[1]", "draws nothing", "bus: 6"),
+    ("line across voltage levels", "{from: 4, to: 5,", "{from: 1, to: 5,", "lines[0].to", "one voltage level", "{from: 1, to: 5,"),
     ("PV unit without P", "{name: G3, bus: 3, p_mw: 85.0,", "{name: G3, bus: 3,", "units[2]", "needs p_mw", "name: G3"),
 ]
 
@@ -85,3 +88,31 @@ def test_missing_file_and_directory(tmp_path):
     d.mkdir()
     with pytest.raises(InputError, match="is a directory"):
         load_grid(d)
+
+
+def test_empty_value_is_an_error_not_a_crash(tmp_path):
+    p = variant(tmp_path, "loads:\n  - {bus: 5, p_mw: 125.0, q_mvar: 50.0}\n  - {bus: 6, p_mw: 90.0, q_mvar: 30.0}\n  - {bus: 8, p_mw: 100.0, q_mvar: 35.0}\n", "loads:\n")
+    with pytest.raises(InputError) as exc:
+        load_grid(p)
+    assert f"{p}:{line_of(p, 'loads:')}: loads: " in str(exc.value)
+
+
+@pytest.mark.parametrize(
+    "text,words",
+    [("a: !custom 1\n", "bad value"), ("? [a, b]\n: 1\n", "plain names"), ("a: &x [*x]\n", "recursive"), ("a: 1\na: 2\n", "duplicate key")],
+)
+def test_yaml_oddities(tmp_path, text, words):
+    p = tmp_path / "g.yaml"
+    p.write_text(text)
+    with pytest.raises(InputError, match=words):
+        load_grid(p)
+
+
+def test_units_file_must_cover_the_grid(tmp_path, monkeypatch, ieee9):
+    from zigrid_cli.grid.units import load_unit_params
+
+    (tmp_path / "units").mkdir()
+    (tmp_path / "units" / "ieee9.yaml").write_text("G1:\n  source: {x_pu: 0.06}\nG2:\n  source: {x_pu: 0.1}\n")
+    monkeypatch.setenv("ZIGRID_CONFIGS", str(tmp_path))
+    with pytest.raises(InputError, match="no parameter set for unit G3"):
+        load_unit_params(ieee9)

@@ -48,6 +48,10 @@ def test_power_balance(ieee9, ieee9_pf):
 
 
 def test_converges_quadratically(ieee9_pf):
-    assert ieee9_pf.iterations <= 6
-    assert ieee9_pf.max_mismatch < 1e-12
-    assert np.all(np.isfinite(ieee9_pf.v))
+    """Newton's method with an exact Jacobian: e_{k+1} <= C e_k^2 once close."""
+    h = ieee9_pf.mismatch_history
+    assert len(h) >= 3
+    for e0, e1 in zip(h[1:], h[2:]):
+        if e1 < 1e-13:  # round-off floor
+            break
+        assert e1 <= 10 * e0**2, h

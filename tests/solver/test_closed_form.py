@@ -57,7 +57,8 @@ def rlc_ringing(dt: float, R=1.0, L=1e-3, C=10e-6, V0=1.0):
     sim = Simulation(nb.build(), dt, t_max=t_end, start="zero", record_branches=["L"], vmax=1e9, damp_switching=False)
     # Consistent initial state: capacitor at V0, no current, so no drop on R and the
     # whole V0 across the inductor (the trapezoidal history needs both).
-    sim.br.u[kc] = sim.br.u[kl] = V0
+    sim.set_branch_state(kc, 0.0, V0)
+    sim.set_branch_state(kl, 0.0, V0)
     sim.v[n1] = sim.v[n2] = V0
     sim.advance_to(t_end)
     t = sim.t()[1:]

@@ -42,9 +42,32 @@ def test_unit_power_matches_power_flow(ieee9, ieee9_pf, ieee9_sources):
 
 
 def test_network_splits_into_phase_blocks(ieee9, ieee9_pf, ieee9_sources):
-    from zigrid_cli.network.factor import factorise
-
     net = build_grid_network(ieee9, ieee9_pf, ieee9_sources)
     sim = Simulation(net, 50e-6, t_max=0.0)
-    fac = factorise(net, sim.br.g)
-    assert fac.n_blocks == 3 and all(np.diff(fac.ptr) == 9)
+    fac = sim.factor
+    # Three per-phase 9x9 blocks, and (balanced network) one inverse serves all three.
+    assert fac.n_blocks == 3 and fac.block_sizes() == [9, 9, 9]
+    assert fac.n_inverses == 1
+
+
+def test_off_nominal_tap(tmp_path, ieee9_sources):
+    """A 1.07 tap on T2-7 with some resistance: the EMT transformer (weights 1/n, -1)
+    and the power flow's Y-bus (y/n^2, -y/n) are two separate codes that must agree."""
+    from zigrid_cli.configs import configs_dir
+    from zigrid_cli.grid import load_grid
+    from zigrid_cli.powerflow import solve_power_flow
+
+    text = (configs_dir() / "grids" / "ieee9.yaml").read_text()
+    text = text.replace("{from: 2, to: 7, r_pu: 0.0, x_pu: 0.0625}", "{from: 2, to: 7, r_pu: 0.002, x_pu: 0.0625, ratio: 1.07}")
+    p = tmp_path / "ieee9.yaml"
+    p.write_text(text)
+    grid = load_grid(p)
+    pf = solve_power_flow(grid)
+    assert abs(pf.bus_v(7) - solve_power_flow(load_grid("ieee9")).bus_v(7)) > 1e-2  # the tap matters
+    net = build_grid_network(grid, pf, ieee9_sources)
+    dt = 10e-6
+    sim = Simulation(net, dt, t_max=0.05, record_every=10)
+    sim.advance_to(0.05)
+    for bus in grid.buses:
+        ph = positive_sequence(sim.bus_v(bus.id), sim.t(), sim.omega)
+        assert np.max(np.abs(ph - pf.bus_v(bus.id))) < 1e-4, bus.id

@@ -6,6 +6,11 @@ its primitive companion branches (see :mod:`zigrid_cli.network.companion`) to a
 base and the bus nominal voltage; inductances and capacitances are per-unit
 reactances divided by the rated angular frequency (pu*s).
 
+Components that stand for grid data declare ``grid_section`` (the field of
+:class:`~zigrid_cli.grid.Grid` they come from) and ``from_grid(item, ctx)``; the
+network of a grid is built by walking ``REGISTRY`` in order
+(:func:`zigrid_cli.solver.grid_network.build_grid_network`).
+
 Adding a component: one module here, one line in ``REGISTRY``, one test file in
 ``tests/components``. The solver loop is not touched.
 """

@@ -14,8 +14,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, ClassVar
 
 from zigrid_cli.network.builder import PHASES, NetworkBuilder
+
+if TYPE_CHECKING:
+    from zigrid_cli.components.context import GridContext
+    from zigrid_cli.grid.model import Line
 
 
 @dataclass(frozen=True)
@@ -29,6 +34,14 @@ class LinePi:
     f_nodes: tuple[int, int, int] | None = None  # override the from-end nodes (behind a breaker)
     t_nodes: tuple[int, int, int] | None = None
     split_at: tuple[float, ...] = field(default_factory=tuple)
+
+    grid_section: ClassVar[str] = "lines"
+
+    @classmethod
+    def from_grid(cls, ln: "Line", ctx: "GridContext") -> "LinePi":
+        f_nodes, t_nodes = ctx.line_ends.get(ln.label, (None, None))
+        return cls(ln.label, ln.from_bus, ln.to_bus, ln.r_pu, ln.x_pu, ln.b_pu, f_nodes, t_nodes,
+                   ctx.line_splits.get(ln.label, ()))
 
     def build(self, nb: NetworkBuilder) -> dict[float, tuple[int, int, int]]:
         """Add the sections; return the internal nodes by cut fraction."""

@@ -14,8 +14,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, ClassVar
 
 from zigrid_cli.network.builder import PHASES, NetworkBuilder
+
+if TYPE_CHECKING:
+    from zigrid_cli.components.context import GridContext
+    from zigrid_cli.grid.model import Load
 
 
 @dataclass(frozen=True)
@@ -26,6 +31,14 @@ class ConstantImpedanceLoad:
     q_pu: float
     v_pu: float = 1.0
     nodes: tuple[int, int, int] | None = None  # override (a load behind its own breaker)
+
+    grid_section: ClassVar[str] = "loads"
+
+    @classmethod
+    def from_grid(cls, ld: "Load", ctx: "GridContext") -> "ConstantImpedanceLoad":
+        sb = ctx.grid.s_base_mva
+        vm = abs(ctx.pf.bus_v(ld.bus))
+        return cls(ld.name or f"load{ld.bus}", ld.bus, ld.p_mw / sb, ld.q_mvar / sb, vm)
 
     def build(self, nb: NetworkBuilder) -> None:
         wb = 2 * math.pi * nb.frequency_hz

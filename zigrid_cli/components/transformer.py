@@ -15,8 +15,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, ClassVar
 
 from zigrid_cli.network.builder import PHASES, NetworkBuilder
+
+if TYPE_CHECKING:
+    from zigrid_cli.components.context import GridContext
+    from zigrid_cli.grid import model
 
 
 @dataclass(frozen=True)
@@ -27,6 +32,12 @@ class Transformer:
     r_pu: float
     x_pu: float
     ratio: float = 1.0
+
+    grid_section: ClassVar[str] = "transformers"
+
+    @classmethod
+    def from_grid(cls, tr: "model.Transformer", ctx: "GridContext") -> "Transformer":
+        return cls(tr.label, tr.from_bus, tr.to_bus, tr.r_pu, tr.x_pu, tr.ratio)
 
     def build(self, nb: NetworkBuilder) -> None:
         wb = 2 * math.pi * nb.frequency_hz

@@ -39,6 +39,10 @@ def check_grid(grid: Grid, lines: LineMap, path: str | Path) -> None:
                     fail((group, i, key), f"unknown bus {end}")
             if br.from_bus == br.to_bus:
                 fail((group, i, "to"), f"branch connects bus {br.from_bus} to itself")
+    for i, ln in enumerate(grid.lines):
+        kv_f, kv_t = grid.buses[ids[ln.from_bus]].v_base_kv, grid.buses[ids[ln.to_bus]].v_base_kv
+        if kv_f != kv_t:
+            fail(("lines", i, "to"), f"a line joins buses of one voltage level, got {kv_f:g} kV and {kv_t:g} kV (a transformer?)")
     labels: set[str] = set()
     for i, ln in enumerate(grid.lines):
         if ln.label in labels:

@@ -11,7 +11,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", populate_by_name=True, frozen=True)
+    model_config = ConfigDict(extra="forbid", populate_by_name=True, frozen=True, allow_inf_nan=False)
 
 
 class Bus(_Strict):
@@ -57,6 +57,12 @@ class Load(_Strict):
     p_mw: float = Field(ge=0, json_schema_extra={"unit": "MW"})
     q_mvar: float = Field(json_schema_extra={"unit": "Mvar"})
     name: str | None = None
+
+    @model_validator(mode="after")
+    def _not_empty(self) -> "Load":
+        if self.p_mw == 0 and self.q_mvar == 0:
+            raise ValueError("a load with P = 0 and Q = 0 draws nothing; remove it")
+        return self
 
 
 class UnitSetpoint(_Strict):

@@ -5,6 +5,8 @@ from __future__ import annotations
 from pydantic import BaseModel, ConfigDict, Field, RootModel
 
 from zigrid_cli.configs import configs_dir
+from zigrid_cli.errors import InputError
+from zigrid_cli.grid.model import Grid
 from zigrid_cli.io.validation import validate
 from zigrid_cli.io.yaml_loader import load_yaml
 
@@ -12,7 +14,7 @@ from zigrid_cli.io.yaml_loader import load_yaml
 class SourceParams(BaseModel):
     """Stand-in unit: ideal EMF behind R + jX (per unit on the system base)."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     r_pu: float = Field(default=0.0, ge=0)
     x_pu: float = Field(gt=0)
 
@@ -26,7 +28,17 @@ class UnitParamSet(RootModel[dict[str, UnitParams]]):
     pass
 
 
-def load_unit_params(grid_name: str) -> dict[str, UnitParams]:
-    path = configs_dir() / "units" / f"{grid_name}.yaml"
+def load_unit_params(grid: Grid | str) -> dict[str, UnitParams]:
+    """The parameter sets of ``configs/units/<grid name>.yaml``; with a :class:`Grid`,
+    also checks that every unit of the grid has one."""
+    name = grid if isinstance(grid, str) else grid.name
+    path = configs_dir() / "units" / f"{name}.yaml"
     data, lines = load_yaml(path)
-    return validate(UnitParamSet, data, lines, path).root
+    if not isinstance(data, dict):
+        raise InputError("expected a mapping of unit names to parameter sets", file=path, line=1)
+    params = validate(UnitParamSet, data, lines, path).root
+    if isinstance(grid, Grid):
+        for u in grid.units:
+            if u.name not in params:
+                raise InputError(f"no parameter set for unit {u.name} of grid {name}", file=path, line=1, field=u.name)
+    return params

@@ -33,25 +33,51 @@ class LineMap:
         return self._lines.get((), None)
 
 
-def _walk(node: yaml.Node, path: KeyPath, lines: dict[KeyPath, int]) -> Any:
+_SCALARS = yaml.SafeLoader("")
+
+
+def _walk(node: yaml.Node, path: KeyPath, lines: dict[KeyPath, int], active: set[int]) -> Any:
     lines[path] = node.start_mark.line + 1
+    line = node.start_mark.line + 1
+    if id(node) in active:
+        raise InputError("recursive YAML alias", line=line, field=format_path(path) or None)
     if isinstance(node, yaml.MappingNode):
+        active.add(id(node))
         out: dict[Any, Any] = {}
         for key_node, value_node in node.value:
-            key = yaml.safe_load(yaml.serialize(key_node))
+            if not isinstance(key_node, yaml.ScalarNode):
+                raise InputError("mapping keys must be plain names", line=key_node.start_mark.line + 1, field=format_path(path) or None)
+            key = _scalar(key_node, path)
             if key in out:
                 raise InputError(
                     f"duplicate key {key!r}",
                     line=key_node.start_mark.line + 1,
                     field=format_path(path + (key,)),
                 )
-            out[key] = _walk(value_node, path + (key,), lines)
+            out[key] = _walk(value_node, path + (key,), lines, active)
             # The line of the key is what an editor shows for the field.
             lines[path + (key,)] = key_node.start_mark.line + 1
+        active.discard(id(node))
         return out
     if isinstance(node, yaml.SequenceNode):
-        return [_walk(item, path + (i,), lines) for i, item in enumerate(node.value)]
-    return yaml.safe_load(yaml.serialize(node))
+        active.add(id(node))
+        items = [_walk(item, path + (i,), lines, active) for i, item in enumerate(node.value)]
+        active.discard(id(node))
+        return items
+    return _scalar(node, path)
+
+
+def _scalar(node: yaml.Node, path: KeyPath) -> Any:
+    try:
+        value = _SCALARS.construct_object(node, deep=True)
+    except yaml.YAMLError as exc:
+        problem = getattr(exc, "problem", None) or str(exc)
+        raise InputError(f"bad value: {problem}", line=node.start_mark.line + 1, field=format_path(path) or None) from None
+    try:
+        hash(value)
+    except TypeError:
+        raise InputError("unsupported value", line=node.start_mark.line + 1, field=format_path(path) or None) from None
+    return value
 
 
 def load_yaml(path: str | Path) -> tuple[Any, LineMap]:
@@ -79,9 +105,8 @@ def load_yaml(path: str | Path) -> tuple[Any, LineMap]:
         raise InputError("file is empty", file=path)
     lines: dict[KeyPath, int] = {}
     try:
-        data = _walk(root, (), lines)
+        data = _walk(root, (), lines, set())
     except InputError as exc:
-        exc.file = str(path)
         raise InputError(exc.message, file=path, line=exc.line, field=exc.field) from None
     return data, LineMap(lines)
 

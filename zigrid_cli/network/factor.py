@@ -22,17 +22,28 @@ from zigrid_cli.network.builder import Network
 
 @dataclass(frozen=True)
 class Factor:
-    """Flat block inverses: block ``c`` has nodes ``nodes[ptr[c]:ptr[c+1]]`` and its
-    row-major inverse at ``inv[inv_ptr[c]: inv_ptr[c] + m*m]``."""
+    """Block inverses, flat. Blocks with the same matrix (the three phases of a
+    balanced network) share one inverse: inverse ``u`` (size ``size[u]``, column-major
+    at ``inv[inv_ptr[u]:]``) serves the node sets ``set_ptr[u] .. set_ptr[u+1]-1``;
+    set ``s`` has the nodes ``nodes[node_ptr[s] : node_ptr[s] + size[u]]``."""
 
-    ptr: np.ndarray
-    nodes: np.ndarray
+    size: np.ndarray
     inv_ptr: np.ndarray
     inv: np.ndarray
+    set_ptr: np.ndarray
+    node_ptr: np.ndarray
+    nodes: np.ndarray
 
     @property
     def n_blocks(self) -> int:
-        return int(self.ptr.size - 1)
+        return int(self.node_ptr.size)
+
+    @property
+    def n_inverses(self) -> int:
+        return int(self.size.size)
+
+    def block_sizes(self) -> list[int]:
+        return [int(self.size[u]) for u in range(self.n_inverses) for _ in range(self.set_ptr[u], self.set_ptr[u + 1])]
 
 
 def assemble(net: Network, g: np.ndarray) -> np.ndarray:
@@ -56,11 +67,9 @@ def factorise(net: Network, g: np.ndarray) -> Factor:
     n = net.n_nodes
     rows, cols = np.nonzero(G)
     ncomp, labels = connected_components(coo_matrix((np.ones(rows.size), (rows, cols)), shape=(n, n)), directed=False)
-    ptr = [0]
-    nodes: list[int] = []
-    inv_ptr = []
-    inv: list[np.ndarray] = []
-    off = 0
+    # Group the blocks by their matrix, bit for bit.
+    groups: dict[tuple[int, bytes], list[np.ndarray]] = {}
+    mats: dict[tuple[int, bytes], np.ndarray] = {}
     for c in range(ncomp):
         members = np.flatnonzero(labels == c)
         block = G[np.ix_(members, members)]
@@ -69,14 +78,23 @@ def factorise(net: Network, g: np.ndarray) -> Factor:
         if scale == 0.0 or np.linalg.cond(block) > 1e14:
             names = ", ".join(net.node_names[i] for i in members[:6])
             raise SimulationError(f"network has a part with no path to ground (nodes {names}{', ...' if members.size > 6 else ''})")
-        nodes.extend(members.tolist())
-        ptr.append(len(nodes))
+        key = (members.size, block.tobytes())
+        groups.setdefault(key, []).append(members)
+        mats[key] = block
+    size, inv_ptr, inv, set_ptr, node_ptr, nodes = [], [], [], [0], [], []
+    off = 0
+    for key, sets in groups.items():
+        m = key[0]
+        size.append(m)
         inv_ptr.append(off)
-        inv.append(np.linalg.inv(block).ravel())
-        off += members.size**2
+        inv.append(np.linalg.inv(mats[key]).ravel(order="F"))
+        off += m * m
+        for members in sets:
+            node_ptr.append(len(nodes))
+            nodes.extend(members.tolist())
+        set_ptr.append(len(node_ptr))
+    i64 = lambda x: np.array(x, dtype=np.int64)  # noqa: E731
     return Factor(
-        ptr=np.array(ptr, dtype=np.int64),
-        nodes=np.array(nodes, dtype=np.int64),
-        inv_ptr=np.array(inv_ptr, dtype=np.int64),
-        inv=np.concatenate(inv) if inv else np.zeros(0),
+        size=i64(size), inv_ptr=i64(inv_ptr), inv=np.concatenate(inv), set_ptr=i64(set_ptr),
+        node_ptr=i64(node_ptr), nodes=i64(nodes),
     )

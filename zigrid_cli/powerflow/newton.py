@@ -28,6 +28,7 @@ class PowerFlowResult:
     unit_s: dict[str, complex]  # P + jQ injected by each unit, pu
     iterations: int
     max_mismatch: float
+    mismatch_history: tuple[float, ...] = ()  # largest mismatch before each iteration, pu
 
     def vm(self) -> np.ndarray:
         return np.abs(self.v)
@@ -72,6 +73,7 @@ def solve_power_flow(grid: Grid, tol: float = 1e-12, max_iter: int = 30) -> Powe
     pq = np.flatnonzero(kind == 0)
     G, B = Y.real, Y.imag
     it = 0
+    history: list[float] = []
     while True:
         v = vm * np.exp(1j * va)
         s = v * np.conj(Y @ v)
@@ -79,6 +81,7 @@ def solve_power_flow(grid: Grid, tol: float = 1e-12, max_iter: int = 30) -> Powe
         dq = q_spec[pq] - s.imag[pq]
         mis = np.concatenate([dp, dq])
         worst = float(np.max(np.abs(mis))) if mis.size else 0.0
+        history.append(worst)
         if worst < tol:
             break
         if it >= max_iter or not np.isfinite(worst):
@@ -126,4 +129,4 @@ def solve_power_flow(grid: Grid, tol: float = 1e-12, max_iter: int = 30) -> Powe
             if slack_units and not u.slack:
                 p = u.p_mw / sb
             unit_s[u.name] = complex(p, q_total * u.rating_mva / rating)
-    return PowerFlowResult(grid=grid, v=v, unit_s=unit_s, iterations=it, max_mismatch=worst)
+    return PowerFlowResult(grid=grid, v=v, unit_s=unit_s, iterations=it, max_mismatch=worst, mismatch_history=tuple(history))

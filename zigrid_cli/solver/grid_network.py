@@ -12,7 +12,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from zigrid_cli.components import Breaker, ConstantImpedanceLoad, Fault, LinePi, Transformer, VoltageSource
+from zigrid_cli.components import REGISTRY, Breaker, Fault, VoltageSource
+from zigrid_cli.components.context import GridContext
 from zigrid_cli.grid.model import Grid
 from zigrid_cli.grid.units import SourceParams
 from zigrid_cli.network.builder import Network, NetworkBuilder
@@ -40,25 +41,23 @@ def build_grid_network(
     nb = NetworkBuilder(frequency_hz=grid.frequency_hz)
     for bus in grid.buses:
         nb.add_bus(bus.id)
-    for tr in grid.transformers:
-        Transformer(tr.label, tr.from_bus, tr.to_bus, tr.r_pu, tr.x_pu, tr.ratio).build(nb)
-    line_faults = {f.line: f for f in faults if f.line is not None}
-    for ln in grid.lines:
-        f_nodes = t_nodes = None
-        if ln.label in line_breakers:
-            f_nodes = nb.add_phase_nodes(f"line{ln.label}.end{ln.from_bus}")
-            t_nodes = nb.add_phase_nodes(f"line{ln.label}.end{ln.to_bus}")
-            Breaker(f"BRK {ln.label} @{ln.from_bus}", nb.bus_nodes[ln.from_bus], f_nodes).build(nb)
-            Breaker(f"BRK {ln.label} @{ln.to_bus}", nb.bus_nodes[ln.to_bus], t_nodes).build(nb)
-        fs = line_faults.get(ln.label)
-        split = (fs.location,) if fs is not None else ()
-        inner = LinePi(ln.label, ln.from_bus, ln.to_bus, ln.r_pu, ln.x_pu, ln.b_pu, f_nodes, t_nodes, split).build(nb)
-        if fs is not None:
-            Fault(fs.name, inner[fs.location], fs.phases, fs.r_pu).build(nb)
-    sb = grid.s_base_mva
-    for k, ld in enumerate(grid.loads):
-        vm = abs(pf.bus_v(ld.bus))
-        ConstantImpedanceLoad(ld.name or f"load{ld.bus}", ld.bus, ld.p_mw / sb, ld.q_mvar / sb, vm).build(nb)
+    ctx = GridContext(grid, pf)
+    for label in line_breakers:
+        ln = grid.line(label)
+        ends = (nb.add_phase_nodes(f"line{label}.end{ln.from_bus}"), nb.add_phase_nodes(f"line{label}.end{ln.to_bus}"))
+        ctx.line_ends[label] = ends
+        Breaker(f"BRK {label} @{ln.from_bus}", nb.bus_nodes[ln.from_bus], ends[0]).build(nb)
+        Breaker(f"BRK {label} @{ln.to_bus}", nb.bus_nodes[ln.to_bus], ends[1]).build(nb)
+    for fs in faults:
+        if fs.line is not None:
+            ctx.line_splits[fs.line] = ctx.line_splits.get(fs.line, ()) + (fs.location,)
+    for cls in REGISTRY:
+        section = getattr(cls, "grid_section", None)
+        if section is None:
+            continue
+        for item in getattr(grid, section):
+            comp = cls.from_grid(item, ctx)
+            ctx.built[comp.name] = comp.build(nb)
     for u in grid.units:
         v = pf.bus_v(u.bus)
         s = pf.unit_s[u.name]
@@ -67,4 +66,7 @@ def build_grid_network(
     for fs in faults:
         if fs.bus is not None:
             Fault(fs.name, nb.bus_nodes[fs.bus], fs.phases, fs.r_pu).build(nb)
+        else:
+            inner = ctx.built[fs.line]
+            Fault(fs.name, inner[fs.location], fs.phases, fs.r_pu).build(nb)
     return nb.build()

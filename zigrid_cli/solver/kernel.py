@@ -3,13 +3,12 @@
 One step from ``t_k = k dt`` to ``t_{k+1}``, for every primitive branch and in this
 order (Dommel's method, see :mod:`zigrid_cli.network.companion`)::
 
-    1. sources     e = Re(E exp(j w t_{k+1}))                  (EMFs at the new time)
-    2. history     h = a i_k + b u_k                           (trapezoidal, or BE half step)
-    3. inject      rhs[f] -= w_f (h - g e),  rhs[t] -= w_t (h - g e)
-    4. solve       v = G^-1 rhs, block by block                 (precomputed inverses)
-    5. update      u = w_f v_f + w_t v_t - e,   i = g u + h
-    6. switches    a pole ordered open whose current crossed zero -> stop the block
-    7. record      every ``rec.every`` steps: node voltages, chosen branch currents
+    1. sources     e = Re(E exp(j w t_{k+1}));  rhs = rhs_hist + w g e  (EMFs at the new time)
+    2. solve       v = G^-1 rhs, block by block                 (precomputed inverses)
+    3. update      u = w_f v_f + w_t v_t - e,   i = g u + h
+    4. history     h' = a i + b u for the next step, rhs_hist = -sum w h'   (same pass as 3)
+    5. switches    a pole ordered open whose current crossed zero -> stop the block
+    6. record      every ``rec.every`` steps: node voltages, chosen branch currents
 
 After a topology change the next step is taken as two backward-Euler half steps
 (critical damping adjustment): same ``g``, different history coefficients, so the
@@ -25,72 +24,122 @@ from collections import namedtuple
 
 import numpy as np
 
-from zigrid_cli._numba import jit
+from zigrid_cli._numba import jit, jit_inline
 
 #: Per-branch arrays. f, t: nodes, ground mapped to the extra node ``n`` (whose
 #: voltage stays 0), so the loops need no test for ground; wf, wt: terminal weights;
 #: g, a_tr, b_tr, a_be, b_be: companion coefficients (zero while a switch is open);
 #: e: series EMF at the current step (written by the sources stage, 0 elsewhere);
-#: i, u: current and element voltage at the last step; h: history work array.
-Branches = namedtuple("Branches", "f t wf wt g a_tr b_tr a_be b_be e i u h")
+#: i, u: current and element voltage at the last step; h: history work array;
+#: n_shunt: branches [0, n_shunt) are unit-weight shunts to ground (fewer operations).
+Branches = namedtuple("Branches", "f t wf wt g a_tr b_tr a_be b_be e i u h n_shunt")
 #: Sinusoidal EMFs: branch index and phasor parts, e(t) = ec cos(w t) - es sin(w t).
 Emfs = namedtuple("Emfs", "branch ec es")
 #: Switch poles. branch: the branch index; pending: 1 while an open-at-current-zero
 #: order waits; i_last: current at the previous step; fired: set when a pole must open.
 Switches = namedtuple("Switches", "branch pending i_last fired")
-#: Block inverses (see network.factor.Factor); rhs and v have n + 1 entries (ground last).
-Solve = namedtuple("Solve", "ptr nodes inv_ptr inv rhs v buf")
+#: Block inverses (see network.factor.Factor); rhs, rhs_hist (the history part of
+#: rhs) and v have n + 1 entries (ground last); buf: work.
+Solve = namedtuple("Solve", "size inv_ptr inv set_ptr node_ptr nodes rhs rhs_hist v buf")
 #: Recorder: every-th step, rows of node voltages and chosen branch currents.
 Record = namedtuple("Record", "every t v i branches row")
 
 STATUS_DONE, STATUS_SWITCH, STATUS_DIVERGED = 0, 1, 2
 
 
-@jit
+@jit_inline
 def _solve(sol):
-    ptr, nodes, inv_ptr, inv, rhs, v, buf = sol.ptr, sol.nodes, sol.inv_ptr, sol.inv, sol.rhs, sol.v, sol.buf
-    for c in range(ptr.size - 1):
-        p0 = ptr[c]
-        m = ptr[c + 1] - p0
-        off = inv_ptr[c]
+    # Column-oriented products with each inverse (column-major): the inner loop is a
+    # contiguous axpy. Node sets that share an inverse (the phases) go together, so
+    # each column of the inverse is loaded once for all of them.
+    size, inv_ptr, inv, set_ptr, node_ptr, nodes = sol.size, sol.inv_ptr, sol.inv, sol.set_ptr, sol.node_ptr, sol.nodes
+    rhs, v, buf = sol.rhs, sol.v, sol.buf
+    for u in range(size.size):
+        m = size[u]
+        s0 = set_ptr[u]
+        ns = set_ptr[u + 1] - s0
+        off = inv_ptr[u]
+        for r in range(ns * m):
+            buf[r] = 0.0
         for j in range(m):
-            buf[j] = rhs[nodes[p0 + j]]
-        for r in range(m):
-            s = 0.0
-            row = off + r * m
-            for j in range(m):
-                s += inv[row + j] * buf[j]
-            v[nodes[p0 + r]] = s
+            col = off + j * m
+            for q in range(ns):
+                x = rhs[nodes[node_ptr[s0 + q] + j]]
+                base = q * m
+                for r in range(m):
+                    buf[base + r] += inv[col + r] * x
+        for q in range(ns):
+            p0 = node_ptr[s0 + q]
+            base = q * m
+            for r in range(m):
+                v[nodes[p0 + r]] = buf[base + r]
 
 
-@jit
-def _substep(t_new, omega, use_be, br, emf, sol):
-    # 1. sources
-    cw = np.cos(omega * t_new)
-    sw = np.sin(omega * t_new)
-    e = br.e
-    for j in range(emf.branch.size):
-        e[emf.branch[j]] = emf.ec[j] * cw - emf.es[j] * sw
-    # 2.-3. history and injection
-    rhs = sol.rhs
-    rhs[:] = 0.0
+@jit_inline
+def _history(use_be, br, rhs_hist):
+    """h = a i + b u for every branch, and its injection into ``rhs_hist``."""
     a = br.a_be if use_be else br.a_tr
     b = br.b_be if use_be else br.b_tr
-    f, t, wf, wt, g, i, u, h = br.f, br.t, br.wf, br.wt, br.g, br.i, br.u, br.h
-    for k in range(f.size):
+    f, t, wf, wt, i, u, h = br.f, br.t, br.wf, br.wt, br.i, br.u, br.h
+    rhs_hist[:] = 0.0
+    for k in range(br.n_shunt):
         hk = a[k] * i[k] + b[k] * u[k]
         h[k] = hk
-        j = hk - g[k] * e[k]
-        rhs[f[k]] -= wf[k] * j
-        rhs[t[k]] -= wt[k] * j
-    # 4. solve (the ground entry of v stays 0)
+        rhs_hist[f[k]] -= hk
+    for k in range(br.n_shunt, f.size):
+        hk = a[k] * i[k] + b[k] * u[k]
+        h[k] = hk
+        rhs_hist[f[k]] -= wf[k] * hk
+        rhs_hist[t[k]] -= wt[k] * hk
+
+
+@jit_inline
+def _substep(t_new, omega, next_be, br, emf, sol):
+    """One solve at ``t_new``; leaves the history of the *next* (sub)step in place.
+
+    ``sol.rhs_hist`` holds the history injection of this step on entry. The update
+    loop computes the next history as it goes (one pass over the branches instead
+    of two), with the backward-Euler factors if ``next_be``.
+    """
+    # 1. sources: their EMF enters as g e at their nodes
+    cw = np.cos(omega * t_new)
+    sw = np.sin(omega * t_new)
+    e, g, f, t, wf, wt = br.e, br.g, br.f, br.t, br.wf, br.wt
+    rhs = sol.rhs
+    rh = sol.rhs_hist
+    for n in range(rhs.size):  # an explicit loop: a slice copy may allocate
+        rhs[n] = rh[n]
+    for j in range(emf.branch.size):
+        k = emf.branch[j]
+        ek = emf.ec[j] * cw - emf.es[j] * sw
+        e[k] = ek
+        rhs[f[k]] += wf[k] * g[k] * ek
+        rhs[t[k]] += wt[k] * g[k] * ek
+    # 2. solve (the ground entry of v stays 0)
     _solve(sol)
-    # 5. update
+    # 3. update, and the next step's history
     v = sol.v
-    for k in range(f.size):
-        uk = wf[k] * v[f[k]] + wt[k] * v[t[k]] - e[k]
+    i, u, h = br.i, br.u, br.h
+    a = br.a_be if next_be else br.a_tr
+    b = br.b_be if next_be else br.b_tr
+    rh[:] = 0.0
+    for k in range(br.n_shunt):
+        uk = v[f[k]] - e[k]
+        ik = g[k] * uk + h[k]
         u[k] = uk
-        i[k] = g[k] * uk + h[k]
+        i[k] = ik
+        hk = a[k] * ik + b[k] * uk
+        h[k] = hk
+        rh[f[k]] -= hk
+    for k in range(br.n_shunt, f.size):
+        uk = wf[k] * v[f[k]] + wt[k] * v[t[k]] - e[k]
+        ik = g[k] * uk + h[k]
+        u[k] = uk
+        i[k] = ik
+        hk = a[k] * ik + b[k] * uk
+        h[k] = hk
+        rh[f[k]] -= wf[k] * hk
+        rh[t[k]] -= wt[k] * hk
 
 
 @jit
@@ -101,13 +150,14 @@ def advance(k0, n_steps, dt, omega, cda, vmax, br, emf, sw, sol, rec):
     STATUS_SWITCH (a pole must open: refactorise, then call again) or
     STATUS_DIVERGED (a node voltage beyond ``vmax`` or not finite).
     """
+    # Coefficients may have changed since the last call (a switching): history afresh.
+    _history(cda > 0, br, sol.rhs_hist)
     for s in range(n_steps):
         k = k0 + s
-        t0 = k * dt
         if cda > 0:
-            _substep(t0 + 0.5 * dt, omega, True, br, emf, sol)
-            _substep((k + 1) * dt, omega, True, br, emf, sol)
+            _substep((k + 0.5) * dt, omega, True, br, emf, sol)
             cda -= 1
+            _substep((k + 1) * dt, omega, cda > 0, br, emf, sol)
         else:
             _substep((k + 1) * dt, omega, False, br, emf, sol)
 
@@ -120,21 +170,24 @@ def advance(k0, n_steps, dt, omega, cda, vmax, br, emf, sw, sol, rec):
                     fired = True
                 sw.i_last[p] = i_now
 
-        if (k + 1) % rec.every == 0:
+        # Divergence: a node voltage not finite or beyond vmax (checked every step,
+        # so the last recorded row before the stop is still a valid one).
+        bad = False
+        v = sol.v
+        for n in range(v.size - 1):
+            if not (abs(v[n]) <= vmax):
+                bad = True
+        if (k + 1) % rec.every == 0 or bad:
             r = rec.row[0]
             if r < rec.t.size:
                 rec.t[r] = (k + 1) * dt
-                bad = False
-                for n in range(sol.v.size - 1):
-                    x = sol.v[n]
-                    rec.v[r, n] = x
-                    if not (abs(x) <= vmax):
-                        bad = True
+                for n in range(v.size - 1):
+                    rec.v[r, n] = v[n]
                 for q in range(rec.branches.size):
                     rec.i[r, q] = br.i[rec.branches[q]]
                 rec.row[0] = r + 1
-                if bad:
-                    return s + 1, STATUS_DIVERGED, cda
+        if bad:
+            return s + 1, STATUS_DIVERGED, cda
         if fired:
             return s + 1, STATUS_SWITCH, cda
     return n_steps, STATUS_DONE, cda

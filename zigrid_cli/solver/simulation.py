@@ -10,6 +10,8 @@ Numerical choices made here:
   step is then damped as after any switching).
 - Topology: a factorisation is cached per switch state (a tuple of pole states),
   so reclosing into a known state costs no inversion.
+- Work: parallel branches that are one companion branch are merged
+  (:mod:`zigrid_cli.network.merge`); switches, sources and recorded branches stay apart.
 - Time: step ``k`` ends at ``t = k dt`` exactly (integer step count, no accumulated
   sum), so the same input gives the same output bit for bit.
 """
@@ -24,6 +26,7 @@ from zigrid_cli.errors import SimulationError
 from zigrid_cli.network.builder import Network
 from zigrid_cli.network.companion import coefficients
 from zigrid_cli.network.factor import Factor, factorise
+from zigrid_cli.network.merge import plan_merge
 from zigrid_cli.network.phasor import steady_state
 from zigrid_cli.solver import kernel as K
 
@@ -59,44 +62,50 @@ class Simulation:
         self.k = 0
         self.cda = 0
         self.status = "running"
-        nb = net.n_branches
         self.coef_nominal = coefficients(net.kind, net.r, net.l, net.c, self.dt)
         self.closed = net.switch_closed0.copy()
         self._factors: dict[tuple[int, ...], Factor] = {}
-        coef = self._coef()
         n = net.n_nodes
-        ground_last = lambda x: np.where(x >= 0, x, n).astype(np.int64)  # noqa: E731
+        idx = np.array([net.branch(b) for b in record_branches], dtype=np.int64)
+        self.plan = plan_merge(net, self.coef_nominal, set(idx.tolist()), ground=n)
+        cmap = self.plan.comp_of
+        coef = self._coef()
+        ccoef = self.plan.coefficients(coef)
+        nc = self.plan.n_comp
         self.br = K.Branches(
-            ground_last(net.f), ground_last(net.t), net.wf, net.wt,
-            coef[:, 0].copy(), coef[:, 1].copy(), coef[:, 2].copy(), coef[:, 3].copy(), coef[:, 4].copy(),
-            np.zeros(nb), np.zeros(nb), np.zeros(nb), np.zeros(nb),
+            self.plan.f, self.plan.t, self.plan.wf, self.plan.wt,
+            ccoef[:, 0].copy(), ccoef[:, 1].copy(), ccoef[:, 2].copy(), ccoef[:, 3].copy(), ccoef[:, 4].copy(),
+            np.zeros(nc), np.zeros(nc), np.zeros(nc), np.zeros(nc), self.plan.n_shunt,
         )
         src_branches = np.flatnonzero(net.src >= 0)
         phasors = net.emf[net.src[src_branches]]
-        self.emf = K.Emfs(src_branches.astype(np.int64), phasors.real.copy(), phasors.imag.copy())
-        self.br.e[src_branches] = phasors.real  # e at t = 0
+        self.emf = K.Emfs(cmap[src_branches], phasors.real.copy(), phasors.imag.copy())
+        self.br.e[cmap[src_branches]] = phasors.real  # e at t = 0
         ns = net.switch_branch.size
-        self.sw = K.Switches(net.switch_branch, np.zeros(ns, np.int64), np.zeros(ns), np.zeros(ns, np.int64))
+        self.sw = K.Switches(cmap[net.switch_branch], np.zeros(ns, np.int64), np.zeros(ns), np.zeros(ns, np.int64))
         self.v = np.zeros(n + 1)  # the last entry is ground
         if start == "steady":
+            if self.omega == 0.0 and np.any(net.kind == 1):
+                raise SimulationError("a steady start needs a frequency > 0 (a DC network with inductors has no steady state to start from)")
             ss = steady_state(net, coef, self.omega, self.dt)
-            self.br.i[:] = ss.i.real
-            self.br.u[:] = ss.u.real
+            self.br.i[:] = self.plan.sum_current(ss.i.real)
+            self.br.u[:] = self.plan.element_voltage(ss.u.real)
             self.v[:n] = ss.v.real
         elif start == "zero":
             self.cda = 1 if damp_switching else 0
         else:
             raise ValueError(f"start must be 'steady' or 'zero', got {start!r}")
-        self.sw.i_last[:] = self.br.i[net.switch_branch]
+        self.sw.i_last[:] = self.br.i[self.sw.branch]
 
+        self.t_max = float(t_max)
         rows = int(math.floor(t_max / self.dt / record_every + 1e-9)) + 1
-        idx = np.array([net.branch(n) for n in record_branches], dtype=np.int64)
+        self._rec_names = list(record_branches)
         self.rec = K.Record(
-            int(record_every), np.zeros(rows), np.zeros((rows, n)), np.zeros((rows, idx.size)), idx,
+            int(record_every), np.zeros(rows), np.zeros((rows, n)), np.zeros((rows, idx.size)), cmap[idx],
             np.zeros(1, np.int64),
         )
         self.rec.v[0] = self.v[:n]
-        self.rec.i[0] = self.br.i[idx]
+        self.rec.i[0] = self.br.i[cmap[idx]]
         self.rec.row[0] = 1
         self.events: list[tuple[float, str]] = []
         self._refactor()
@@ -110,19 +119,25 @@ class Simulation:
     def _refactor(self) -> None:
         key = tuple(int(x) for x in self.closed)
         coef = self._coef()
+        ccoef = self.plan.coefficients(coef)
         for col, arr in enumerate((self.br.g, self.br.a_tr, self.br.b_tr, self.br.a_be, self.br.b_be)):
-            arr[:] = coef[:, col]
+            arr[:] = ccoef[:, col]
         fac = self._factors.get(key)
         if fac is None:
-            fac = factorise(self.net, self.br.g)
+            fac = factorise(self.net, coef[:, 0])
             self._factors[key] = fac
-        m = int(np.max(np.diff(fac.ptr))) if fac.n_blocks else 1
-        self.sol = K.Solve(fac.ptr, fac.nodes, fac.inv_ptr, fac.inv, np.zeros(self.net.n_nodes + 1), self.v, np.zeros(m))
+        self.factor = fac
+        work = max(int(fac.size[u]) * int(fac.set_ptr[u + 1] - fac.set_ptr[u]) for u in range(fac.n_inverses))
+        n1 = self.net.n_nodes + 1
+        self.sol = K.Solve(
+            fac.size, fac.inv_ptr, fac.inv, fac.set_ptr, fac.node_ptr, fac.nodes,
+            np.zeros(n1), np.zeros(n1), self.v, np.zeros(work),
+        )
 
     def _set_poles(self, poles: np.ndarray, closed: int) -> None:
         self.closed[poles] = closed
         if closed == 0:
-            self.br.i[self.net.switch_branch[poles]] = 0.0
+            self.br.i[self.sw.branch[poles]] = 0.0
         self._refactor()
         self.cda = 1 if self.damp_switching else 0
 
@@ -143,7 +158,7 @@ class Simulation:
         else:
             live = poles[self.closed[poles] == 1]
             self.sw.pending[live] = 1
-            self.sw.i_last[live] = self.br.i[self.net.switch_branch[live]]
+            self.sw.i_last[live] = self.br.i[self.sw.branch[live]]
 
     def close(self, device: str) -> None:
         poles = self._poles(device)
@@ -159,6 +174,8 @@ class Simulation:
     def advance_to(self, t: float) -> None:
         """Step until the step boundary nearest to ``t``."""
         k_end = int(round(t / self.dt))
+        if k_end * self.dt > self.t_max * (1 + 1e-12) + 0.5 * self.dt:
+            raise ValueError(f"advance_to({t:g}) is past t_max = {self.t_max:g} s that the recorder was sized for")
         while self.k < k_end and self.status == "running":
             n = min(k_end - self.k, BLOCK_STEPS)
             done, status, self.cda = K.advance(
@@ -192,5 +209,22 @@ class Simulation:
         return self.rec.v[: self.n_rows, list(self.net.bus_nodes[bus])]
 
     def branch_i(self, name: str) -> np.ndarray:
-        names = [self.net.branch_names[k] for k in self.rec.branches]
-        return self.rec.i[: self.n_rows, names.index(name)]
+        """Recorded current of a branch named in ``record_branches``."""
+        return self.rec.i[: self.n_rows, self._rec_names.index(name)]
+
+    def _own(self, k: int) -> int:
+        c = int(self.plan.comp_of[k])
+        if np.count_nonzero(self.plan.comp_of == c) != 1:
+            raise ValueError(f"branch {self.net.branch_names[k]!r} is merged with others; record it to keep it apart")
+        return c
+
+    def branch_state(self, k: int) -> tuple[float, float]:
+        """Present current and element voltage of (unmerged) original branch ``k``."""
+        c = self._own(k)
+        return float(self.br.i[c]), float(self.br.u[c])
+
+    def set_branch_state(self, k: int, i: float, u: float) -> None:
+        """Set an initial condition of (unmerged) original branch ``k`` before running."""
+        c = self._own(k)
+        self.br.i[c] = i
+        self.br.u[c] = u

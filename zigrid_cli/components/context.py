@@ -1,0 +1,20 @@
+"""What a component needs from the study to be built from a grid element."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from zigrid_cli.grid.model import Grid
+from zigrid_cli.powerflow.newton import PowerFlowResult
+
+
+@dataclass
+class GridContext:
+    grid: Grid
+    pf: PowerFlowResult
+    #: line label -> (from-end nodes, to-end nodes) when the line sits behind breakers
+    line_ends: dict[str, tuple[tuple[int, int, int], tuple[int, int, int]]] = field(default_factory=dict)
+    #: line label -> cut fractions (a fault on the line)
+    line_splits: dict[str, tuple[float, ...]] = field(default_factory=dict)
+    #: what each component's build returned (a line's internal nodes), by component name
+    built: dict[str, object] = field(default_factory=dict)
