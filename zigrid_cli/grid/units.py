@@ -9,6 +9,7 @@ from zigrid_cli.errors import InputError
 from zigrid_cli.grid.model import Grid
 from zigrid_cli.io.validation import validate
 from zigrid_cli.io.yaml_loader import load_yaml
+from zigrid_cli.machines.unit import SgParams
 
 
 class SourceParams(BaseModel):
@@ -20,8 +21,13 @@ class SourceParams(BaseModel):
 
 
 class UnitParams(BaseModel):
-    model_config = ConfigDict(extra="allow")
+    """Everything a unit can be: its stand-in source and its synchronous machine
+    (the inverter parameter sets join here)."""
+
+    model_config = ConfigDict(extra="forbid")
+    rating_mva: float = Field(gt=0)
     source: SourceParams
+    sg: SgParams | None = None
 
 
 class UnitParamSet(RootModel[dict[str, UnitParams]]):
@@ -36,6 +42,8 @@ def load_unit_params(grid: Grid | str) -> dict[str, UnitParams]:
     data, lines = load_yaml(path)
     if not isinstance(data, dict):
         raise InputError("expected a mapping of unit names to parameter sets", file=path, line=1)
+    # Keys starting with "_" hold YAML anchors shared by the units.
+    data = {k: v for k, v in data.items() if not str(k).startswith("_")}
     params = validate(UnitParamSet, data, lines, path).root
     if isinstance(grid, Grid):
         for u in grid.units:

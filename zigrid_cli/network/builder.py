@@ -53,6 +53,7 @@ class Network:
     branch_names: list[str]
     emf: np.ndarray  # complex phasor of each EMF (amplitude, peak), one per source phase
     emf_names: list[str]
+    emf_driven: np.ndarray  # True: a unit model writes this EMF every step (its phasor is the initial one)
     switch_branch: np.ndarray
     switch_closed0: np.ndarray  # initial state of each switch (1 closed)
     devices: dict[str, np.ndarray]  # device name -> its switch indices
@@ -84,6 +85,7 @@ class NetworkBuilder:
     branches: list[Branch] = field(default_factory=list)
     emf: list[complex] = field(default_factory=list)
     emf_names: list[str] = field(default_factory=list)
+    emf_driven: list[bool] = field(default_factory=list)
     switches: list[tuple[int, bool]] = field(default_factory=list)
     devices: dict[str, list[int]] = field(default_factory=dict)
     groups: dict[str, list[int]] = field(default_factory=dict)
@@ -138,8 +140,12 @@ class NetworkBuilder:
         wf: float = 1.0,
         wt: float = -1.0,
         emf: complex | None = None,
+        driven: bool = False,
     ) -> int:
-        """Series R-L; reduces to an inductor (R = 0) or a resistor (L = 0)."""
+        """Series R-L; reduces to an inductor (R = 0) or a resistor (L = 0).
+
+        ``emf``: a series EMF, sinusoidal at the rated frequency with that phasor, or
+        (``driven``) written every step by a unit model, starting from that phasor."""
         if r < 0 or l < 0 or (r == 0 and l == 0):
             raise ValueError(f"{name or 'series RL'}: need R >= 0, L >= 0, not both zero")
         kind = KIND_RL if (r > 0 and l > 0) else (KIND_L if l > 0 else KIND_R)
@@ -147,11 +153,18 @@ class NetworkBuilder:
         if emf is not None:
             self.emf.append(complex(emf))
             self.emf_names.append(name)
+            self.emf_driven.append(driven)
             src = len(self.emf) - 1
         return self._add(Branch(kind, f, t, r=r, l=l, wf=wf, wt=wt, src=src, name=name), group)
 
     def switch(self, f: int, t: int, r_on: float, closed: bool, device: str, name: str = "") -> int:
+        """A switch pole of its own: ``r_on`` while closed, open circuit while open."""
         k = self.resistor(f, t, r_on, name=name, group=device)
+        return self.make_switch(k, closed, device)
+
+    def make_switch(self, k: int, closed: bool, device: str) -> int:
+        """Put branch ``k`` behind an ideal switch pole (a breaker in series with it,
+        with no node between: opening the pole zeroes the branch)."""
         self.switches.append((k, closed))
         self.devices.setdefault(device, []).append(len(self.switches) - 1)
         return k
@@ -176,6 +189,7 @@ class NetworkBuilder:
             branch_names=[x.name for x in b],
             emf=np.array(self.emf, dtype=complex),
             emf_names=list(self.emf_names),
+            emf_driven=np.array(self.emf_driven, dtype=bool),
             switch_branch=np.array([s[0] for s in self.switches], dtype=np.int64),
             switch_closed0=np.array([1 if s[1] else 0 for s in self.switches], dtype=np.int64),
             devices={k: np.array(v, dtype=np.int64) for k, v in self.devices.items()},

@@ -11,7 +11,9 @@ In the 9-bus system the line charging capacitors meeting at a bus node and each
 load's R and L become one branch each: 90 branches become 63, and the time loop
 does a third less work. Switches, EMF branches and any branch whose own current
 is recorded are kept apart. Computational branches are ordered shunts first
-(``t`` = ground, ``w_f`` = 1), which the kernel handles with fewer operations.
+(``t`` = ground, ``w_f`` = 1; with an EMF, then without), then plain series
+branches, then the rest, so the kernel runs a loop per class with only the
+operations that class needs.
 """
 
 from __future__ import annotations
@@ -28,7 +30,10 @@ from zigrid_cli.network.companion import KIND_R
 class MergePlan:
     comp_of: np.ndarray  # original branch -> computational branch
     n_comp: int
-    n_shunt: int  # computational branches [0, n_shunt) are unit-weight shunts to ground
+    #: class boundaries: computational branches [0, c[0]) are unit-weight shunts to
+    #: ground with an EMF, [c[0], c[1]) shunts without, [c[1], c[2]) series branches
+    #: with weights (1, -1) and no EMF, [c[2], n_comp) everything else.
+    classes: np.ndarray
     f: np.ndarray
     t: np.ndarray
     wf: np.ndarray
@@ -94,11 +99,16 @@ def plan_merge(net: Network, coef: np.ndarray, keep: set[int], ground: int) -> M
         groups[key].append(k)
     members = list(groups.values()) + singles
 
-    def is_shunt(m: list[int]) -> bool:
+    def klass(m: list[int]) -> int:
         k = m[0]
-        return net.t[k] < 0 and net.wf[k] == 1.0
+        if net.t[k] < 0 and net.wf[k] == 1.0:
+            return 0 if net.src[k] >= 0 else 1
+        if net.wf[k] == 1.0 and net.wt[k] == -1.0 and net.src[k] < 0:
+            return 2
+        return 3
 
-    members.sort(key=lambda m: (not is_shunt(m), m[0]))
+    members.sort(key=lambda m: (klass(m), m[0]))
+    counts = np.bincount([klass(m) for m in members], minlength=4)
     comp_of = np.empty(nb, dtype=np.int64)
     for c, m in enumerate(members):
         comp_of[m] = c
@@ -107,7 +117,7 @@ def plan_merge(net: Network, coef: np.ndarray, keep: set[int], ground: int) -> M
     return MergePlan(
         comp_of=comp_of,
         n_comp=len(members),
-        n_shunt=sum(is_shunt(m) for m in members),
+        classes=np.cumsum(counts)[:3].astype(np.int64),
         f=gmap(net.f[first]),
         t=gmap(net.t[first]),
         wf=net.wf[first].copy(),

@@ -1,23 +1,43 @@
 """Build the three-phase EMT network of a grid at its power-flow operating point.
 
 Buses become three phase nodes each; lines pi sections, transformers leakage
-branches, loads constant impedances at their power-flow voltage, and each unit an
-EMF behind its stand-in impedance with the EMF that delivers the unit's
+branches, loads constant impedances at their power-flow voltage, and each unit
+either a synchronous machine (its interface branch behind ``E''``) or the
+stand-in EMF behind its impedance, with the EMF that delivers the unit's
 power-flow P and Q: ``E = V + (r + jx) conj(S / V)``. Breakers (at both ends of a
-line) and faults (on a bus or at a fraction of a line) are added only where a
-study asks for them, so the matrix stays as small as the study allows.
+line), faults (on a bus or at a fraction of a line) and switched loads (load
+steps) are added only where a study asks for them, so the matrix stays as small
+as the study allows.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-from zigrid_cli.components import REGISTRY, Breaker, Fault, VoltageSource
+from zigrid_cli.components import REGISTRY, Breaker, ConstantImpedanceLoad, Fault, VoltageSource
+from zigrid_cli.errors import SimulationError
+from zigrid_cli.machines.unit import SgUnit
 from zigrid_cli.components.context import GridContext
 from zigrid_cli.grid.model import Grid
-from zigrid_cli.grid.units import SourceParams
+from zigrid_cli.grid.units import SourceParams, UnitParams
 from zigrid_cli.network.builder import Network, NetworkBuilder
 from zigrid_cli.powerflow.newton import PowerFlowResult
+
+
+@dataclass(frozen=True)
+class LoadStepSpec:
+    """A constant-impedance load behind its own (open) breaker ``LOAD {name}``."""
+
+    name: str
+    bus: int
+    p_pu: float
+    q_pu: float
+
+
+@dataclass(frozen=True)
+class StudyNetwork:
+    net: Network
+    units: list[SgUnit]
 
 
 @dataclass(frozen=True)
@@ -38,6 +58,37 @@ def build_grid_network(
     line_breakers: tuple[str, ...] = (),
     faults: tuple[FaultSpec, ...] = (),
 ) -> Network:
+    """The grid with every unit as its stand-in source (no machine dynamics)."""
+    return _build(grid, pf, {n: ("source", p) for n, p in sources.items()}, line_breakers, faults, ()).net
+
+
+def build_study_network(
+    grid: Grid,
+    pf: PowerFlowResult,
+    params: dict[str, UnitParams],
+    kinds: dict[str, str],
+    *,
+    line_breakers: tuple[str, ...] = (),
+    faults: tuple[FaultSpec, ...] = (),
+    load_steps: tuple[LoadStepSpec, ...] = (),
+) -> StudyNetwork:
+    """``kinds``: per unit ``"sg"`` (synchronous machine) or ``"source"``."""
+    spec: dict[str, tuple[str, object]] = {}
+    for u in grid.units:
+        kind = kinds.get(u.name, "sg")
+        p = params[u.name]
+        if kind == "sg":
+            if p.sg is None:
+                raise SimulationError(f"unit {u.name} has no synchronous machine parameters")
+            spec[u.name] = ("sg", p)
+        elif kind == "source":
+            spec[u.name] = ("source", p.source)
+        else:
+            raise SimulationError(f"unit {u.name}: unknown kind {kind!r}")
+    return _build(grid, pf, spec, line_breakers, faults, load_steps)
+
+
+def _build(grid, pf, spec, line_breakers, faults, load_steps) -> StudyNetwork:
     nb = NetworkBuilder(frequency_hz=grid.frequency_hz)
     for bus in grid.buses:
         nb.add_bus(bus.id)
@@ -58,15 +109,27 @@ def build_grid_network(
         for item in getattr(grid, section):
             comp = cls.from_grid(item, ctx)
             ctx.built[comp.name] = comp.build(nb)
+    for ls in load_steps:
+        nodes = nb.add_phase_nodes(f"load {ls.name}")
+        Breaker(f"LOAD {ls.name}", nb.bus_nodes[ls.bus], nodes, closed=False).build(nb)
+        ConstantImpedanceLoad(f"load {ls.name}", ls.bus, ls.p_pu, ls.q_pu, abs(pf.bus_v(ls.bus)), nodes=nodes).build(nb)
+    units: list[SgUnit] = []
     for u in grid.units:
         v = pf.bus_v(u.bus)
         s = pf.unit_s[u.name]
-        z = complex(sources[u.name].r_pu, sources[u.name].x_pu)
-        VoltageSource(u.name, u.bus, v + z * (s / v).conjugate(), z.real, z.imag).build(nb)
+        i = (s / v).conjugate()
+        kind, p = spec[u.name]
+        if kind == "sg":
+            m = p.sg.machine
+            emf = v + complex(m.ra_pu, m.x_interface_pu) * i
+            units.append(SgUnit.build(nb, u.name, u.bus, p.rating_mva, p.sg, emf))
+        else:
+            z = complex(p.r_pu, p.x_pu)
+            VoltageSource(u.name, u.bus, v + z * i, z.real, z.imag).build(nb)
     for fs in faults:
         if fs.bus is not None:
             Fault(fs.name, nb.bus_nodes[fs.bus], fs.phases, fs.r_pu).build(nb)
         else:
             inner = ctx.built[fs.line]
             Fault(fs.name, inner[fs.location], fs.phases, fs.r_pu).build(nb)
-    return nb.build()
+    return StudyNetwork(nb.build(), units)

@@ -25,14 +25,15 @@ from collections import namedtuple
 import numpy as np
 
 from zigrid_cli._numba import jit, jit_inline
+from zigrid_cli.machines.kernel import units_correct, units_predict
 
 #: Per-branch arrays. f, t: nodes, ground mapped to the extra node ``n`` (whose
 #: voltage stays 0), so the loops need no test for ground; wf, wt: terminal weights;
 #: g, a_tr, b_tr, a_be, b_be: companion coefficients (zero while a switch is open);
 #: e: series EMF at the current step (written by the sources stage, 0 elsewhere);
 #: i, u: current and element voltage at the last step; h: history work array;
-#: n_shunt: branches [0, n_shunt) are unit-weight shunts to ground (fewer operations).
-Branches = namedtuple("Branches", "f t wf wt g a_tr b_tr a_be b_be e i u h n_shunt")
+#: cls: boundaries of the branch classes (see network.merge.MergePlan.classes).
+Branches = namedtuple("Branches", "f t wf wt g a_tr b_tr a_be b_be e i u h cls")
 #: Sinusoidal EMFs: branch index and phasor parts, e(t) = ec cos(w t) - es sin(w t).
 Emfs = namedtuple("Emfs", "branch ec es")
 #: Switch poles. branch: the branch index; pending: 1 while an open-at-current-zero
@@ -41,8 +42,9 @@ Switches = namedtuple("Switches", "branch pending i_last fired")
 #: Block inverses (see network.factor.Factor); rhs, rhs_hist (the history part of
 #: rhs) and v have n + 1 entries (ground last); buf: work.
 Solve = namedtuple("Solve", "size inv_ptr inv set_ptr node_ptr nodes rhs rhs_hist v buf")
-#: Recorder: every-th step, rows of node voltages and chosen branch currents.
-Record = namedtuple("Record", "every t v i branches row")
+#: Recorder: every-th step, rows of node voltages, chosen branch currents and the
+#: states (ux) and algebraic values (ua) of the synchronous units.
+Record = namedtuple("Record", "every t v i branches ux ua row")
 
 STATUS_DONE, STATUS_SWITCH, STATUS_DIVERGED = 0, 1, 2
 
@@ -82,11 +84,7 @@ def _history(use_be, br, rhs_hist):
     b = br.b_be if use_be else br.b_tr
     f, t, wf, wt, i, u, h = br.f, br.t, br.wf, br.wt, br.i, br.u, br.h
     rhs_hist[:] = 0.0
-    for k in range(br.n_shunt):
-        hk = a[k] * i[k] + b[k] * u[k]
-        h[k] = hk
-        rhs_hist[f[k]] -= hk
-    for k in range(br.n_shunt, f.size):
+    for k in range(f.size):
         hk = a[k] * i[k] + b[k] * u[k]
         h[k] = hk
         rhs_hist[f[k]] -= wf[k] * hk
@@ -94,14 +92,15 @@ def _history(use_be, br, rhs_hist):
 
 
 @jit_inline
-def _substep(t_new, omega, next_be, br, emf, sol):
+def _substep(t_new, h_step, omega, next_be, br, emf, un, sol):
     """One solve at ``t_new``; leaves the history of the *next* (sub)step in place.
 
     ``sol.rhs_hist`` holds the history injection of this step on entry. The update
     loop computes the next history as it goes (one pass over the branches instead
-    of two), with the backward-Euler factors if ``next_be``.
+    of two), with the backward-Euler factors if ``next_be``. One loop per branch
+    class, each with only the operations its class needs.
     """
-    # 1. sources: their EMF enters as g e at their nodes
+    # 1. sources: their EMF enters as w g e at their nodes
     cw = np.cos(omega * t_new)
     sw = np.sin(omega * t_new)
     e, g, f, t, wf, wt = br.e, br.g, br.f, br.t, br.wf, br.wt
@@ -115,6 +114,7 @@ def _substep(t_new, omega, next_be, br, emf, sol):
         e[k] = ek
         rhs[f[k]] += wf[k] * g[k] * ek
         rhs[t[k]] += wt[k] * g[k] * ek
+    units_predict(t_new, h_step, omega, un, br, rhs)
     # 2. solve (the ground entry of v stays 0)
     _solve(sol)
     # 3. update, and the next step's history
@@ -122,8 +122,10 @@ def _substep(t_new, omega, next_be, br, emf, sol):
     i, u, h = br.i, br.u, br.h
     a = br.a_be if next_be else br.a_tr
     b = br.b_be if next_be else br.b_tr
-    rh[:] = 0.0
-    for k in range(br.n_shunt):
+    c0, c1, c2 = br.cls[0], br.cls[1], br.cls[2]
+    for n in range(rh.size):
+        rh[n] = 0.0
+    for k in range(c0):  # shunts with an EMF
         uk = v[f[k]] - e[k]
         ik = g[k] * uk + h[k]
         u[k] = uk
@@ -131,7 +133,24 @@ def _substep(t_new, omega, next_be, br, emf, sol):
         hk = a[k] * ik + b[k] * uk
         h[k] = hk
         rh[f[k]] -= hk
-    for k in range(br.n_shunt, f.size):
+    for k in range(c0, c1):  # shunts
+        uk = v[f[k]]
+        ik = g[k] * uk + h[k]
+        u[k] = uk
+        i[k] = ik
+        hk = a[k] * ik + b[k] * uk
+        h[k] = hk
+        rh[f[k]] -= hk
+    for k in range(c1, c2):  # series, weights (1, -1)
+        uk = v[f[k]] - v[t[k]]
+        ik = g[k] * uk + h[k]
+        u[k] = uk
+        i[k] = ik
+        hk = a[k] * ik + b[k] * uk
+        h[k] = hk
+        rh[f[k]] -= hk
+        rh[t[k]] += hk
+    for k in range(c2, f.size):  # anything else
         uk = wf[k] * v[f[k]] + wt[k] * v[t[k]] - e[k]
         ik = g[k] * uk + h[k]
         u[k] = uk
@@ -140,11 +159,15 @@ def _substep(t_new, omega, next_be, br, emf, sol):
         h[k] = hk
         rh[f[k]] -= wf[k] * hk
         rh[t[k]] -= wt[k] * hk
+    # 4. the units' states, with the currents and voltages just solved
+    units_correct(h_step, omega, un, br, v)
+    un.hp[0] = h_step
 
 
 @jit
-def advance(k0, n_steps, dt, omega, cda, vmax, br, emf, sw, sol, rec):
-    """Take up to ``n_steps`` steps from step index ``k0``.
+def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, sw, sol, rec):
+    """Take up to ``n_steps`` steps of ``dt`` from time ``t0`` (step count ``k0``, for
+    the output decimation).
 
     Returns ``(steps_taken, status, cda_left)``; status is STATUS_DONE,
     STATUS_SWITCH (a pole must open: refactorise, then call again) or
@@ -153,13 +176,13 @@ def advance(k0, n_steps, dt, omega, cda, vmax, br, emf, sw, sol, rec):
     # Coefficients may have changed since the last call (a switching): history afresh.
     _history(cda > 0, br, sol.rhs_hist)
     for s in range(n_steps):
-        k = k0 + s
+        t_end = t0 + (s + 1) * dt
         if cda > 0:
-            _substep((k + 0.5) * dt, omega, True, br, emf, sol)
+            _substep(t0 + (s + 0.5) * dt, 0.5 * dt, omega, True, br, emf, un, sol)
             cda -= 1
-            _substep((k + 1) * dt, omega, cda > 0, br, emf, sol)
+            _substep(t_end, 0.5 * dt, omega, cda > 0, br, emf, un, sol)
         else:
-            _substep((k + 1) * dt, omega, False, br, emf, sol)
+            _substep(t_end, dt, omega, False, br, emf, un, sol)
 
         fired = False
         for p in range(sw.branch.size):
@@ -170,21 +193,29 @@ def advance(k0, n_steps, dt, omega, cda, vmax, br, emf, sw, sol, rec):
                     fired = True
                 sw.i_last[p] = i_now
 
-        # Divergence: a node voltage not finite or beyond vmax (checked every step,
-        # so the last recorded row before the stop is still a valid one).
-        bad = False
+        # Divergence (a node voltage not finite or beyond vmax) is looked for at every
+        # recorded step and at the end of the block: a run that blows up is caught
+        # within one output interval and its last row shows it.
         v = sol.v
-        for n in range(v.size - 1):
-            if not (abs(v[n]) <= vmax):
-                bad = True
-        if (k + 1) % rec.every == 0 or bad:
+        record = (k0 + s + 1) % rec.every == 0
+        bad = False
+        if record or s == n_steps - 1 or fired:
+            for n in range(v.size - 1):
+                if not (abs(v[n]) <= vmax):
+                    bad = True
+        if record or bad:
             r = rec.row[0]
             if r < rec.t.size:
-                rec.t[r] = (k + 1) * dt
+                rec.t[r] = t_end
                 for n in range(v.size - 1):
                     rec.v[r, n] = v[n]
                 for q in range(rec.branches.size):
                     rec.i[r, q] = br.i[rec.branches[q]]
+                for m in range(un.X.shape[0]):
+                    for c in range(un.X.shape[1]):
+                        rec.ux[r, m, c] = un.X[m, c]
+                    for c in range(un.A.shape[1]):
+                        rec.ua[r, m, c] = un.A[m, c]
                 rec.row[0] = r + 1
         if bad:
             return s + 1, STATUS_DIVERGED, cda

@@ -5,24 +5,31 @@ Numerical choices made here:
 - Integration: trapezoidal rule (Dommel), fixed step ``dt``; the step after every
   topology change is two backward-Euler half steps (critical damping adjustment).
 - Start: ``"steady"`` sets every branch state from the discrete periodic steady state
-  (:mod:`zigrid_cli.network.phasor`), so a run with no event is flat from the first
-  step; ``"zero"`` starts de-energised, the sources switching on at t = 0 (the first
-  step is then damped as after any switching).
-- Topology: a factorisation is cached per switch state (a tuple of pole states),
-  so reclosing into a known state costs no inversion.
+  (:mod:`zigrid_cli.network.phasor`) and every unit at equilibrium with it, so a run
+  with no event is flat from the first step; ``"zero"`` starts de-energised, the
+  sources switching on at t = 0 (the first step is then damped as after any
+  switching).
+- Events at their exact time: :meth:`advance_to` a time between two steps takes one
+  shortened trapezoidal step to it (with its own factorisation), and the step grid
+  continues from there; times within 1e-9 dt of a step are on it.
+- Topology: a factorisation is cached per switch state (and step size), so
+  reclosing into a known state costs no inversion.
 - Work: parallel branches that are one companion branch are merged
   (:mod:`zigrid_cli.network.merge`); switches, sources and recorded branches stay apart.
-- Time: step ``k`` ends at ``t = k dt`` exactly (integer step count, no accumulated
-  sum), so the same input gives the same output bit for bit.
+- Time: ``t = t_base + k dt`` with an integer step count since the last shortened
+  step, never an accumulated sum, so the same input gives the same output bit for bit.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
 from zigrid_cli.errors import SimulationError
+from zigrid_cli.machines import layout as ML
+from zigrid_cli.machines.unit import SgUnit, init_units, pack_units
 from zigrid_cli.network.builder import Network
 from zigrid_cli.network.companion import coefficients
 from zigrid_cli.network.factor import Factor, factorise
@@ -34,6 +41,8 @@ from zigrid_cli.solver import kernel as K
 V_DIVERGED_PU = 10.0
 #: Steps per call of the compiled kernel when nothing else stops it earlier.
 BLOCK_STEPS = 200_000
+#: Event times closer than this fraction of a step to a step boundary are on it.
+ON_GRID = 1e-9
 
 
 class Simulation:
@@ -47,9 +56,11 @@ class Simulation:
         t_max: float,
         start: str = "steady",
         record_every: int = 1,
-        record_branches: list[str] | tuple[str, ...] = (),
+        record_branches: Sequence[str] = (),
         vmax: float = V_DIVERGED_PU,
         damp_switching: bool = True,
+        units: Sequence[SgUnit] = (),
+        s_base_mva: float = 100.0,
     ) -> None:
         if not dt > 0:
             raise ValueError("dt must be > 0")
@@ -59,30 +70,38 @@ class Simulation:
         self.vmax = vmax
         #: critical damping adjustment after topology changes (off only to show why it is on)
         self.damp_switching = damp_switching
-        self.k = 0
+        self.t_base = 0.0
+        self.k = 0  # steps since t_base
+        self.k_total = 0
         self.cda = 0
         self.status = "running"
-        self.coef_nominal = coefficients(net.kind, net.r, net.l, net.c, self.dt)
+        self.units = list(units)
         self.closed = net.switch_closed0.copy()
-        self._factors: dict[tuple[int, ...], Factor] = {}
+        self._factors: dict[tuple, Factor] = {}
+        self._coef_cache: dict[float, np.ndarray] = {}
+        self._watch: list[tuple[tuple[str, ...], Callable[[], None]]] = []
         n = net.n_nodes
         idx = np.array([net.branch(b) for b in record_branches], dtype=np.int64)
-        self.plan = plan_merge(net, self.coef_nominal, set(idx.tolist()), ground=n)
+        self.plan = plan_merge(net, self._nominal(self.dt), set(idx.tolist()), ground=n)
         cmap = self.plan.comp_of
-        coef = self._coef()
+        coef = self._coef(self.dt)
         ccoef = self.plan.coefficients(coef)
         nc = self.plan.n_comp
         self.br = K.Branches(
             self.plan.f, self.plan.t, self.plan.wf, self.plan.wt,
             ccoef[:, 0].copy(), ccoef[:, 1].copy(), ccoef[:, 2].copy(), ccoef[:, 3].copy(), ccoef[:, 4].copy(),
-            np.zeros(nc), np.zeros(nc), np.zeros(nc), np.zeros(nc), self.plan.n_shunt,
+            np.zeros(nc), np.zeros(nc), np.zeros(nc), np.zeros(nc), self.plan.classes,
         )
-        src_branches = np.flatnonzero(net.src >= 0)
-        phasors = net.emf[net.src[src_branches]]
-        self.emf = K.Emfs(cmap[src_branches], phasors.real.copy(), phasors.imag.copy())
-        self.br.e[cmap[src_branches]] = phasors.real  # e at t = 0
+        has = net.src >= 0
+        sine = np.flatnonzero(has & ~np.isin(net.src, np.flatnonzero(net.emf_driven)))
+        phasors = net.emf[net.src[sine]]
+        self.emf = K.Emfs(cmap[sine], phasors.real.copy(), phasors.imag.copy())
+        allsrc = np.flatnonzero(has)
+        self.br.e[cmap[allsrc]] = net.emf[net.src[allsrc]].real  # e at t = 0
         ns = net.switch_branch.size
         self.sw = K.Switches(cmap[net.switch_branch], np.zeros(ns, np.int64), np.zeros(ns), np.zeros(ns, np.int64))
+        self.un = pack_units(self.units, cmap, s_base_mva, self.dt)
+        self._unit_of_device = {f"UNIT {u.name}": m for m, u in enumerate(self.units)}
         self.v = np.zeros(n + 1)  # the last entry is ground
         if start == "steady":
             if self.omega == 0.0 and np.any(net.kind == 1):
@@ -91,34 +110,47 @@ class Simulation:
             self.br.i[:] = self.plan.sum_current(ss.i.real)
             self.br.u[:] = self.plan.element_voltage(ss.u.real)
             self.v[:n] = ss.v.real
+            init_units(self.units, self.un, [-ss.i[u.branches[0]] for u in self.units], [ss.v[u.nodes[0]] for u in self.units])
         elif start == "zero":
+            if self.units:
+                raise SimulationError("a de-energised start is for networks without units")
             self.cda = 1 if damp_switching else 0
         else:
             raise ValueError(f"start must be 'steady' or 'zero', got {start!r}")
         self.sw.i_last[:] = self.br.i[self.sw.branch]
 
         self.t_max = float(t_max)
-        rows = int(math.floor(t_max / self.dt / record_every + 1e-9)) + 1
+        rows = int(math.floor(t_max / self.dt / record_every + 1e-9)) + 2
         self._rec_names = list(record_branches)
+        nu = len(self.units)
         self.rec = K.Record(
             int(record_every), np.zeros(rows), np.zeros((rows, n)), np.zeros((rows, idx.size)), cmap[idx],
-            np.zeros(1, np.int64),
+            np.zeros((rows, nu, ML.N_STATE)), np.zeros((rows, nu, ML.N_ALG)), np.zeros(1, np.int64),
         )
         self.rec.v[0] = self.v[:n]
         self.rec.i[0] = self.br.i[cmap[idx]]
+        self.rec.ux[0] = self.un.X
+        self.rec.ua[0] = self.un.A
         self.rec.row[0] = 1
         self.events: list[tuple[float, str]] = []
-        self._refactor()
+        self._refactor(self.dt)
 
     # -- topology
-    def _coef(self) -> np.ndarray:
-        coef = self.coef_nominal.copy()
+    def _nominal(self, h: float) -> np.ndarray:
+        c = self._coef_cache.get(h)
+        if c is None:
+            c = coefficients(self.net.kind, self.net.r, self.net.l, self.net.c, h)
+            self._coef_cache[h] = c
+        return c
+
+    def _coef(self, h: float) -> np.ndarray:
+        coef = self._nominal(h).copy()
         coef[self.net.switch_branch[self.closed == 0]] = 0.0
         return coef
 
-    def _refactor(self) -> None:
-        key = tuple(int(x) for x in self.closed)
-        coef = self._coef()
+    def _refactor(self, h: float) -> None:
+        key = (h,) + tuple(int(x) for x in self.closed)
+        coef = self._coef(h)
         ccoef = self.plan.coefficients(coef)
         for col, arr in enumerate((self.br.g, self.br.a_tr, self.br.b_tr, self.br.a_be, self.br.b_be)):
             arr[:] = ccoef[:, col]
@@ -138,8 +170,30 @@ class Simulation:
         self.closed[poles] = closed
         if closed == 0:
             self.br.i[self.sw.branch[poles]] = 0.0
-        self._refactor()
+        self._refactor(self.dt)
         self.cda = 1 if self.damp_switching else 0
+        self._after_switching()
+
+    def _after_switching(self) -> None:
+        for dev, m in self._unit_of_device.items():
+            if self.un.A[m, ML.IN_SERVICE] and np.all(self.closed[self.net.devices[dev]] == 0):
+                self.un.A[m, ML.IN_SERVICE] = 0.0
+                self.events.append((self.time, f"{dev}: out of service"))
+        keep = []
+        for devices, action in self._watch:
+            if all(np.all(self.closed[self.net.devices[d]] == 0) for d in devices):
+                action()
+            else:
+                keep.append((devices, action))
+        self._watch = keep
+
+    def when_open(self, devices: Sequence[str], action: Callable[[], None]) -> None:
+        """Call ``action`` once every pole of ``devices`` is open (a fault's arc is
+        extinguished when the last breaker pole of its line opens)."""
+        for d in devices:
+            self._poles(d)
+        self._watch.append((tuple(devices), action))
+        self._after_switching()
 
     def _poles(self, device: str) -> np.ndarray:
         try:
@@ -159,6 +213,8 @@ class Simulation:
             live = poles[self.closed[poles] == 1]
             self.sw.pending[live] = 1
             self.sw.i_last[live] = self.br.i[self.sw.branch[live]]
+            if live.size == 0:
+                self._after_switching()
 
     def close(self, device: str) -> None:
         poles = self._poles(device)
@@ -169,29 +225,52 @@ class Simulation:
     # -- time
     @property
     def time(self) -> float:
-        return self.k * self.dt
+        return self.t_base + self.k * self.dt
 
-    def advance_to(self, t: float) -> None:
-        """Step until the step boundary nearest to ``t``."""
-        k_end = int(round(t / self.dt))
-        if k_end * self.dt > self.t_max * (1 + 1e-12) + 0.5 * self.dt:
-            raise ValueError(f"advance_to({t:g}) is past t_max = {self.t_max:g} s that the recorder was sized for")
-        while self.k < k_end and self.status == "running":
-            n = min(k_end - self.k, BLOCK_STEPS)
+    def _run(self, n: int, h: float) -> None:
+        """Up to ``n`` steps of ``h``, stopping to open poles that reached a zero."""
+        left = n
+        while left > 0 and self.status == "running":
+            t0 = self.t_base + self.k * self.dt if h == self.dt else self.time
             done, status, self.cda = K.advance(
-                self.k, n, self.dt, self.omega, self.cda, self.vmax, self.br, self.emf, self.sw, self.sol, self.rec
+                t0, self.k_total, min(left, BLOCK_STEPS), h, self.omega, self.cda, self.vmax,
+                self.br, self.emf, self.un, self.sw, self.sol, self.rec,
             )
-            self.k += done
+            left -= done
+            self.k_total += done
+            if h == self.dt:
+                self.k += done
             if status == K.STATUS_SWITCH:
                 fired = np.flatnonzero(self.sw.fired)
                 self.sw.fired[fired] = 0
                 self.sw.pending[fired] = 0
+                t_now = t0 + done * h
                 for p in fired:
                     name = self.net.branch_names[self.net.switch_branch[p]]
-                    self.events.append((self.time, f"{name}: pole open at current zero"))
+                    self.events.append((t_now, f"{name}: pole open at current zero"))
+                if h != self.dt:
+                    self.t_base, self.k = t_now, 0
                 self._set_poles(fired, 0)
+                if h != self.dt:
+                    return
             elif status == K.STATUS_DIVERGED:
                 self.status = "diverged"
+
+    def advance_to(self, t: float) -> None:
+        """Step to time ``t`` exactly (a shortened last step if it is off the grid)."""
+        if t > self.t_max * (1 + 1e-12) + ON_GRID * self.dt:
+            raise ValueError(f"advance_to({t:g}) is past t_max = {self.t_max:g} s that the recorder was sized for")
+        steps = (t - self.t_base) / self.dt
+        k_end = int(math.floor(steps + ON_GRID))
+        if k_end > self.k:
+            self._run(k_end - self.k, self.dt)
+        rest = t - self.time
+        if self.status == "running" and rest > ON_GRID * self.dt and self.k == k_end:
+            self._refactor(rest)
+            t_start = self.time
+            self._run(1, rest)
+            self.t_base, self.k = t_start + rest, 0
+            self._refactor(self.dt)
 
     # -- results
     @property
@@ -211,6 +290,14 @@ class Simulation:
     def branch_i(self, name: str) -> np.ndarray:
         """Recorded current of a branch named in ``record_branches``."""
         return self.rec.i[: self.n_rows, self._rec_names.index(name)]
+
+    def unit_state(self, name: str, col: int) -> np.ndarray:
+        m = [u.name for u in self.units].index(name)
+        return self.rec.ux[: self.n_rows, m, col]
+
+    def unit_alg(self, name: str, col: int) -> np.ndarray:
+        m = [u.name for u in self.units].index(name)
+        return self.rec.ua[: self.n_rows, m, col]
 
     def _own(self, k: int) -> int:
         c = int(self.plan.comp_of[k])

@@ -1,0 +1,61 @@
+"""IEEE Type 1 (DC1A) exciter, Sauer & Pai (1998) sec. 4, with a voltage transducer lag.
+
+Per unit; ``V_t`` the terminal voltage magnitude::
+
+    T_R dV_m/dt  = V_t - V_m
+    T_E dEfd/dt  = -(K_E + S_E(Efd)) Efd + V_R,        S_E = A exp(B Efd)
+    T_A dV_R/dt  = -V_R + K_A R_F - (K_A K_F / T_F) Efd + K_A (V_ref - V_m),   V_R in [V_Rmin, V_Rmax]
+    T_F dR_F/dt  = -R_F + (K_F / T_F) Efd
+
+Initialised at equilibrium: V_R = (K_E + S_E) Efd, R_F = K_F Efd / T_F,
+V_ref = V_t + V_R / K_A.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from zigrid_cli.machines import layout as L
+
+
+class Saturation(BaseModel):
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    a: float = Field(ge=0)
+    b: float = Field(ge=0)
+
+
+class Ieeet1Params(BaseModel):
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    model: Literal["ieeet1"] = "ieeet1"
+    ka: float = Field(gt=0)
+    ta_s: float = Field(gt=0)
+    ke: float
+    te_s: float = Field(gt=0)
+    kf: float = Field(ge=0)
+    tf_s: float = Field(gt=0)
+    tr_s: float = Field(default=0.0, ge=0)
+    vr_max_pu: float
+    vr_min_pu: float
+    saturation: Saturation | None = None
+
+    def se(self, efd: float) -> float:
+        return 0.0 if self.saturation is None else self.saturation.a * math.exp(self.saturation.b * efd)
+
+    def pack(self, row: np.ndarray) -> None:
+        row[L.EXC_ON] = 1.0
+        row[L.KA], row[L.TA], row[L.KE], row[L.TE] = self.ka, self.ta_s, self.ke, self.te_s
+        row[L.KF], row[L.TF], row[L.TR] = self.kf, self.tf_s, self.tr_s
+        row[L.VRMAX], row[L.VRMIN] = self.vr_max_pu, self.vr_min_pu
+        row[L.SEA] = 0.0 if self.saturation is None else self.saturation.a
+        row[L.SEB] = 0.0 if self.saturation is None else self.saturation.b
+
+    def init_states(self, efd: float, vt: float, x: np.ndarray, row: np.ndarray) -> None:
+        x[L.EFD] = efd
+        x[L.VM] = vt
+        x[L.VR] = (self.ke + self.se(efd)) * efd
+        x[L.RF] = self.kf / self.tf_s * efd
+        row[L.VREF] = vt + x[L.VR] / self.ka

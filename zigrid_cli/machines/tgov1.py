@@ -1,0 +1,46 @@
+"""TGOV1 steam-turbine governor (PSS/E), per unit on the machine rating.
+
+::
+
+    T_1 dx_1/dt = P_ref - (w - 1)/R - x_1,   x_1 in [V_min, V_max]   (valve, non-windup)
+    T_3 dx_2/dt = (1 - T_2/T_3) x_1 - x_2
+    T_m = (T_2/T_3) x_1 + x_2 - D_t (w - 1)
+
+The output is the mechanical torque (as ANDES and PSS/E use it). Packed on the
+system base: R_sys = R S_base/S_rating, limits and D_t times S_rating/S_base.
+There is no secondary (AGC) loop: after a load step the frequency stays low.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from zigrid_cli.machines import layout as L
+
+
+class Tgov1Params(BaseModel):
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    model: Literal["tgov1"] = "tgov1"
+    r_pu: float = Field(gt=0, description="droop, pu speed per pu power on the rating")
+    t1_s: float = Field(gt=0)
+    t2_s: float = Field(ge=0)
+    t3_s: float = Field(gt=0)
+    dt_pu: float = Field(default=0.0, ge=0)
+    v_max_pu: float
+    v_min_pu: float
+
+    def pack(self, row: np.ndarray, rating_mva: float, s_base_mva: float) -> None:
+        k = rating_mva / s_base_mva
+        row[L.GOV_ON] = 1.0
+        row[L.GR] = self.r_pu / k
+        row[L.GT1], row[L.GT2], row[L.GT3] = self.t1_s, self.t2_s, self.t3_s
+        row[L.GDT] = self.dt_pu * k
+        row[L.GVMAX], row[L.GVMIN] = self.v_max_pu * k, self.v_min_pu * k
+
+    def init_states(self, tm: float, x: np.ndarray, row: np.ndarray) -> None:
+        x[L.GX1] = tm
+        x[L.GX2] = (1.0 - self.t2_s / self.t3_s) * tm
+        row[L.PREF] = tm

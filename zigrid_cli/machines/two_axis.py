@@ -1,0 +1,62 @@
+"""Two-axis synchronous machine (fourth order), Sauer & Pai (1998) sec. 3.
+
+Per unit on the system base::
+
+    T'd0 dE'q/dt = -E'q - (Xd - X'd) i_d + Efd
+    T'q0 dE'd/dt = -E'd + (Xq - X'q) i_q
+    psi_d = -X'd i_d + E'q,   psi_q = -X'q i_q - E'd,   T_e = psi_d i_q - psi_q i_d
+    d delta/dt = w_b (w - 1),  2H dw/dt = T_m - T_e - D (w - 1)
+
+EMT interface: the network branch has X_int = X'd; the transient saliency
+(X'q - X'd) i_q enters the q-axis flux behind it with i_q extrapolated from the two
+previous steps (an explicit compensation, accurate to O(dt^2), no iteration).
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from zigrid_cli.machines import layout as L
+
+
+class TwoAxisParams(BaseModel):
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    model: Literal["two_axis"] = "two_axis"
+    h_s: float = Field(gt=0)
+    d_pu: float = Field(default=0.0, ge=0)
+    ra_pu: float = Field(default=0.0, ge=0)
+    xd_pu: float = Field(gt=0)
+    xq_pu: float = Field(gt=0)
+    xd1_pu: float = Field(gt=0)
+    xq1_pu: float = Field(gt=0)
+    xl_pu: float = Field(default=0.0, ge=0, description="unused by the model; kept for data sets")
+    td10_s: float = Field(gt=0)
+    tq10_s: float = Field(gt=0)
+
+    @model_validator(mode="after")
+    def _ordering(self) -> "TwoAxisParams":
+        if not (self.xd_pu >= self.xd1_pu and self.xq_pu >= self.xq1_pu):
+            raise ValueError("need Xd >= X'd and Xq >= X'q")
+        return self
+
+    @property
+    def x_interface_pu(self) -> float:
+        return self.xd1_pu
+
+    def pack(self, row: np.ndarray) -> None:
+        row[L.MODEL] = L.MODEL_TWO_AXIS
+        row[L.H], row[L.D], row[L.RA] = self.h_s, self.d_pu, self.ra_pu
+        row[L.XD], row[L.XQ], row[L.XD1], row[L.XQ1] = self.xd_pu, self.xq_pu, self.xd1_pu, self.xq1_pu
+        row[L.XD2], row[L.XQ2], row[L.XL] = self.xd1_pu, self.xq1_pu, self.xl_pu
+        row[L.TD10], row[L.TQ10], row[L.TD20], row[L.TQ20] = self.td10_s, self.tq10_s, 1.0, 1.0
+        row[L.XINT] = self.x_interface_pu
+
+    def init_states(self, i_dq: complex, x: np.ndarray) -> float:
+        i_d, i_q = i_dq.real, i_dq.imag
+        x[L.ED1] = (self.xq_pu - self.xq1_pu) * i_q
+        x[L.PSI1D] = 0.0
+        x[L.PSI2Q] = 0.0
+        return x[L.EQ1] + (self.xd_pu - self.xd1_pu) * i_d

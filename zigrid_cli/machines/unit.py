@@ -1,0 +1,133 @@
+"""A synchronous generating unit: machine model + exciter + governor, and its
+network interface (an R-L branch per phase behind the EMF the kernel writes).
+
+Initialisation from the steady state of the discretised network: with the EMF
+phasor ``E''`` the network was solved with and the unit's current ``I`` (out of
+the machine) and terminal voltage ``V`` from that solution,
+
+    q axis:  delta = angle(E'' + j (Xq - X_int) I)          (= angle(V + (R_a + j Xq) I))
+    dq:      x_dq = x exp(-j (delta - pi/2))
+    rotor:   psi''_d = Im(e''_dq), E'q from it, then each model's equilibrium
+    torque:  T_m = T_e = Re(E'' conj(I))  (power behind X_int), w = 1
+
+which makes every derivative zero and reproduces ``E''`` exactly, so the run is
+flat from the first step.
+"""
+
+from __future__ import annotations
+
+import cmath
+import math
+from dataclasses import dataclass
+from typing import Annotated, Union
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from zigrid_cli.errors import SimulationError
+from zigrid_cli.machines import layout as L
+from zigrid_cli.machines.genrou import GenrouParams
+from zigrid_cli.machines.ieeet1 import Ieeet1Params
+from zigrid_cli.machines.kernel import Units
+from zigrid_cli.machines.tgov1 import Tgov1Params
+from zigrid_cli.machines.two_axis import TwoAxisParams
+from zigrid_cli.network.builder import PHASES, NetworkBuilder
+
+#: Machine models, by the ``model:`` key of their parameter block.
+MACHINE_MODELS = (GenrouParams, TwoAxisParams)
+MachineParams = Annotated[Union[GenrouParams, TwoAxisParams], Field(discriminator="model")]
+
+
+class SgParams(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    machine: MachineParams
+    exciter: Ieeet1Params | None = None
+    governor: Tgov1Params | None = None
+
+
+@dataclass(frozen=True)
+class SgUnit:
+    """One synchronous unit placed in a network."""
+
+    name: str
+    bus: int
+    rating_mva: float
+    params: SgParams
+    branches: tuple[int, int, int]  # original branch indices of the phases
+    nodes: tuple[int, int, int]
+    emf: complex  # E'' phasor the network was built with
+
+    @staticmethod
+    def build(
+        nb: NetworkBuilder, name: str, bus: int, rating_mva: float, params: SgParams, emf: complex
+    ) -> "SgUnit":
+        """Add the interface branches (switchable: the unit breaker) to a network."""
+        wb = 2 * math.pi * nb.frequency_hz
+        m = params.machine
+        nodes = nb.bus_nodes[bus]
+        a = cmath.exp(-2j * math.pi / 3)
+        ks = []
+        for p, ph in enumerate(PHASES):
+            k = nb.series_rl(
+                nodes[p], -1, m.ra_pu, m.x_interface_pu / wb, name=f"{name}.{ph}", group=name,
+                emf=emf * a**p, driven=True,
+            )
+            nb.make_switch(k, True, f"UNIT {name}")
+            ks.append(k)
+        return SgUnit(name, bus, rating_mva, params, tuple(ks), nodes, emf)  # type: ignore[arg-type]
+
+
+def pack_units(units: list[SgUnit], comp_of: np.ndarray, s_base_mva: float, dt: float) -> Units:
+    n = len(units)
+    P = np.zeros((n, L.N_PAR))
+    for m, u in enumerate(units):
+        u.params.machine.pack(P[m])
+        if u.params.exciter is not None:
+            u.params.exciter.pack(P[m])
+        if u.params.governor is not None:
+            u.params.governor.pack(P[m], u.rating_mva, s_base_mva)
+    br = np.array([[comp_of[k] for k in u.branches] for u in units], dtype=np.int64).reshape(n, 3)
+    node = np.array([list(u.nodes) for u in units], dtype=np.int64).reshape(n, 3)
+    A = np.zeros((n, L.N_ALG))
+    A[:, L.IN_SERVICE] = 1.0
+    z = lambda: np.zeros((n, L.N_STATE))  # noqa: E731
+    return Units(P, z(), z(), z(), z(), z(), A, br, node, np.array([dt]))
+
+
+def init_units(units: list[SgUnit], un: Units, i_gen: list[complex], v: list[complex]) -> None:
+    """Set every state at equilibrium from the steady-state phasors (see module doc)."""
+    for m, u in enumerate(units):
+        mp = u.params.machine
+        x = un.X[m]
+        row = un.P[m]
+        I, V, E = i_gen[m], v[m], u.emf
+        delta = cmath.phase(E + 1j * (mp.xq_pu - mp.x_interface_pu) * I)
+        rot = cmath.exp(-1j * (delta - math.pi / 2))
+        i_dq, e_dq = I * rot, E * rot
+        x[L.DELTA] = delta
+        x[L.OMEGA] = 1.0
+        if isinstance(mp, GenrouParams):
+            x[L.EQ1] = e_dq.imag + (mp.xd1_pu - mp.xd2_pu) * i_dq.real
+        else:
+            x[L.EQ1] = e_dq.imag
+        efd = mp.init_states(i_dq, x)
+        tm = (E * I.conjugate()).real  # = T_e at w = 1 (the damping term is zero)
+        vt = abs(V)
+        if u.params.exciter is not None:
+            u.params.exciter.init_states(efd, vt, x, row)
+        else:
+            x[L.EFD] = efd
+        if u.params.governor is not None:
+            g = u.params.governor
+            lo, hi = row[L.GVMIN], row[L.GVMAX]
+            if not lo <= tm <= hi:
+                raise SimulationError(f"unit {u.name}: initial mechanical power {tm:.3f} pu is outside the governor limits [{lo:.3f}, {hi:.3f}]")
+            g.init_states(tm, x, row)
+        else:
+            row[L.PREF] = tm
+        un.A[m, L.ID] = i_dq.real
+        un.A[m, L.IQ] = un.A[m, L.IQ_PREV] = i_dq.imag
+        un.A[m, L.VT] = vt
+        un.A[m, L.TE_] = un.A[m, L.TM] = tm
+        un.A[m, L.PE] = (V * I.conjugate()).real
+        un.A[m, L.QE] = (V * I.conjugate()).imag
