@@ -112,7 +112,7 @@ def test_units_file_must_cover_the_grid(tmp_path, monkeypatch, ieee9):
     from zigrid_cli.grid.units import load_unit_params
 
     (tmp_path / "units").mkdir()
-    (tmp_path / "units" / "ieee9.yaml").write_text("G1:\n  source: {x_pu: 0.06}\nG2:\n  source: {x_pu: 0.1}\n")
+    (tmp_path / "units" / "ieee9.yaml").write_text("G1:\n  rating_mva: 247.5\n  source: {x_pu: 0.06}\nG2:\n  rating_mva: 192\n  source: {x_pu: 0.1}\n")
     monkeypatch.setenv("ZIGRID_CONFIGS", str(tmp_path))
     with pytest.raises(InputError, match="no parameter set for unit G3"):
         load_unit_params(ieee9)
