@@ -22,3 +22,8 @@ def ieee9_pf(ieee9):
 @pytest.fixture(scope="session")
 def ieee9_sources():
     return {k: v.source for k, v in load_unit_params("ieee9").items()}
+
+
+@pytest.fixture(scope="session")
+def ieee9_params(ieee9):
+    return load_unit_params(ieee9)

@@ -179,13 +179,11 @@ class Simulation:
             if self.un.A[m, ML.IN_SERVICE] and np.all(self.closed[self.net.devices[dev]] == 0):
                 self.un.A[m, ML.IN_SERVICE] = 0.0
                 self.events.append((self.time, f"{dev}: out of service"))
-        keep = []
-        for devices, action in self._watch:
-            if all(np.all(self.closed[self.net.devices[d]] == 0) for d in devices):
-                action()
-            else:
-                keep.append((devices, action))
-        self._watch = keep
+        ready = [w for w in self._watch if all(np.all(self.closed[self.net.devices[d]] == 0) for d in w[0])]
+        # Taken off the list before they run: an action may switch again.
+        self._watch = [w for w in self._watch if w not in ready]
+        for _, action in ready:
+            action()
 
     def when_open(self, devices: Sequence[str], action: Callable[[], None]) -> None:
         """Call ``action`` once every pole of ``devices`` is open (a fault's arc is

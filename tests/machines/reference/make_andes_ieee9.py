@@ -18,10 +18,12 @@ simulations, and writes
 
 CSV columns: time_s, G1_speed_pu, G2_speed_pu, G3_speed_pu, coi_freq_hz,
 bus5_v_pu, bus8_v_pu, sampled every 0.01 s from 0 to 15 s (1501 rows).
-The integration step is 1/600 s, so every sample lies on a solver point; at
-t = 1.00 s (the event instant ANDES stores both the pre- and post-event
-point) the CSV holds the PRE-event value (left limit); the first post-event
-value is at 1.01 s.
+The integration step is 1/600 s. Up to 1.00 s the samples are solver points;
+the 1.00-s row is the PRE-event value (left limit); the first post-event row
+is 1.01 s. After the event ANDES's solver points are offset by 1e-4 s from
+the 0.01-s grid, so those rows are linear interpolations between the two
+neighbouring solver points (see ``sample``). Nadir and t_nadir in the summary
+come from the full-resolution solution, not from the CSV.
 
 ANDES version: written and run with ANDES 2.0.0 (the version actually used is
 recorded in andes_summary.json).
@@ -34,7 +36,8 @@ How to re-run
 All paths are relative to this file. ANDES is started with
 ``default_config=True`` (no ~/.andes/andes.rc is read); every configuration
 value that matters is written into the JSON ``_config`` block and is also set
-and asserted in code below. Runtime: about a minute.
+and asserted in code below. Runtime: about 4 minutes on 2 cores (the two
+120-s droop-check runs take most of it).
 
 Modelling choices and conversions
 ---------------------------------
@@ -103,7 +106,9 @@ Events (t = 1.0 s) and integration
   * TDS: implicit trapezoidal rule, fixed step (fixt = 1) h = 1/600 s,
     tf = 15 s, Newton tolerance 1e-6, shrinkt = 0 (no step shrinking: a
     non-converged step is an error). The stored time vector is checked to be
-    uniform 1/600 s apart from ANDES's own event sub-steps (points at
+    uniform 1/600 s apart from ANDES's own event sub-steps (halving h to
+    1/1200 s, checked by hand, moves the nadirs by < 1e-6 Hz and t_nadir by
+    < 1 ms) (points at
     t_e - 1e-4, t_e, t_e + 1e-4; after the event the points are
     t_e + 1e-4 + k h, so the 0.01-s CSV samples after 1.0 s are linear
     interpolations between neighbouring solver points; see ``sample``).
@@ -118,14 +123,26 @@ COI frequency
     pre-event sample, all three units). Nadir and its time are taken from the
     full-resolution (1/600 s) solution over t in [1, 15] s; f(10 s) is the
     solver value at 10.0 s.
-Droop check (load step)
-  * The 15-s case is re-run to 120 s (same case, same step) only for the
-    check. At steady state (D = 0, no load frequency dependence) the total
-    electrical load change equals the total mechanical power change and
-    dw = -dPm / sum(Tn_i / (R_i * 100)) = -dPm / 113.5. The check reports dw
-    from the simulation at 15 s and at 120 s, dPm measured (sum of TGOV1 pout
-    changes), the prediction from dPm, and the prediction from the nominal
-    0.9 pu step times the voltage-squared factor of the added shunts.
+Droop check (both cases)
+  * Each case is re-run to 120 s (same case file, same step) only for the
+    check; the CSVs come from the 15-s runs. At steady state (D = 0, no load
+    frequency dependence) dw = -dPm / sum(Tn_i / (R_i * 100)) over the units
+    in service (113.5 for all three, 87.9 for G1 + G2). The summary gives, at
+    15, 30, 60 and 120 s, dw simulated, dPm measured (sum of TGOV1 pout
+    changes) with its prediction, and the 'nominal' prediction from the added
+    shunt power 0.30 (V/V_pf)^2 summed (load step) or 0.85 pu (trip). The
+    nominal one is off by the change of the base constant-Z loads (voltages
+    sag with the proportional IEEET1 regulators) and of the losses, which
+    are also reported.
+ANDES conventions worth knowing when comparing with an EMT model
+  * GENROU is used with ANDES's stator flux equations psi_d = vq,
+    psi_q = -vd (no stator transients, no speed factor), so te = Pe and the
+    swing equation is M dw/dt = tm - te with tm the TGOV1 output: mechanical
+    power and torque are the same pu quantity (no P = T w). The network is at
+    nominal frequency (reactances do not change with speed).
+  * A tripped GENROU keeps its states frozen (ue = 0): G3_speed_pu in
+    andes_trip_g3.csv stays at its pre-trip value 1.0 after 1.0 s and means
+    nothing.
 """
 
 import json
@@ -609,39 +626,74 @@ def main():
         print(f'{case}: nadir {res["coi_nadir_hz"]:.5f} Hz at {res["t_nadir_s"]:.4f} s, '
               f'f(10 s) {res["coi_freq_at_10s_hz"]:.5f} Hz')
 
-    # ---------------- droop check: load step to T_DROOP -----------------
-    ss = load(os.path.join(HERE, 'andes_ieee9_loadstep.json'), tf=T_DROOP)
+    # ---------------- droop checks: both cases re-run to T_DROOP ------------
+    for case in ('loadstep', 'trip_g3'):
+        out = droop_check(case, vpf)
+        summary['cases'][case]['droop_check'] = out
+        for k in (f't={T_FINAL:g}s', f't={T_DROOP:g}s'):
+            d = out[k]
+            print(f'{case} droop {k}: dw_sim {d["dw_sim_pu"]:.6f} pu, '
+                  f'pred(dPm) {d["dw_pred_from_dPm_pu"]:.6f}, '
+                  f'pred(nominal) {d["dw_pred_nominal_pu"]:.6f}')
+    order = ['description', 'andes_version', 'python', 'integration', 'csv_note',
+             'powerflow', 'cases', 'exciter_saturation_fit']
+    summary = {k: summary[k] for k in order}
+    with open(os.path.join(HERE, 'andes_summary.json'), 'w') as fh:
+        json.dump(summary, fh, indent=2)
+
+
+def droop_check(case, vpf):
+    """Re-run a case to T_DROOP and compare dw with the governor droop.
+
+    Steady state (D = 0, loads without frequency dependence, network at
+    nominal frequency): sum of dPm over the units in service = the change of
+    total electrical load + losses, and every in-service governor sits at
+    dPm_i = -dw / R_i (R_i on 100 MVA), so dw = -dPm / sum(Tn_i / (R_i 100)).
+    'nominal' predictions: load step dP = sum 0.30 (V/V_pf)^2 of the added
+    shunts; trip dP = 0.85 pu (G3's pre-trip output).
+    """
+    units = (1, 2, 3) if case == 'loadstep' else (1, 2)
+    ss = load(os.path.join(HERE, f'andes_ieee9_{case}.json'), tf=T_DROOP)
     run_pf(ss)
     ts = run_tds(ss, tf=T_DROOP)
-    tm_idx = gen_rows(ss, 'TGOV1', [1, 2, 3], 'pout')  # algebraic
     t, w, v = extract(ss, ts)
     assert abs(t[-1] - T_DROOP) < 1e-9, t[-1]
     y = ts.y
-    pm0 = float(y[0, tm_idx].sum())
-    gain = sum(RATING[g] / (GOV['R'] * S_BASE) for g in (1, 2, 3))
-    out = dict(sum_gain_pu_per_pu=gain, tf_s=T_DROOP)
+    tm_all = gen_rows(ss, 'TGOV1', [1, 2, 3], 'pout')
+    tm_in = gen_rows(ss, 'TGOV1', list(units), 'pout')
+    pm0_in = float(y[0, tm_in].sum())
+    pm0_all = float(y[0, tm_all].sum())
+    gain = sum(RATING[g] / (GOV['R'] * S_BASE) for g in units)
+    H = np.array([MACHINES[g][0] for g in units])
+    wi = [(1, 2, 3).index(g) for g in units]
+    out = dict(units_in_service=[f'G{g}' for g in units], sum_gain_pu_per_pu=gain,
+               tf_s=T_DROOP)
     for tq in (T_FINAL, 30.0, 60.0, T_DROOP):
         k = int(np.argmin(np.abs(t - tq)))
-        dpm = float(y[k, tm_idx].sum()) - pm0
-        w_coi = float(np.dot([MACHINES[g][0] for g in (1, 2, 3)], w[k]) /
-                      sum(MACHINES[g][0] for g in (1, 2, 3)))
-        vr2 = 0.0
-        for b in STEP_BUSES:
-            col = int(ss.Bus.v.a[ss.Bus.idx.v.index(b)])
-            vr2 += 0.30 * (float(y[k, col]) / vpf[b]) ** 2
-        out[f't={tq:g}s'] = dict(
-            dw_sim_pu=w_coi - 1.0, df_sim_hz=(w_coi - 1.0) * F_N,
-            spread_of_unit_speeds_pu=float(w[k].max() - w[k].min()),
-            dPm_measured_pu=dpm, dw_pred_from_dPm_pu=-dpm / gain,
-            added_shunt_P_pu=vr2, dw_pred_from_0p9xV2_pu=-vr2 / gain,
-            ratio_sim_over_pred_dPm=(w_coi - 1.0) / (-dpm / gain))
-    summary['cases']['loadstep']['droop_check'] = out
-    with open(os.path.join(HERE, 'andes_summary.json'), 'w') as fh:
-        json.dump(summary, fh, indent=2)
-    for k in (f't={T_FINAL:g}s', f't={T_DROOP:g}s'):
-        d = out[k]
-        print(f'droop {k}: dw_sim {d["dw_sim_pu"]:.6f}, pred(dPm) {d["dw_pred_from_dPm_pu"]:.6f}, '
-              f'pred(0.9V2) {d["dw_pred_from_0p9xV2_pu"]:.6f}')
+        w_coi = float(np.dot(H, w[k, wi]) / H.sum())
+        dpm_in = float(y[k, tm_in].sum()) - pm0_in
+        dpm_total = float(y[k, tm_all].sum()) - pm0_all  # = dPe of all loads + losses
+        dbase = 0.0
+        for bb, p0, _ in LOADS:
+            col = int(ss.Bus.v.a[ss.Bus.idx.v.index(bb)])
+            dbase += p0 * ((float(y[k, col]) / vpf[bb]) ** 2 - 1.0)
+        d = dict(dw_sim_pu=w_coi - 1.0, df_sim_hz=(w_coi - 1.0) * F_N,
+                 spread_of_unit_speeds_pu=float(w[k, wi].max() - w[k, wi].min()),
+                 dPm_in_service_pu=dpm_in, dw_pred_from_dPm_pu=-dpm_in / gain,
+                 ratio_sim_over_pred_dPm=(w_coi - 1.0) / (-dpm_in / gain),
+                 dP_base_constZ_loads_pu=dbase)
+        if case == 'loadstep':
+            added = 0.0
+            for bb in STEP_BUSES:
+                col = int(ss.Bus.v.a[ss.Bus.idx.v.index(bb)])
+                added += LOAD_STEP_P * (float(y[k, col]) / vpf[bb]) ** 2
+            d.update(added_shunt_P_pu=added, dw_pred_nominal_pu=-added / gain,
+                     dP_losses_pu=dpm_total - added - dbase)
+        else:
+            d.update(tripped_P_pu=0.85, dw_pred_nominal_pu=-0.85 / gain,
+                     dP_losses_pu=dpm_total - dbase)
+        out[f't={tq:g}s'] = d
+    return out
 
 
 if __name__ == '__main__':

@@ -1,0 +1,75 @@
+"""One study: a grid at its power flow, the units' models, a list of events, a run.
+
+The core of ``zigrid run``: power flow -> network with the devices the events need
+-> steady-state start -> the events' actions at their exact times -> the verdict.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from zigrid_cli.grid.model import Grid
+from zigrid_cli.grid.units import UnitParams
+from zigrid_cli.powerflow.newton import PowerFlowResult, solve_power_flow
+from zigrid_cli.solver.events import Event, NetworkNeeds
+from zigrid_cli.solver.grid_network import StudyNetwork, build_study_network
+from zigrid_cli.solver.simulation import Simulation
+from zigrid_cli.solver.verdict import Verdict, judge
+
+
+@dataclass
+class StudyResult:
+    grid: Grid
+    pf: PowerFlowResult
+    study: StudyNetwork
+    sim: Simulation
+    verdict: Verdict
+    applied: list[tuple[float, str]]
+
+
+def run_study(
+    grid: Grid,
+    params: dict[str, UnitParams],
+    kinds: dict[str, str],
+    events: Sequence[Event],
+    *,
+    t_end: float,
+    dt: float,
+    output_dt: float = 1e-3,
+    record_branches: Sequence[str] = (),
+) -> StudyResult:
+    pf = solve_power_flow(grid)
+    req = NetworkNeeds()
+    for ev in events:
+        ev.needs(grid, req)
+    study = build_study_network(
+        grid, pf, params, kinds,
+        line_breakers=tuple(sorted(req.line_breakers)), faults=tuple(req.faults), load_steps=tuple(req.load_steps),
+    )
+    every = max(1, int(round(output_dt / dt)))
+    sim = Simulation(study.net, dt, t_max=t_end, record_every=every, units=study.units,
+                     s_base_mva=grid.s_base_mva, record_branches=record_branches)
+    actions = sorted((a for ev in events for a in ev.actions(grid)), key=lambda a: a[0])
+    applied: list[tuple[float, str]] = []
+    for t, label, fn in actions:
+        if t > t_end:
+            continue
+        sim.advance_to(t)
+        if sim.status != "running":
+            break
+        fn(sim)
+        applied.append((sim.time, label))
+    if sim.status == "running":
+        sim.advance_to(t_end)
+    t_first = actions[0][0] if actions else 0.0
+    return StudyResult(grid, pf, study, sim, judge(sim, grid, t_first), applied)
+
+
+def coi_frequency_hz(sim: Simulation, grid: Grid) -> np.ndarray:
+    """Inertia-weighted mean of the in-service units' speeds, Hz (see verdict)."""
+    from zigrid_cli.solver.verdict import coi
+
+    return coi(sim, grid)[0]

@@ -1,0 +1,84 @@
+"""Did the grid survive? Loss of synchronism, frequency, voltage.
+
+- System frequency: the inertia-weighted mean of the in-service units' rotor
+  speeds (centre of inertia, COI), ``f_coi = f_n sum(H_i w_i) / sum(H_i)``; the COI
+  angle likewise.
+- Loss of synchronism: an in-service machine's rotor angle more than 180 degrees
+  from the COI angle of its island (the machines here never island from each
+  other, so one COI).
+- Frequency: the mean of the last 0.5 s outside 57-63 Hz.
+- Voltage collapse: a bus whose positive-sequence RMS voltage averaged over the
+  last 0.5 s is below 0.5 pu (the paper counts an island at 0.52 pu as surviving).
+- Divergence (a node voltage beyond 10 pu or not finite) is a failure of its own.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from zigrid_cli.grid.model import Grid
+from zigrid_cli.machines import layout as L
+from zigrid_cli.solver.measure import positive_sequence
+
+F_MIN_HZ, F_MAX_HZ = 57.0, 63.0
+V_COLLAPSE_PU = 0.5
+WINDOW_S = 0.5
+
+
+@dataclass
+class Verdict:
+    survived: bool
+    reasons: list[str] = field(default_factory=list)
+    max_angle_from_coi_deg: float = 0.0
+    freq_final_hz: float = float("nan")
+
+    @property
+    def reason(self) -> str:
+        return "; ".join(self.reasons) if self.reasons else "stable"
+
+
+def coi(sim, grid: Grid) -> tuple[np.ndarray, np.ndarray]:
+    """COI frequency (Hz) and angle (rad) at each recorded row, in-service units only."""
+    ua, ux = sim.rec.ua[: sim.n_rows], sim.rec.ux[: sim.n_rows]
+    if not sim.units:
+        n = sim.n_rows
+        return np.full(n, grid.frequency_hz), np.zeros(n)
+    H = np.array([u.params.machine.h_s for u in sim.units])
+    on = ua[:, :, L.IN_SERVICE] > 0
+    w = np.where(on, H[None, :], 0.0)
+    wsum = np.maximum(w.sum(axis=1), 1e-300)
+    f = grid.frequency_hz * (w * ux[:, :, L.OMEGA]).sum(axis=1) / wsum
+    ang = (w * ux[:, :, L.DELTA]).sum(axis=1) / wsum
+    return f, ang
+
+
+def judge(sim, grid: Grid, t_first_event: float) -> Verdict:
+    v = Verdict(survived=True)
+    if sim.status == "diverged":
+        v.survived = False
+        v.reasons.append(f"diverged at t = {sim.time:.4f} s")
+        return v
+    t = sim.t()
+    f, ang = coi(sim, grid)
+    last = t >= t[-1] - WINDOW_S
+    v.freq_final_hz = float(np.mean(f[last]))
+    if sim.units:
+        ua, ux = sim.rec.ua[: sim.n_rows], sim.rec.ux[: sim.n_rows]
+        on = ua[:, :, L.IN_SERVICE] > 0
+        dev = np.where(on, np.abs(ux[:, :, L.DELTA] - ang[:, None]), 0.0)
+        v.max_angle_from_coi_deg = float(np.degrees(dev.max()))
+        if v.max_angle_from_coi_deg > 180.0:
+            k, m = np.unravel_index(np.argmax(dev), dev.shape)
+            v.survived = False
+            v.reasons.append(f"loss of synchronism: {sim.units[m].name} {np.degrees(dev[k, m]):.0f} deg from the COI at t = {t[k]:.3f} s")
+    if not F_MIN_HZ <= v.freq_final_hz <= F_MAX_HZ:
+        v.survived = False
+        v.reasons.append(f"final frequency {v.freq_final_hz:.2f} Hz outside {F_MIN_HZ:g}-{F_MAX_HZ:g} Hz")
+    for bus in grid.buses:
+        vm = np.abs(positive_sequence(sim.bus_v(bus.id), t, sim.omega))
+        if np.mean(vm[last]) < V_COLLAPSE_PU:
+            v.survived = False
+            v.reasons.append(f"voltage collapse at bus {bus.id} ({np.mean(vm[last]):.2f} pu)")
+    return v
