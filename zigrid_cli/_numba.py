@@ -1,15 +1,37 @@
 """The one place that sets how zigrid compiles its kernels.
 
 Every compiled function is ``@jit``: numba ``njit`` with ``cache=True`` (a second
-process loads the machine code from ``__pycache__`` instead of recompiling) and
-no fastmath, so results are bit-for-bit reproducible. ``ZIGRID_NO_JIT=1`` runs the
-same functions as plain Python, for debugging and coverage.
+process loads the machine code from disk instead of recompiling) and no fastmath,
+so results are bit-for-bit reproducible. ``ZIGRID_NO_JIT=1`` runs the same
+functions as plain Python, for debugging and coverage.
+
+Cache location: numba invalidates a cached function only when *its own* file
+changes, not when a function it inlines from another module does; so the cache
+lives in a folder named by a hash of every source file of the package
+(``~/.cache/zigrid/numba/<hash>``, or under ``ZIGRID_CACHE_DIR``), and any change
+to the code gets a fresh cache. ``NUMBA_CACHE_DIR``, if set, wins.
 """
 
 from __future__ import annotations
 
+import hashlib
 import os
+from pathlib import Path
 from typing import Any, Callable
+
+
+def _source_hash() -> str:
+    h = hashlib.sha256()
+    root = Path(__file__).resolve().parent
+    for p in sorted(root.rglob("*.py")):
+        h.update(p.relative_to(root).as_posix().encode())
+        h.update(p.read_bytes())
+    return h.hexdigest()[:16]
+
+
+if "NUMBA_CACHE_DIR" not in os.environ:
+    base = Path(os.environ.get("ZIGRID_CACHE_DIR", Path.home() / ".cache" / "zigrid" / "numba"))
+    os.environ["NUMBA_CACHE_DIR"] = str(base / _source_hash())
 
 NO_JIT = os.environ.get("ZIGRID_NO_JIT", "") not in ("", "0")
 
@@ -23,6 +45,9 @@ if NO_JIT:
 
 else:
     import numba
+
+    # In case numba was imported (and configured) before zigrid.
+    numba.config.CACHE_DIR = os.environ["NUMBA_CACHE_DIR"]
 
     def jit(fn: Callable[..., Any]) -> Callable[..., Any]:
         return numba.njit(cache=True, fastmath=False, error_model="numpy")(fn)

@@ -34,6 +34,9 @@ class GenrouParams(BaseModel):
     h_s: float = Field(gt=0, description="inertia constant on the system base")
     d_pu: float = Field(default=0.0, ge=0, description="damping torque per pu speed deviation")
     ra_pu: float = Field(default=0.0, ge=0)
+    stator_speed_voltage: bool = Field(
+        default=True, description="speed voltage with the rotor speed; false: at 1 pu, as phasor tools do"
+    )
     xd_pu: float = Field(gt=0)
     xq_pu: float = Field(gt=0)
     xd1_pu: float = Field(gt=0, description="X'd")
@@ -63,6 +66,7 @@ class GenrouParams(BaseModel):
     def pack(self, row: np.ndarray) -> None:
         row[L.MODEL] = L.MODEL_GENROU
         row[L.H], row[L.D], row[L.RA] = self.h_s, self.d_pu, self.ra_pu
+        row[L.SPEEDV] = 1.0 if self.stator_speed_voltage else 0.0
         row[L.XD], row[L.XQ], row[L.XD1], row[L.XQ1] = self.xd_pu, self.xq_pu, self.xd1_pu, self.xq1_pu
         row[L.XD2], row[L.XQ2], row[L.XL] = self.xd2_pu, self.xq2_pu, self.xl_pu
         row[L.TD10], row[L.TQ10], row[L.TD20], row[L.TQ20] = self.td10_s, self.tq10_s, self.td20_s, self.tq20_s

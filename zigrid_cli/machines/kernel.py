@@ -11,6 +11,10 @@ EMF in steady state), the stator (with its transients) reads
     v_dq  = -R_a i_dq - (X_int/w_b) d i_dq/dt - j w X_int i_dq + e''_dq
     e''_dq = j w psi''_dq + (1/w_b) d psi''_dq/dt
 
+(``stator_speed_voltage: false`` in a machine's data puts w = 1 in that speed
+voltage, as phasor-domain tools' stators do (ANDES's GENROU, PSS/E): then T_e = P_e
+at any speed. It exists to compare with those tools; the default is the physics.)
+
 so in the stationary frame ``v_abc = -R_a i_abc - L_int di_abc/dt + e''_abc`` exactly:
 the network sees a plain R-L branch whose EMF the unit writes before each solve.
 For GENROU with X''d = X''q (the 9-bus data) ``X_int = X''`` and the interface is
@@ -38,10 +42,10 @@ import numpy as np
 
 from zigrid_cli._numba import jit_inline
 from zigrid_cli.machines.layout import (
-    D, DELTA, ED1, EFD, EQ1, EXC_ON, GDT, GOV_ON, GR, GT1, GT2, GT3, GVMAX, GVMIN, GX1, GX2, H, ID, IN_SERVICE,
-    IQ, IQ_PREV, KA, KE, KF, MODEL, MODEL_TWO_AXIS, OMEGA, PE, PREF, PSI1D, PSI2Q, QE, RF, SEA, SEB, TA, TD10,
-    TD20, TE, TE_, TF, THETA_C, THETA_S, TM, TQ10, TQ20, TR, VM, VR, VREF, VRMAX, VRMIN, VT, XD, XD1, XD2, XINT,
-    XL, XQ, XQ1, XQ2,
+    CD, CQ, D, DELTA, ED1, EFD, EQ1, EXC_ON, GDT, GOV_ON, GT23, GVMAX, GVMIN, GX1, GX2, I2H, ID, IGR, IGT1,
+    IGT3, IN_SERVICE, IQ, IQ_PREV, ITA, ITD10, ITD20, ITE, ITF, ITQ10, ITQ20, ITR, KA, KD1, KD2, KE, KFTF, KQ1,
+    KQ2, MODEL, MODEL_TWO_AXIS, OMEGA, PE, PREF, PSI1D, PSI2Q, QE, RF, SEA, SEB, SPEEDV, TE_, THETA_C, THETA_S, TM, TR,
+    VM, VR, VREF, VRMAX, VRMIN, VT, XD, XD1, XD2, XINT, XL, XQ, XQ1, XQ2,
 )
 
 #: P parameters, X states, F derivatives at the last step, FP the step before, XP
@@ -50,6 +54,7 @@ from zigrid_cli.machines.layout import (
 Units = namedtuple("Units", "P X F FP XP W A br node hp")
 
 SQ3_2 = np.sqrt(3.0) / 2.0
+INV_SQ3 = 1.0 / np.sqrt(3.0)
 
 
 @jit_inline
@@ -58,22 +63,20 @@ def _psi2(p, x, f, iq_pred, diq):
     if p[MODEL] == MODEL_TWO_AXIS:
         dx = p[XQ1] - p[XINT]
         return x[EQ1], -x[ED1] - dx * iq_pred, f[EQ1], -f[ED1] - dx * diq
-    kd1 = (p[XD2] - p[XL]) / (p[XD1] - p[XL])
-    kd2 = (p[XD1] - p[XD2]) / (p[XD1] - p[XL])
-    kq1 = (p[XQ2] - p[XL]) / (p[XQ1] - p[XL])
-    kq2 = (p[XQ1] - p[XQ2]) / (p[XQ1] - p[XL])
-    psid = kd1 * x[EQ1] + kd2 * x[PSI1D]
-    psiq = -kq1 * x[ED1] + kq2 * x[PSI2Q]
-    return psid, psiq, kd1 * f[EQ1] + kd2 * f[PSI1D], -kq1 * f[ED1] + kq2 * f[PSI2Q]
+    psid = p[KD1] * x[EQ1] + p[KD2] * x[PSI1D]
+    psiq = -p[KQ1] * x[ED1] + p[KQ2] * x[PSI2Q]
+    return psid, psiq, p[KD1] * f[EQ1] + p[KD2] * f[PSI1D], -p[KQ1] * f[ED1] + p[KQ2] * f[PSI2Q]
 
 
 @jit_inline
-def _derivs(p, x, i_d, i_q, vt, wb, out, a):
-    """State derivatives of one unit; also writes Te and Tm into ``a``."""
+def _derivs(p, x, i_d, i_q, vt, se, wb, out, a):
+    """State derivatives of one unit (``se``: the exciter saturation factor, taken
+    once per step); also writes Te and Tm into ``a``. Divisions and ratios of
+    parameters are precomputed when packing (see unit.derive)."""
     w = x[OMEGA]
     if p[MODEL] == MODEL_TWO_AXIS:
-        out[EQ1] = (-x[EQ1] - (p[XD] - p[XD1]) * i_d + x[EFD]) / p[TD10]
-        out[ED1] = (-x[ED1] + (p[XQ] - p[XQ1]) * i_q) / p[TQ10]
+        out[EQ1] = (-x[EQ1] - (p[XD] - p[XD1]) * i_d + x[EFD]) * p[ITD10]
+        out[ED1] = (-x[ED1] + (p[XQ] - p[XQ1]) * i_q) * p[ITQ10]
         out[PSI1D] = 0.0
         out[PSI2Q] = 0.0
         psid = -p[XD1] * i_d + x[EQ1]
@@ -82,54 +85,47 @@ def _derivs(p, x, i_d, i_q, vt, wb, out, a):
         xd1l = p[XD1] - p[XL]
         xq1l = p[XQ1] - p[XL]
         out[EQ1] = (
-            -x[EQ1]
-            - (p[XD] - p[XD1]) * (i_d - (p[XD1] - p[XD2]) / (xd1l * xd1l) * (x[PSI1D] + xd1l * i_d - x[EQ1]))
-            + x[EFD]
-        ) / p[TD10]
-        out[PSI1D] = (-x[PSI1D] + x[EQ1] - xd1l * i_d) / p[TD20]
-        out[ED1] = (
-            -x[ED1] + (p[XQ] - p[XQ1]) * (i_q - (p[XQ1] - p[XQ2]) / (xq1l * xq1l) * (x[PSI2Q] + xq1l * i_q + x[ED1]))
-        ) / p[TQ10]
-        out[PSI2Q] = (-x[PSI2Q] - x[ED1] - xq1l * i_q) / p[TQ20]
-        kd1 = (p[XD2] - p[XL]) / xd1l
-        kq1 = (p[XQ2] - p[XL]) / xq1l
-        psid = -p[XD2] * i_d + kd1 * x[EQ1] + (1.0 - kd1) * x[PSI1D]
-        psiq = -p[XQ2] * i_q - kq1 * x[ED1] + (1.0 - kq1) * x[PSI2Q]
+            -x[EQ1] - (p[XD] - p[XD1]) * (i_d - p[CD] * (x[PSI1D] + xd1l * i_d - x[EQ1])) + x[EFD]
+        ) * p[ITD10]
+        out[PSI1D] = (-x[PSI1D] + x[EQ1] - xd1l * i_d) * p[ITD20]
+        out[ED1] = (-x[ED1] + (p[XQ] - p[XQ1]) * (i_q - p[CQ] * (x[PSI2Q] + xq1l * i_q + x[ED1]))) * p[ITQ10]
+        out[PSI2Q] = (-x[PSI2Q] - x[ED1] - xq1l * i_q) * p[ITQ20]
+        psid = -p[XD2] * i_d + p[KD1] * x[EQ1] + p[KD2] * x[PSI1D]
+        psiq = -p[XQ2] * i_q - p[KQ1] * x[ED1] + p[KQ2] * x[PSI2Q]
     te = psid * i_q - psiq * i_d
 
     # Governor TGOV1: valve lag with non-windup limits, then (1 + s T2)/(1 + s T3).
     if p[GOV_ON] > 0.0:
-        pin = p[PREF] - (w - 1.0) / p[GR]
-        d1 = (pin - x[GX1]) / p[GT1]
+        pin = p[PREF] - (w - 1.0) * p[IGR]
+        d1 = (pin - x[GX1]) * p[IGT1]
         if (x[GX1] >= p[GVMAX] and d1 > 0.0) or (x[GX1] <= p[GVMIN] and d1 < 0.0):
             d1 = 0.0
         out[GX1] = d1
-        out[GX2] = ((1.0 - p[GT2] / p[GT3]) * x[GX1] - x[GX2]) / p[GT3]
-        tm = p[GT2] / p[GT3] * x[GX1] + x[GX2] - p[GDT] * (w - 1.0)
+        out[GX2] = ((1.0 - p[GT23]) * x[GX1] - x[GX2]) * p[IGT3]
+        tm = p[GT23] * x[GX1] + x[GX2] - p[GDT] * (w - 1.0)
     else:
         out[GX1] = 0.0
         out[GX2] = 0.0
         tm = p[PREF]
 
     out[DELTA] = wb * (w - 1.0)
-    out[OMEGA] = (tm - te - p[D] * (w - 1.0)) / (2.0 * p[H])
+    out[OMEGA] = (tm - te - p[D] * (w - 1.0)) * p[I2H]
 
     # Exciter IEEE Type 1 (DC1A): transducer lag, amplifier with non-windup limits,
     # exciter with saturation S_E = A exp(B Efd), rate feedback.
     if p[EXC_ON] > 0.0:
         vm = x[VM]
         if p[TR] > 0.0:
-            out[VM] = (vt - vm) / p[TR]
+            out[VM] = (vt - vm) * p[ITR]
         else:
             out[VM] = 0.0
             vm = vt
-        se = p[SEA] * np.exp(p[SEB] * x[EFD])
-        out[EFD] = (-(p[KE] + se) * x[EFD] + x[VR]) / p[TE]
-        dvr = (-x[VR] + p[KA] * x[RF] - p[KA] * p[KF] / p[TF] * x[EFD] + p[KA] * (p[VREF] - vm)) / p[TA]
+        out[EFD] = (-(p[KE] + se) * x[EFD] + x[VR]) * p[ITE]
+        dvr = (-x[VR] + p[KA] * x[RF] - p[KA] * p[KFTF] * x[EFD] + p[KA] * (p[VREF] - vm)) * p[ITA]
         if (x[VR] >= p[VRMAX] and dvr > 0.0) or (x[VR] <= p[VRMIN] and dvr < 0.0):
             dvr = 0.0
         out[VR] = dvr
-        out[RF] = (-x[RF] + p[KF] / p[TF] * x[EFD]) / p[TF]
+        out[RF] = (-x[RF] + p[KFTF] * x[EFD]) * p[ITF]
     else:
         out[VM] = 0.0
         out[EFD] = 0.0
@@ -166,7 +162,8 @@ def units_predict(t_new, h, wb, un, br, rhs):
         diq = (A[m, IQ] - A[m, IQ_PREV]) / hp
         iq_pred = A[m, IQ] + h * diq
         psid, psiq, dpsid, dpsiq = _psi2(p, XP[m], fpr, iq_pred, diq)
-        w = XP[m, OMEGA]
+        # speed voltage with the rotor speed (EMT), or at 1 pu (the phasor tools' stator)
+        w = XP[m, OMEGA] if p[SPEEDV] > 0.0 else 1.0
         ed = -w * psiq + dpsid / wb
         eq = w * psid + dpsiq / wb
         th = wb * t_new + XP[m, DELTA] - 0.5 * np.pi
@@ -200,10 +197,10 @@ def units_correct(h, wb, un, br, v):
         # generator currents leave the machine: minus the branch current (bus -> ground)
         ia, ib, ic = -br.i[k0], -br.i[k1], -br.i[k2]
         isr = (2.0 * ia - ib - ic) / 3.0
-        isi = (ib - ic) / np.sqrt(3.0)
+        isi = (ib - ic) * INV_SQ3
         va, vb, vc = v[un.node[m, 0]], v[un.node[m, 1]], v[un.node[m, 2]]
         vsr = (2.0 * va - vb - vc) / 3.0
-        vsi = (vb - vc) / np.sqrt(3.0)
+        vsi = (vb - vc) * INV_SQ3
         c, s_ = A[m, THETA_C], A[m, THETA_S]
         i_d = isr * c + isi * s_
         i_q = -isr * s_ + isi * c
@@ -217,12 +214,14 @@ def units_correct(h, wb, un, br, v):
         A[m, PE] = v_d * i_d + v_q * i_q
         A[m, QE] = v_q * i_d - v_d * i_q
         wm = W[m]
-        _derivs(p, XP[m], i_d, i_q, vt, wb, wm, A[m])
+        # saturation once per step, at the predicted field voltage (it moves slowly)
+        se = p[SEA] * np.exp(p[SEB] * XP[m, EFD]) if p[SEA] > 0.0 else 0.0
+        _derivs(p, XP[m], i_d, i_q, vt, se, wb, wm, A[m])
         xm = X[m]
         for s in range(xm.size):
             xm[s] += 0.5 * h * (F[m, s] + wm[s])
         _clamp(p, xm)
-        _derivs(p, xm, i_d, i_q, vt, wb, wm, A[m])
+        _derivs(p, xm, i_d, i_q, vt, se, wb, wm, A[m])
         for s in range(xm.size):
             FP[m, s] = F[m, s]
             F[m, s] = wm[s]

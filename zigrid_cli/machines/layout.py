@@ -14,8 +14,12 @@ from __future__ import annotations
     KA, TA, KE, TE, KF, TF, TR, VRMAX, VRMIN, SEA, SEB, EXC_ON,
     GR, GT1, GT2, GT3, GDT, GVMAX, GVMIN, GOV_ON,
     VREF, PREF,
+    # derived when packed (reciprocals and ratios: the step does no division)
+    ITD10, ITQ10, ITD20, ITQ20, I2H, KD1, KD2, KQ1, KQ2, CD, CQ,
+    ITA, ITE, ITF, ITR, KFTF, IGR, IGT1, IGT3, GT23,
+    SPEEDV,
     N_PAR,
-) = range(39)
+) = range(60)
 
 # States X[m, :] (their derivatives in F[m, :] with the same columns)
 (

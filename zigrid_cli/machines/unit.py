@@ -77,6 +77,23 @@ class SgUnit:
         return SgUnit(name, bus, rating_mva, params, tuple(ks), nodes, emf)  # type: ignore[arg-type]
 
 
+def derive(row: np.ndarray) -> None:
+    """Reciprocals and ratios of a packed parameter row, so the step divides nothing."""
+    inv = lambda x: 1.0 / x if x != 0.0 else 0.0  # noqa: E731
+    row[L.ITD10], row[L.ITQ10] = inv(row[L.TD10]), inv(row[L.TQ10])
+    row[L.ITD20], row[L.ITQ20] = inv(row[L.TD20]), inv(row[L.TQ20])
+    row[L.I2H] = inv(2.0 * row[L.H])
+    xd1l, xq1l = row[L.XD1] - row[L.XL], row[L.XQ1] - row[L.XL]
+    if row[L.MODEL] == L.MODEL_GENROU:
+        row[L.KD1], row[L.KD2] = (row[L.XD2] - row[L.XL]) / xd1l, (row[L.XD1] - row[L.XD2]) / xd1l
+        row[L.KQ1], row[L.KQ2] = (row[L.XQ2] - row[L.XL]) / xq1l, (row[L.XQ1] - row[L.XQ2]) / xq1l
+        row[L.CD], row[L.CQ] = (row[L.XD1] - row[L.XD2]) / xd1l**2, (row[L.XQ1] - row[L.XQ2]) / xq1l**2
+    row[L.ITA], row[L.ITE], row[L.ITF], row[L.ITR] = inv(row[L.TA]), inv(row[L.TE]), inv(row[L.TF]), inv(row[L.TR])
+    row[L.KFTF] = row[L.KF] * inv(row[L.TF])
+    row[L.IGR], row[L.IGT1], row[L.IGT3] = inv(row[L.GR]), inv(row[L.GT1]), inv(row[L.GT3])
+    row[L.GT23] = row[L.GT2] * inv(row[L.GT3])
+
+
 def pack_units(units: list[SgUnit], comp_of: np.ndarray, s_base_mva: float, dt: float) -> Units:
     n = len(units)
     P = np.zeros((n, L.N_PAR))
@@ -86,6 +103,7 @@ def pack_units(units: list[SgUnit], comp_of: np.ndarray, s_base_mva: float, dt: 
             u.params.exciter.pack(P[m])
         if u.params.governor is not None:
             u.params.governor.pack(P[m], u.rating_mva, s_base_mva)
+        derive(P[m])
     br = np.array([[comp_of[k] for k in u.branches] for u in units], dtype=np.int64).reshape(n, 3)
     node = np.array([list(u.nodes) for u in units], dtype=np.int64).reshape(n, 3)
     A = np.zeros((n, L.N_ALG))

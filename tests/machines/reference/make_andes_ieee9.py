@@ -106,12 +106,12 @@ Events (t = 1.0 s) and integration
   * TDS: implicit trapezoidal rule, fixed step (fixt = 1) h = 1/600 s,
     tf = 15 s, Newton tolerance 1e-6, shrinkt = 0 (no step shrinking: a
     non-converged step is an error). The stored time vector is checked to be
-    uniform 1/600 s apart from ANDES's own event sub-steps (halving h to
-    1/1200 s, checked by hand, moves the nadirs by < 1e-6 Hz and t_nadir by
-    < 1 ms) (points at
+    uniform 1/600 s apart from ANDES's own event sub-steps (points at
     t_e - 1e-4, t_e, t_e + 1e-4; after the event the points are
     t_e + 1e-4 + k h, so the 0.01-s CSV samples after 1.0 s are linear
     interpolations between neighbouring solver points; see ``sample``).
+    Halving h to 1/1200 s (checked by hand) moves the nadirs by < 1e-6 Hz
+    and t_nadir by < 1 ms.
   * TDS.criteria = 0: ANDES's built-in stop on a rotor-angle separation
     > 180 deg is switched off because in the trip case the offline G3 keeps
     its frozen rotor angle while G1/G2 drift with the falling frequency, which
@@ -121,8 +121,8 @@ COI frequency
   * f_coi = 60 * sum(H_i w_i) / sum(H_i) over the machines in service, w in
     pu; in the trip case G1 and G2 only for t > 1.0 s (at t = 1.00 s, the
     pre-event sample, all three units). Nadir and its time are taken from the
-    full-resolution (1/600 s) solution over t in [1, 15] s; f(10 s) is the
-    solver value at 10.0 s.
+    full-resolution (1/600 s) solution over t in [1, 15] s; f(10 s) is
+    interpolated linearly between the two solver points around 10.0 s.
 Droop check (both cases)
   * Each case is re-run to 120 s (same case file, same step) only for the
     check; the CSVs come from the 15-s runs. At steady state (D = 0, no load
