@@ -5,7 +5,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: all setup test demo bench clean
+.PHONY: all setup test demo bench ci-compare clean
 
 all: test
 
@@ -20,10 +20,17 @@ setup: $(STAMP)
 test: $(STAMP)
 	$(PY) -m pytest -q
 
-# The main job: until the scenario runner exists, the 9-bus network core from its
-# power flow, showing that the EMT run stays on it.
+# The main job: a paper scenario end to end (300 ms fault on line 5-7, all SG):
+# results/sg3-fault300ms/ gets timeseries.parquet, metrics.json, plots/.
 demo: $(STAMP)
-	$(VENV)/bin/zigrid steady-state ieee9 --t-end 1.0 --dt 50e-6
+	$(VENV)/bin/zigrid run scenarios/paper/sg3-fault300ms.yaml --out results/sg3-fault300ms; \
+	  code=$$?; [ $$code -le 1 ] || exit $$code
+	@echo "results in results/sg3-fault300ms/ (metrics.json, timeseries.parquet, plots/)"
+
+# The CI regression gate: short all-SG cases against the committed baseline.
+ci-compare: $(STAMP)
+	$(VENV)/bin/zigrid sweep scenarios/ci/sweep.yaml --out results/ci --force --quiet
+	$(VENV)/bin/zigrid compare results/ci scenarios/ci/baseline.parquet --tol-hz 0.01
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench.py

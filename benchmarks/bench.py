@@ -60,11 +60,27 @@ def ieee9_sources_case(dt: float, t_sim: float):
     return Simulation(net, dt, t_max=t_sim, record_every=max(1, int(round(1e-3 / dt))))
 
 
-def timed_run(dt: float, t_sim: float = T_SIM, repeats: int = 3) -> dict:
-    ieee9_sources_case(dt, 1e-3).advance_to(1e-3)  # load the compiled kernel
+def ieee9_sg_case(dt: float, t_sim: float):
+    from zigrid_cli.grid import load_grid
+    from zigrid_cli.grid.units import load_unit_params
+    from zigrid_cli.powerflow import solve_power_flow
+    from zigrid_cli.solver import Simulation
+    from zigrid_cli.solver.grid_network import build_study_network
+
+    g = load_grid("ieee9")
+    pf = solve_power_flow(g)
+    st = build_study_network(g, pf, load_unit_params(g), {})
+    return Simulation(st.net, dt, t_max=t_sim, record_every=max(1, int(round(1e-3 / dt))), units=st.units)
+
+
+def timed_run(dt: float, t_sim: float = T_SIM, repeats: int = 5, case=None) -> dict:
+    """Wall time of ``advance_to(t_sim)`` (building and the power flow excluded);
+    the minimum over ``repeats`` runs, the machine being shared (all are kept)."""
+    case = case or ieee9_sources_case
+    case(dt, 1e-3).advance_to(1e-3)  # load the compiled kernel
     walls = []
     for _ in range(repeats):
-        sim = ieee9_sources_case(dt, t_sim)
+        sim = case(dt, t_sim)
         t0 = time.perf_counter()
         sim.advance_to(t_sim)
         walls.append(time.perf_counter() - t0)
@@ -83,6 +99,35 @@ def timed_run(dt: float, t_sim: float = T_SIM, repeats: int = 3) -> dict:
     }
 
 
+def calibration_ns() -> float:
+    """A fixed 9x9 matrix-vector product in numba, ns: how fast this machine is
+    today (shared virtual machines vary by 30 % from hour to hour)."""
+    import numba
+    import numpy as np
+
+    @numba.njit(cache=False)
+    def mv(n, A, x, y):
+        m = x.size
+        for _ in range(n):
+            for r in range(m):
+                y[r] = 0.0
+            for j in range(m):
+                xj = x[j]
+                for r in range(m):
+                    y[r] += A[j * m + r] * xj
+            x[0] = y[0] * 1e-9
+        return y[0]
+
+    A, x, y = np.linspace(0, 1, 81), np.linspace(0, 1, 9), np.zeros(9)
+    mv(10, A, x, y)
+    best = float("inf")
+    for _ in range(5):
+        t0 = time.perf_counter()
+        mv(200_000, A, x, y)
+        best = min(best, (time.perf_counter() - t0) / 200_000 * 1e9)
+    return best
+
+
 def subprocess_first_step(cache_dir: str) -> tuple[float, float, float]:
     env = dict(os.environ, NUMBA_CACHE_DIR=cache_dir)
     t0 = time.perf_counter()
@@ -90,6 +135,22 @@ def subprocess_first_step(cache_dir: str) -> tuple[float, float, float]:
     total = time.perf_counter() - t0
     setup, first = (float(x) for x in out.stdout.split())
     return total, setup, first
+
+
+def cli_run_overhead_s() -> float:
+    """Wall time of ``zigrid run`` of a 1 s all-SG scenario in a fresh process, the
+    kernels already compiled (target < 3 s): imports, power flow, run, files, plots."""
+    root = HERE.parent
+    exe = Path(sys.executable).parent / "zigrid"
+    with tempfile.TemporaryDirectory() as out:
+        cmd = [str(exe), "run", str(root / "scenarios/paper/sg3-loadstep.yaml"), "--t-end", "1.0", "--out", out, "-q"]
+        subprocess.run(cmd, check=True, capture_output=True)  # warm the cache
+        best = float("inf")
+        for _ in range(3):
+            t0 = time.perf_counter()
+            subprocess.run(cmd, check=True, capture_output=True)
+            best = min(best, time.perf_counter() - t0)
+    return best
 
 
 def main() -> None:
@@ -117,10 +178,18 @@ def main() -> None:
             "dt_50us": timed_run(50e-6),
             "dt_2us": timed_run(2e-6, repeats=2),
         },
+        "ieee9_3sg": {
+            "description": "IEEE 9-bus, 3 GENROU + IEEE T1 + TGOV1, no event",
+            "dt_50us": timed_run(50e-6, case=ieee9_sg_case),
+        },
+        "calibration_ns": calibration_ns(),
+        "cli_run_1s_sg_wall_s": cli_run_overhead_s(),
         "targets": {
             "ieee9_sources dt_50us wall_s for 10 s": 0.1,
             "ieee9_sources dt_2us wall_s for 10 s": 5.0,
+            "ieee9_3sg dt_50us wall_s for 10 s": 0.2,
             "cached_start_s": 2.0,
+            "cli_run_1s_sg_wall_s": 3.0,
         },
     }
     out = HERE / "results.json"

@@ -1,16 +1,158 @@
-"""The ``zigrid`` command (thin: parse, call the library, render errors in one place)."""
+"""The ``zigrid`` command: thin. Parse, call the library, render errors in one place.
+
+Exit codes: 0 success; 1 a comparison regression or a run that diverged;
+2 bad input (one line naming the file, the line and the field); 130 interrupted.
+"""
 
 from __future__ import annotations
 
+import json
 import sys
 import time
+from pathlib import Path
+from typing import Optional
 
 import numpy as np
 import typer
 
-from zigrid_cli.errors import SimulationError, ZigridError
+from zigrid_cli.errors import InputError, SimulationError, ZigridError
 
-app = typer.Typer(add_completion=False, no_args_is_help=True, help="zigrid: EMT studies of low- and zero-inertia grids.")
+app = typer.Typer(
+    add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
+    help="zigrid: EMT studies of low- and zero-inertia grids.",
+)
+
+
+def _warn(msg: str) -> None:
+    typer.echo(f"zigrid: warning: {msg}", err=True)
+
+
+@app.command("run")
+def run(
+    scenario: Path = typer.Argument(..., help="scenario YAML"),
+    out: Optional[Path] = typer.Option(None, "--out", help="output folder (default results/<scenario name>/)"),
+    t_end: Optional[float] = typer.Option(None, "--t-end", help="simulated time, s (overrides the file)"),
+    dt: Optional[float] = typer.Option(None, "--dt", help="network step, s (overrides the file)"),
+    inverter_model: Optional[str] = typer.Option(None, "--inverter-model", help="averaged | switching"),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bar"),
+    no_plots: bool = typer.Option(False, "--no-plots", help="skip the PNG figures"),
+) -> None:
+    """Run one scenario and write its results.
+
+    Example: zigrid run scenarios/paper/sg3-loadstep.yaml --out results/loadstep
+    """
+    from zigrid_cli.api import run_scenario
+    from zigrid_cli.schema.load import load_scenario
+
+    rs = load_scenario(scenario, t_end=t_end, dt=dt, inverter_model=inverter_model)
+    for w in rs.warnings:
+        _warn(w)
+    out_dir = out or Path("results") / rs.name
+    outcome = run_scenario(rs, out_dir, quiet=quiet, plot=not no_plots)
+    m = outcome.metrics
+    s = m["system"]
+    fmt = lambda x, f: "n/a" if x is None else format(x, f)  # noqa: E731
+    typer.echo(
+        f"{rs.name}: {m['status']}, {'survived' if m['survived'] else 'did NOT survive'} ({m['reason']}); "
+        f"nadir {fmt(s['freq_nadir_hz'], '.3f')} Hz at {fmt(s['t_nadir_s'], '.2f')} s, "
+        f"RoCoF {fmt(s['rocof_max_hz_s'], '.2f')} Hz/s, final {fmt(s['freq_final_hz'], '.3f')} Hz; "
+        f"{m['run']['simulated_s']:g} s in {outcome.wall_s:.2f} s wall -> {out_dir}"
+    )
+    raise typer.Exit(outcome.exit_code)
+
+
+@app.command("validate")
+def validate_cmd(
+    scenario: Path = typer.Argument(..., help="scenario YAML"),
+    t_end: Optional[float] = typer.Option(None, "--t-end", help="simulated time, s"),
+) -> None:
+    """Check a scenario without running it.
+
+    Example: zigrid validate scenarios/paper/sg3-fault300ms.yaml
+    """
+    from zigrid_cli.schema.load import load_scenario
+
+    rs = load_scenario(scenario, t_end=t_end)
+    for w in rs.warnings:
+        _warn(w)
+    on = [n for n, k in rs.kinds.items() if k != "off"]
+    typer.echo(f"{scenario}: ok ({rs.name}: grid {rs.grid.name}, units {', '.join(f'{n}={rs.kinds[n]}' for n in on)}, "
+               f"{len(rs.events)} events, t_end {rs.scenario.simulation.t_end:g} s, dt {rs.scenario.simulation.dt:g} s)")
+
+
+@app.command("sweep")
+def sweep_cmd(
+    sweep: Path = typer.Argument(..., help="sweep YAML"),
+    out: Optional[Path] = typer.Option(None, "--out", help="output folder (default results/<sweep name>/)"),
+    workers: Optional[int] = typer.Option(None, "--workers", min=1, help="processes (default: all cores)"),
+    scheduler: Optional[str] = typer.Option(None, "--scheduler", help="address of a Dask distributed scheduler"),
+    force: bool = typer.Option(False, "--force", help="re-run finished cases"),
+    quiet: bool = typer.Option(False, "--quiet", "-q"),
+) -> None:
+    """Run every combination of a sweep's variations; write summary.parquet.
+
+    Example: zigrid sweep scenarios/paper/matrix.yaml --workers 2
+    """
+    from zigrid_cli.sweep import load_sweep, run_sweep
+
+    sw, cases, _, _ = load_sweep(sweep)
+    out_dir = out or Path("results") / sw.name
+    t0 = time.perf_counter()
+    log = (lambda m: None) if quiet else (lambda m: typer.echo(m, err=True))
+    rows = run_sweep(sweep, out_dir, workers, force, scheduler, log)
+    ok = sum(r["status"] == "completed" for r in rows)
+    typer.echo(f"{sw.name}: {len(rows)} cases, {ok} completed, {len(rows) - ok} not; "
+               f"{time.perf_counter() - t0:.1f} s wall -> {out_dir / 'summary.parquet'}")
+
+
+@app.command("compare")
+def compare_cmd(
+    new: Path = typer.Argument(..., help="run folder, metrics.json, sweep folder or summary.parquet"),
+    baseline: Path = typer.Argument(..., help="the stored baseline (metrics.json or summary.parquet)"),
+    tol_hz: float = typer.Option(0.01, "--tol-hz", min=0.0, help="allowed drop of a nadir, Hz"),
+    metric: Optional[list[str]] = typer.Option(None, "--metric", help="metrics to show (repeatable)"),
+    update: bool = typer.Option(False, "--update", help="write NEW as the new baseline"),
+) -> None:
+    """Compare metrics with a baseline; exit 1 on a regression.
+
+    Example: zigrid compare results/ci scenarios/ci/baseline.parquet --tol-hz 0.01
+    """
+    from zigrid_cli import compare as C
+
+    if update:
+        C.update_baseline(new, baseline)
+        typer.echo(f"baseline updated: {baseline}")
+        return
+    lines, bad = C.compare(new, baseline, tol_hz, tuple(metric) if metric else C.DEFAULT_METRICS)
+    typer.echo(C.render(lines))
+    typer.echo("REGRESSION" if bad else "no regression")
+    raise typer.Exit(1 if bad else 0)
+
+
+@app.command("plot")
+def plot_cmd(run_dir: Path = typer.Argument(..., help="a finished run's folder")) -> None:
+    """Redraw the plots of a finished run.
+
+    Example: zigrid plot results/sg3-loadstep
+    """
+    from zigrid_cli.api import redraw
+
+    if not (run_dir / "timeseries.parquet").exists():
+        raise InputError("no timeseries.parquet here (not a run folder)", file=run_dir)
+    for p in redraw(run_dir):
+        typer.echo(str(p))
+
+
+@app.command("schema")
+def schema_cmd(sweep: bool = typer.Option(False, "--sweep", help="the sweep file's schema instead")) -> None:
+    """Print the JSON Schema of scenario (or sweep) files, for editors.
+
+    Example: zigrid schema > scenario.schema.json
+    """
+    from zigrid_cli.schema.scenario import Scenario
+    from zigrid_cli.schema.sweep import Sweep
+
+    typer.echo(json.dumps((Sweep if sweep else Scenario).model_json_schema(), indent=2))
 
 
 @app.command("steady-state")
@@ -19,7 +161,7 @@ def steady_state(
     t_end: float = typer.Option(1.0, "--t-end", min=0.0, help="simulated time, s"),
     dt: float = typer.Option(50e-6, "--dt", min=1e-9, help="network step, s"),
 ) -> None:
-    """Power flow, then an EMT run with no event from it: shows the network starts flat.
+    """Power flow, then an EMT run of the network with ideal sources and no event.
 
     Example: zigrid steady-state ieee9 --t-end 1 --dt 50e-6
     """
@@ -34,13 +176,12 @@ def steady_state(
     pf = solve_power_flow(g)
     sources = {k: v.source for k, v in load_unit_params(g).items()}
     net = build_grid_network(g, pf, sources)
-    every = max(1, int(round(1e-3 / dt)))
-    sim = Simulation(net, dt, t_max=t_end, record_every=every)
+    sim = Simulation(net, dt, t_max=t_end, record_every=max(1, int(round(1e-3 / dt))))
     t0 = time.perf_counter()
     sim.advance_to(t_end)
     wall = time.perf_counter() - t0
     if sim.status == "diverged":
-        raise SimulationError(f"the run diverged at t = {sim.time:.6f} s (a node voltage beyond {sim.vmax:g} pu)")
+        raise SimulationError(f"the run diverged at t = {sim.time:.6f} s")
     t = sim.t()
     typer.echo(f"grid {g.name}: power flow in {pf.iterations} iterations (mismatch {pf.max_mismatch:.1e} pu)")
     typer.echo(f"EMT: {net.n_nodes} nodes, {net.n_branches} branches, dt {dt * 1e6:g} us, {t_end:g} s in {wall:.3f} s wall")
@@ -48,13 +189,8 @@ def steady_state(
     for k, b in enumerate(g.buses):
         ph = positive_sequence(sim.bus_v(b.id), t, sim.omega)
         slope = np.polyfit(t, np.abs(ph), 1)[0] if t.size > 1 else 0.0
-        typer.echo(
-            f"{b.id:>4} {pf.vm()[k]:>10.5f} {pf.va_deg()[k]:>11.4f} {abs(ph[-1]):>11.5f} "
-            f"{np.degrees(np.angle(ph[-1])):>12.4f} {slope:>11.1e}"
-        )
-    for u in g.units:
-        s = pf.unit_s[u.name] * g.s_base_mva
-        typer.echo(f"{u.name}: P {s.real:8.2f} MW  Q {s.imag:8.2f} Mvar")
+        typer.echo(f"{b.id:>4} {pf.vm()[k]:>10.5f} {pf.va_deg()[k]:>11.4f} {abs(ph[-1]):>11.5f} "
+                   f"{np.degrees(np.angle(ph[-1])):>12.4f} {slope:>11.1e}")
 
 
 @app.command("powerflow")
@@ -77,13 +213,17 @@ def powerflow(grid: str = typer.Argument("ieee9", help="built-in grid name or pa
 
 def main() -> None:
     try:
-        app(standalone_mode=False)
+        code = app(standalone_mode=False)
+        sys.exit(code or 0)
     except ZigridError as exc:
         typer.echo(f"zigrid: {exc}", err=True)
         sys.exit(exc.exit_code)
-    except typer.Abort:
+    except KeyboardInterrupt:
+        typer.echo("zigrid: interrupted", err=True)
         sys.exit(130)
-    except Exception as exc:  # click usage errors carry their own exit code
+    except typer.Exit as exc:
+        sys.exit(exc.exit_code)
+    except Exception as exc:  # click's usage errors carry their exit code (2)
         code = getattr(exc, "exit_code", None)
         if code is None:
             raise

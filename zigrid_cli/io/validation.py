@@ -13,14 +13,31 @@ from zigrid_cli.io.yaml_loader import LineMap, format_path
 M = TypeVar("M", bound=BaseModel)
 
 
+def _data_path(data: Any, loc: tuple, keep_last: bool) -> tuple:
+    """pydantic's error location with its own steps (a union's tag such as
+    ``fault``, ``function-after[...]``) removed: only keys that are in the file,
+    plus a missing field's name at the end."""
+    out: list = []
+    node = data
+    for i, p in enumerate(loc):
+        if isinstance(node, list) and isinstance(p, int) and 0 <= p < len(node):
+            out.append(p)
+            node = node[p]
+        elif isinstance(node, dict) and p in node:
+            out.append(p)
+            node = node[p]
+        elif keep_last and i == len(loc) - 1:
+            out.append(p)
+    return tuple(out)
+
+
 def validate(model: type[M], data: Any, lines: LineMap, file: str | Path) -> M:
     """Validate ``data`` as ``model``; on failure raise the first error, located."""
     try:
         return model.model_validate(data)
     except ValidationError as exc:
         err = exc.errors()[0]
-        # pydantic puts the union member name or "function-after" into loc; keep data keys only.
-        loc = tuple(p for p in err["loc"] if isinstance(p, int) or not str(p).startswith("function-"))
+        loc = _data_path(data, err["loc"], keep_last=err["type"] in ("missing", "extra_forbidden"))
         msg = err["msg"]
         if err["type"] == "missing":
             msg = "required field is missing"

@@ -6,7 +6,7 @@ The core of ``zigrid run``: power flow -> network with the devices the events ne
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -39,8 +39,12 @@ def run_study(
     t_end: float,
     dt: float,
     output_dt: float = 1e-3,
+    record_every: int | None = None,
     record_branches: Sequence[str] = (),
+    progress: Callable[[float], None] | None = None,
 ) -> StudyResult:
+    """``progress(t)`` is called as the run goes (every 1 % of ``t_end`` at most);
+    a KeyboardInterrupt stops the run between two blocks and ``sim.status`` says so."""
     pf = solve_power_flow(grid)
     req = NetworkNeeds()
     for ev in events:
@@ -49,21 +53,34 @@ def run_study(
         grid, pf, params, kinds,
         line_breakers=tuple(sorted(req.line_breakers)), faults=tuple(req.faults), load_steps=tuple(req.load_steps),
     )
-    every = max(1, int(round(output_dt / dt)))
+    every = record_every or max(1, int(round(output_dt / dt)))
     sim = Simulation(study.net, dt, t_max=t_end, record_every=every, units=study.units,
                      s_base_mva=grid.s_base_mva, record_branches=record_branches)
     actions = sorted((a for ev in events for a in ev.actions(grid)), key=lambda a: a[0])
     applied: list[tuple[float, str]] = []
-    for t, label, fn in actions:
-        if t > t_end:
-            continue
-        sim.advance_to(t)
-        if sim.status != "running":
-            break
-        fn(sim)
-        applied.append((sim.time, label))
-    if sim.status == "running":
-        sim.advance_to(t_end)
+    chunk = max(t_end / 100.0, 50 * dt) if progress else None
+
+    def go(t: float) -> None:
+        while chunk is not None and sim.status == "running" and sim.time < t - chunk:
+            sim.advance_to(sim.time + chunk)
+            progress(sim.time)
+        if sim.status == "running":
+            sim.advance_to(t)
+            if progress:
+                progress(sim.time)
+
+    try:
+        for t, label, fn in actions:
+            if t > t_end:
+                continue
+            go(t)
+            if sim.status != "running":
+                break
+            fn(sim)
+            applied.append((sim.time, label))
+        go(t_end)
+    except KeyboardInterrupt:
+        sim.status = "interrupted"
     t_first = actions[0][0] if actions else 0.0
     return StudyResult(grid, pf, study, sim, judge(sim, grid, t_first), applied)
 

@@ -56,6 +56,10 @@ def coi(sim, grid: Grid) -> tuple[np.ndarray, np.ndarray]:
 
 def judge(sim, grid: Grid, t_first_event: float) -> Verdict:
     v = Verdict(survived=True)
+    if sim.status == "interrupted":
+        v.survived = False
+        v.reasons.append(f"interrupted at t = {sim.time:.4f} s")
+        return v
     if sim.status == "diverged":
         v.survived = False
         v.reasons.append(f"diverged at t = {sim.time:.4f} s")

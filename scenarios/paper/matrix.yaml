@@ -1,0 +1,26 @@
+# The study matrix of the paper (sec. IV; DESIGN.md sec. 5): four unit mixes times
+# five events. The inverter mixes need the grid-forming inverter models (issue 5):
+# until they exist those cases are recorded as invalid input, not run.
+name: matrix
+base: sg3-loadstep.yaml
+axes:
+  mix:
+    3sg: {units: {G1: {kind: sg}, G2: {kind: sg}, G3: {kind: sg}}}
+    1ibr2sg: {units: {G1: {kind: ibr, control: dynamic_vsg}, G2: {kind: sg}, G3: {kind: sg}}}
+    2ibr1sg: {units: {G1: {kind: ibr, control: dynamic_vsg}, G2: {kind: ibr, control: dynamic_vsg}, G3: {kind: sg}}}
+    3ibr: {units: {G1: {kind: ibr, control: dynamic_vsg}, G2: {kind: ibr, control: dynamic_vsg}, G3: {kind: ibr, control: dynamic_vsg}}}
+  event:
+    loadstep:
+      events:
+        - {type: load_step, bus: 5, at: 1.0, p_mw: 30, q_mvar: 0.01}
+        - {type: load_step, bus: 6, at: 1.0, p_mw: 30, q_mvar: 0.01}
+        - {type: load_step, bus: 8, at: 1.0, p_mw: 30, q_mvar: 0.01}
+    fault15ms:
+      events: [{type: fault, line: "5-7", at: 1.0, duration: 0.015, resistance_ohm: 0.01, location: 0.5, reclose_after: 0.5}]
+    fault300ms:
+      events: [{type: fault, line: "5-7", at: 1.0, duration: 0.300, resistance_ohm: 0.01, location: 0.5, reclose_after: 0.5}]
+    trip-g1:
+      events: [{type: unit_trip, unit: G1, at: 1.0}]
+      simulation: {t_end: 20.0}
+    islanding:
+      events: [{type: line_open, line: "5-7", at: 1.0}, {type: line_open, line: "6-9", at: 1.0}]

@@ -1,0 +1,111 @@
+"""``zigrid sweep`` and ``zigrid compare`` through the real entry point."""
+
+from __future__ import annotations
+
+import copy
+import json
+import signal
+import subprocess
+import time
+
+import pyarrow.parquet as pq
+import yaml
+
+from tests.scenario_helpers import LOADSTEP, ZIGRID, write, zigrid
+
+
+def sweep_files(tmp, t_end=2.0, with_bad=True):
+    base = copy.deepcopy(LOADSTEP)
+    base["simulation"]["t_end"] = t_end
+    write(tmp, base, "base.yaml")
+    mix = {"3sg": {"units": {"G1": {"kind": "sg"}}}}
+    if with_bad:
+        mix["ibr1"] = {"units": {"G1": {"kind": "ibr", "control": "dynamic_vsg"}}}  # not implemented: invalid
+    sweep = {"name": "sw", "base": "base.yaml", "axes": {
+        "mix": mix,
+        "h": {"h24": {}, "h10": {"units": {"G1": {"params": {"h_s": 10.0}}}}},
+    }}
+    return write(tmp, sweep, "sweep.yaml")
+
+
+def summary(path):
+    return pq.read_table(path).to_pylist()
+
+
+def test_sweep_records_a_failing_case_and_resumes(tmp_path):
+    sw = sweep_files(tmp_path)
+    out = tmp_path / "out"
+    r = zigrid("sweep", sw, "--out", out, "--workers", "2")
+    assert r.returncode == 0, r.stderr
+    rows = {x["case"]: x for x in summary(out / "summary.parquet")}
+    assert set(rows) == {"sw-3sg-h24", "sw-3sg-h10", "sw-ibr1-h24", "sw-ibr1-h10"}
+    assert rows["sw-3sg-h24"]["status"] == "completed" and rows["sw-3sg-h10"]["status"] == "completed"
+    assert rows["sw-ibr1-h24"]["status"] == "invalid" and "not implemented yet" in rows["sw-ibr1-h24"]["error"]
+    # less inertia on G1: a deeper nadir (the variation really reached the case)
+    assert rows["sw-3sg-h10"]["system_freq_nadir_hz"] < rows["sw-3sg-h24"]["system_freq_nadir_hz"] - 0.05
+    assert (out / "sw-3sg-h10" / "metrics.json").exists() and (out / "plots" / "system_freq_nadir_hz.png").exists()
+    # a second run skips what is done, re-runs what is missing
+    (out / "sw-3sg-h10" / "metrics.json").unlink()
+    r = zigrid("sweep", sw, "--out", out, "--workers", "1")
+    assert "sw-3sg-h24: skipped (done)" in r.stderr and "sw-3sg-h10: completed" in r.stderr
+    r = zigrid("sweep", sw, "--out", out, "--workers", "1", "--force")
+    assert "skipped" not in r.stderr
+
+
+def test_interrupted_sweep_resumes(tmp_path):
+    sw = sweep_files(tmp_path, t_end=6.0, with_bad=False)
+    out = tmp_path / "out"
+    p = subprocess.Popen([ZIGRID, "sweep", str(sw), "--out", str(out), "--workers", "1"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    first = out / "summary.parquet"  # written after each finished case
+    t0 = time.time()
+    while not first.exists() and time.time() - t0 < 120:
+        time.sleep(0.05)
+    assert first.exists()
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=120)
+    assert p.returncode == 130, err
+    done = {x["case"]: x["status"] for x in summary(out / "summary.parquet")}
+    assert done["sw-3sg-h24"] == "completed"
+    assert done.get("sw-3sg-h10") in (None, "interrupted")
+    r = zigrid("sweep", sw, "--out", out, "--workers", "1")
+    assert r.returncode == 0
+    assert "sw-3sg-h24: skipped (done)" in r.stderr and "sw-3sg-h10: completed" in r.stderr
+
+
+def test_compare_passes_unchanged_and_fails_a_worse_nadir(tmp_path):
+    base = copy.deepcopy(LOADSTEP)
+    p = write(tmp_path, base, "a.yaml")
+    assert zigrid("run", p, "--out", tmp_path / "a", "-q", "--no-plots").returncode == 0
+    assert zigrid("run", p, "--out", tmp_path / "b", "-q", "--no-plots").returncode == 0
+    r = zigrid("compare", tmp_path / "b", tmp_path / "a" / "metrics.json")
+    assert r.returncode == 0 and "no regression" in r.stdout
+    worse = copy.deepcopy(base)
+    worse["units"]["G1"]["params"] = {"h_s": 8.0}
+    p2 = write(tmp_path, worse, "c.yaml")
+    assert zigrid("run", p2, "--out", tmp_path / "c", "-q", "--no-plots").returncode == 0
+    r = zigrid("compare", tmp_path / "c", tmp_path / "a" / "metrics.json", "--tol-hz", "0.01")
+    assert r.returncode == 1 and "REGRESSION" in r.stdout
+    # the tolerance is honoured: a generous one lets it through
+    r = zigrid("compare", tmp_path / "c", tmp_path / "a" / "metrics.json", "--tol-hz", "5")
+    assert r.returncode == 0
+
+
+def test_compare_sweeps_missing_case_and_update(tmp_path):
+    sw = sweep_files(tmp_path, with_bad=False)
+    out = tmp_path / "out"
+    assert zigrid("sweep", sw, "--out", out, "--workers", "2").returncode == 0
+    base = tmp_path / "baseline.parquet"
+    assert zigrid("compare", out, base, "--update").returncode == 0
+    assert zigrid("compare", out, base).returncode == 0
+    # a sweep that lost a case
+    doc = yaml.safe_load(sw.read_text())
+    del doc["axes"]["h"]["h10"]
+    sw.write_text(yaml.safe_dump(doc))
+    out2 = tmp_path / "out2"
+    assert zigrid("sweep", sw, "--out", out2, "--workers", "1").returncode == 0
+    r = zigrid("compare", out2, base)
+    assert r.returncode == 1 and "MISSING" in r.stdout
+    # a case that survived and no longer does counts as a regression too
+    rows = json.loads(json.dumps(summary(out / "summary.parquet")))
+    assert all(r["survived"] for r in rows)

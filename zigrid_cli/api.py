@@ -1,0 +1,135 @@
+"""The library entry points behind the commands: run a scenario, write its results."""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from zigrid_cli.io import results as R
+from zigrid_cli.report import metrics as M
+from zigrid_cli.report import plots
+from zigrid_cli.report import timeseries as TS
+from zigrid_cli.schema.load import ResolvedScenario
+from zigrid_cli.solver.study import run_study
+
+EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+
+
+@dataclass
+class RunOutcome:
+    out_dir: Path
+    metrics: dict
+    wall_s: float
+
+    @property
+    def exit_code(self) -> int:
+        st = self.metrics["status"]
+        return EXIT_OK if st == "completed" else (EXIT_INTERRUPTED if st == "interrupted" else EXIT_FAILED)
+
+
+class Progress:
+    """One line on stderr, redrawn: simulated time, wall time, real-time factor.
+    Silent when asked or when stderr is not a terminal."""
+
+    def __init__(self, t_end: float, label: str, quiet: bool) -> None:
+        self.t_end, self.label = t_end, label
+        self.on = not quiet and sys.stderr.isatty()
+        self.t0 = time.perf_counter()
+
+    def __call__(self, t: float) -> None:
+        if not self.on:
+            return
+        wall = time.perf_counter() - self.t0
+        frac = min(1.0, t / self.t_end)
+        bar = "#" * int(30 * frac)
+        rtf = t / wall if wall > 0 else 0.0
+        sys.stderr.write(f"\r{self.label} [{bar:<30}] {t:7.3f}/{self.t_end:g} s  wall {wall:6.1f} s  RTF {rtf:6.2f}")
+        sys.stderr.flush()
+
+    def done(self) -> None:
+        if self.on:
+            sys.stderr.write("\n")
+
+
+def run_scenario(rs: ResolvedScenario, out_dir: Path, *, quiet: bool = True, plot: bool = True) -> RunOutcome:
+    sc = rs.scenario
+    sim_cfg = sc.simulation
+    dt = sim_cfg.dt
+    every_out = max(1, int(round(1.0 / sim_cfg.output_rate_hz / dt)))
+    rec_every = 1 if sim_cfg.waveforms else every_out
+    prog = Progress(sim_cfg.t_end, sc.name, quiet)
+    unit_branches = [f"{u.name}.{p}" for u in rs.grid.units if rs.kinds.get(u.name) == "sg" for p in "abc"] if sim_cfg.waveforms else []
+    t0 = time.perf_counter()
+    res = run_study(rs.grid, rs.params, rs.kinds, rs.events, t_end=sim_cfg.t_end, dt=dt, record_every=rec_every,
+                    record_branches=unit_branches, progress=prog)
+    wall = time.perf_counter() - t0
+    prog.done()
+    sim = res.sim
+    status = {"running": "completed"}.get(sim.status, sim.status)
+    cols = TS.build(res, every=every_out // rec_every if sim_cfg.waveforms else 1)
+    unit_names = [u.name for u in sim.units]
+    buses = [b.id for b in rs.grid.buses]
+    t_first = min((a[0] for a in res.applied), default=0.0)
+    metrics = M.compute(cols, unit_names, buses, t_first, status, res.verdict.survived, res.verdict.reason)
+    metrics["run"] = {"wall_s": wall, "simulated_s": float(cols["time_s"][-1]), "dt_s": dt,
+                      "real_time_factor": float(cols["time_s"][-1]) / wall if wall > 0 else None}
+    metrics["warnings"] = rs.warnings
+
+    resolved = rs.resolved_dict()
+    metrics["scenario_hash"] = resolved["hash"]
+    resolved_text = yaml.safe_dump(resolved, sort_keys=False)
+    meta = {"zigrid.units": json.dumps({c: TS.column_unit(c) for c in cols}), "zigrid.scenario": resolved_text,
+            "zigrid.version": resolved["zigrid_version"]}
+    out_dir.mkdir(parents=True, exist_ok=True)
+    R.write_parquet(out_dir / "timeseries.parquet", cols, meta)
+    if sim_cfg.waveforms:
+        n = sim.n_rows
+        wcols = {"time_s": sim.t()}
+        for b in buses:
+            for p, ph in enumerate("abc"):
+                wcols[f"bus{b}_v{ph}_kv"] = sim.bus_v(b)[:, p] * (np.sqrt(2.0 / 3.0) * next(x.v_base_kv for x in rs.grid.buses if x.id == b))
+        for name in unit_branches:
+            u, ph = name.split(".")
+            ib = rs.grid.s_base_mva / (np.sqrt(3) * next(x.v_base_kv for x in rs.grid.buses if x.id == next(g.bus for g in rs.grid.units if g.name == u))) * np.sqrt(2)
+            wcols[f"{u}_i{ph}_ka"] = -sim.branch_i(name)[:n] * ib
+        R.write_parquet(out_dir / "waveforms.parquet", wcols, {"zigrid.scenario": resolved_text})
+    log = [f"{t:.9f}\t{what}" for t, what in sorted(res.applied + sim.events, key=lambda e: e[0])]
+    log.append(f"{sim.time:.9f}\trun {status}: {res.verdict.reason}")
+    R.write_text(out_dir / "events.log", "\n".join(log) + "\n")
+    metrics["events_applied"] = [{"t_s": t, "action": a} for t, a in res.applied]
+    R.write_yaml(out_dir / "scenario.resolved.yaml", resolved)
+    R.write_json(out_dir / "metrics.json", _clean(metrics))
+    if plot:
+        plots.draw(cols, unit_names, {u.name: u.bus for u in rs.grid.units}, buses, sc.name, out_dir / "plots")
+    return RunOutcome(out_dir, metrics, wall)
+
+
+def _clean(obj):
+    if isinstance(obj, dict):
+        return {k: _clean(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_clean(v) for v in obj]
+    if isinstance(obj, float) and not np.isfinite(obj):
+        return None
+    if isinstance(obj, (np.floating,)):
+        return _clean(float(obj))
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
+    if isinstance(obj, np.bool_):
+        return bool(obj)
+    return obj
+
+
+def redraw(out_dir: Path) -> list[Path]:
+    cols, meta = R.read_parquet(out_dir / "timeseries.parquet")
+    sc = yaml.safe_load(meta["zigrid.scenario"])
+    units = [c[: -len("_freq_hz")] for c in cols if c.endswith("_freq_hz") and not c.startswith(("bus", "system"))]
+    buses = sorted(int(c[3:-5]) for c in cols if c.startswith("bus") and c.endswith("_v_pu"))
+    ub = {u["name"]: u["bus"] for u in sc["grid_data"]["units"]}
+    return plots.draw(cols, units, ub, buses, sc["name"], out_dir / "plots")

@@ -1,0 +1,51 @@
+"""Result files, each written atomically (a temporary file beside it, then a rename)."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+import yaml
+
+
+def _atomic(path: Path, write) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+def write_text(path: Path, text: str) -> None:
+    _atomic(path, lambda p: p.write_text(text, encoding="utf-8"))
+
+
+def write_json(path: Path, obj: Any) -> None:
+    write_text(path, json.dumps(obj, indent=2, sort_keys=False, allow_nan=False) + "\n")
+
+
+def write_yaml(path: Path, obj: Any) -> None:
+    write_text(path, yaml.safe_dump(obj, sort_keys=False, default_flow_style=None))
+
+
+def write_parquet(path: Path, cols: dict[str, np.ndarray], metadata: dict[str, str]) -> None:
+    table = pa.table({k: pa.array(np.asarray(v)) for k, v in cols.items()})
+    meta = dict(table.schema.metadata or {})
+    meta.update({k.encode(): v.encode() for k, v in metadata.items()})
+    table = table.replace_schema_metadata(meta)
+    # No timestamps or writer details in the file: same data, same bytes.
+    _atomic(path, lambda p: pq.write_table(table, p, compression="zstd", write_statistics=True))
+
+
+def read_parquet(path: Path) -> tuple[dict[str, np.ndarray], dict[str, str]]:
+    t = pq.read_table(path)
+    meta = {k.decode(): v.decode() for k, v in (t.schema.metadata or {}).items() if k.decode().startswith("zigrid")}
+    return {c: t.column(c).to_numpy() for c in t.column_names}, meta

@@ -1,0 +1,1 @@
+"""What a run produces for people: time series, metrics, plots."""

@@ -1,0 +1,76 @@
+"""``metrics.json``: what an engineer reads first (DESIGN.md section 1).
+
+For the system (centre-of-inertia frequency) and each unit (its frequency):
+
+- ``freq_nadir_hz``, ``t_nadir_s``, ``freq_zenith_hz``
+- ``rocof_max_hz_s``: largest |f(t) - f(t - 0.1 s)| / 0.1 s (a sliding 100 ms window)
+- ``freq_final_hz``: mean of the last 0.5 s
+- ``settling_time_s``: from the first event until |f - f_final| stays below 0.05 Hz
+- per unit ``p_peak_mw``, ``q_peak_mvar``, ``i_peak_pu`` (largest magnitude, signed value)
+- per bus ``v_min_pu``, ``v_max_pu``, ``v_final_pu`` (positive-sequence RMS; final: last 0.5 s)
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+ROCOF_WINDOW_S = 0.1
+FINAL_WINDOW_S = 0.5
+SETTLE_BAND_HZ = 0.05
+
+
+def _num(x: float) -> float | None:
+    return None if x is None or not math.isfinite(x) else float(x)
+
+
+def frequency_metrics(t: np.ndarray, f: np.ndarray, t_first_event: float) -> dict:
+    ok = np.isfinite(f)
+    t, f = t[ok], f[ok]
+    if f.size == 0:
+        return {k: None for k in ("freq_nadir_hz", "t_nadir_s", "freq_zenith_hz", "rocof_max_hz_s", "freq_final_hz", "settling_time_s")}
+    k = int(np.argmin(f))
+    dt = float(np.median(np.diff(t))) if t.size > 1 else 1.0
+    lag = max(1, int(round(ROCOF_WINDOW_S / dt)))
+    rocof = float(np.max(np.abs(f[lag:] - f[:-lag])) / (lag * dt)) if f.size > lag else 0.0
+    final = float(np.mean(f[t >= t[-1] - FINAL_WINDOW_S]))
+    out = np.flatnonzero((np.abs(f - final) >= SETTLE_BAND_HZ) & (t >= t_first_event))
+    settling = float(t[out[-1]] - t_first_event) if out.size else 0.0
+    return {
+        "freq_nadir_hz": _num(f[k]),
+        "t_nadir_s": _num(t[k]),
+        "freq_zenith_hz": _num(np.max(f)),
+        "rocof_max_hz_s": _num(rocof),
+        "freq_final_hz": _num(final),
+        "settling_time_s": _num(settling),
+    }
+
+
+def _peak(x: np.ndarray) -> float | None:
+    if x.size == 0:
+        return None
+    return _num(x[int(np.argmax(np.abs(x)))])
+
+
+def compute(cols: dict[str, np.ndarray], unit_names: list[str], buses: list[int], t_first_event: float,
+            status: str, survived: bool, reason: str) -> dict:
+    t = cols["time_s"]
+    last = t >= t[-1] - FINAL_WINDOW_S
+    units = {}
+    for u in unit_names:
+        m = frequency_metrics(t, cols[f"{u}_freq_hz"], t_first_event)
+        m.update(p_peak_mw=_peak(cols[f"{u}_p_mw"]), q_peak_mvar=_peak(cols[f"{u}_q_mvar"]), i_peak_pu=_peak(cols[f"{u}_i_pu"]))
+        units[u] = m
+    bus = {}
+    for b in buses:
+        v = cols[f"bus{b}_v_pu"]
+        bus[str(b)] = {"v_min_pu": _num(v.min()), "v_max_pu": _num(v.max()), "v_final_pu": _num(np.mean(v[last]))}
+    return {
+        "status": status,
+        "survived": bool(survived),
+        "reason": reason,
+        "system": frequency_metrics(t, cols["system_freq_hz"], t_first_event),
+        "units": units,
+        "buses": bus,
+    }

@@ -1,0 +1,52 @@
+"""The columns of ``timeseries.parquet`` (DESIGN.md section 1), from a finished run.
+
+Units in the names; per unit on the system base unless the name says otherwise;
+a unit's current ``<U>_i_pu`` is on its own rating. A tripped unit has P, Q and I
+zero and frequency NaN (its rotor is no longer simulated) from the trip on.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from zigrid_cli.machines import layout as L
+from zigrid_cli.report.pll import pll_frequency_hz
+from zigrid_cli.solver.measure import positive_sequence
+from zigrid_cli.solver.verdict import coi
+
+UNITS = {"_freq_hz": "Hz", "_p_mw": "MW", "_q_mvar": "Mvar", "_i_pu": "pu", "_v_pu": "pu", "_v_kv": "kV", "time_s": "s"}
+
+
+def column_unit(name: str) -> str:
+    for suffix, unit in UNITS.items():
+        if name.endswith(suffix):
+            return unit
+    return ""
+
+
+def build(result, every: int = 1) -> dict[str, np.ndarray]:
+    """Columns from a :class:`~zigrid_cli.solver.study.StudyResult`; ``every``
+    decimates the recorded rows (when the run recorded at full rate)."""
+    sim, grid = result.sim, result.grid
+    rows = slice(0, sim.n_rows, every)
+    t = sim.t()[rows]
+    sb = grid.s_base_mva
+    cols: dict[str, np.ndarray] = {"time_s": t}
+    ux, ua = sim.rec.ux[rows], sim.rec.ua[rows]
+    for m, u in enumerate(sim.units):
+        on = ua[:, m, L.IN_SERVICE] > 0
+        cols[f"{u.name}_freq_hz"] = np.where(on, grid.frequency_hz * ux[:, m, L.OMEGA], np.nan)
+        cols[f"{u.name}_p_mw"] = np.where(on, ua[:, m, L.PE] * sb, 0.0)
+        cols[f"{u.name}_q_mvar"] = np.where(on, ua[:, m, L.QE] * sb, 0.0)
+        i = np.hypot(ua[:, m, L.ID], ua[:, m, L.IQ]) * sb / u.rating_mva
+        cols[f"{u.name}_i_pu"] = np.where(on, i, 0.0)
+    ts = float(np.median(np.diff(t))) if t.size > 1 else sim.dt
+    for bus in grid.buses:
+        abc = sim.bus_v(bus.id)[rows]
+        vm = np.abs(positive_sequence(abc, t, sim.omega))
+        cols[f"bus{bus.id}_v_pu"] = vm
+        cols[f"bus{bus.id}_v_kv"] = vm * bus.v_base_kv
+        cols[f"bus{bus.id}_freq_hz"] = pll_frequency_hz(abc, ts, grid.frequency_hz)
+    f_sys, _ = coi(sim, grid)
+    cols["system_freq_hz"] = f_sys[rows]
+    return cols

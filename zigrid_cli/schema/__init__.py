@@ -1,0 +1,1 @@
+"""The user contract, declared once: scenario and sweep files (pydantic)."""

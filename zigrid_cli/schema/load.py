@@ -1,0 +1,201 @@
+"""Read a scenario file, check it against the grid, and resolve every default.
+
+Everything that can be wrong with a scenario is found here, before anything is
+written: each problem is an :class:`InputError` naming the file, the line and the
+field. The result carries the solver's objects (grid, unit parameters, events)
+and the fully resolved scenario that goes into ``scenario.resolved.yaml``.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from pydantic import ValidationError
+
+from zigrid_cli import __version__
+from zigrid_cli.configs import grid_path
+from zigrid_cli.errors import InputError
+from zigrid_cli.grid.load import check_grid, load_grid
+from zigrid_cli.grid.model import Grid
+from zigrid_cli.grid.units import UnitParams, load_unit_params
+from zigrid_cli.io.validation import validate
+from zigrid_cli.io.yaml_loader import LineMap, format_path, load_yaml
+from zigrid_cli.schema import scenario as S
+from zigrid_cli.solver import events as E
+
+
+@dataclass
+class ResolvedScenario:
+    path: Path
+    scenario: S.Scenario
+    grid: Grid
+    params: dict[str, UnitParams]
+    kinds: dict[str, str]
+    events: list[Any]
+    event_labels: list[str]
+    warnings: list[str] = field(default_factory=list)
+
+    @property
+    def name(self) -> str:
+        return self.scenario.name
+
+    def resolved_dict(self) -> dict[str, Any]:
+        """The scenario with every default filled in, the version and a hash."""
+        body = self.scenario.model_dump(mode="json")
+        body["units"] = {
+            u.name: (self.scenario.units[u.name].model_dump(mode="json") if u.name in self.scenario.units else {"kind": "sg", "control": None, "params": {}})
+            for u in self.grid.units
+        }
+        body["unit_parameters"] = {
+            n: p.model_dump(mode="json") for n, p in self.params.items() if self.kinds.get(n) != "off"
+        }
+        body["grid_data"] = self.grid.model_dump(mode="json", by_alias=True)
+        canon = json.dumps(body, sort_keys=True, separators=(",", ":"))
+        return {"zigrid_version": __version__, "hash": "sha256:" + hashlib.sha256(canon.encode()).hexdigest(), **body}
+
+
+def load_scenario(
+    path: str | Path,
+    *,
+    t_end: float | None = None,
+    dt: float | None = None,
+    inverter_model: str | None = None,
+    data: dict | None = None,
+    lines: LineMap | None = None,
+) -> ResolvedScenario:
+    """``data``/``lines``: an already-parsed document (a sweep case), else read ``path``."""
+    path = Path(path)
+    if data is None:
+        data, lines = load_yaml(path)
+    assert lines is not None
+    if not isinstance(data, dict):
+        raise InputError("expected a mapping of scenario fields", file=path, line=1)
+    data = copy.deepcopy(data)
+    sim = data.setdefault("simulation", {}) if isinstance(data.get("simulation", {}), dict) else data["simulation"]
+    overrides = {"t_end": t_end, "dt": dt, "inverter_model": inverter_model}
+    file_t_end = sim.get("t_end") if isinstance(sim, dict) else None
+    if isinstance(sim, dict):
+        for k, v in overrides.items():
+            if v is not None:
+                sim[k] = v
+    sc = validate(S.Scenario, data, lines, path)
+
+    def fail(loc: tuple, msg: str) -> None:
+        raise InputError(msg, file=path, line=lines.line_of(loc), field=format_path(loc))
+
+    # The grid, relative to the scenario file when it is a path.
+    gp = sc.grid
+    if gp.endswith((".yaml", ".yml")) and not Path(gp).is_absolute():
+        gp = str(path.parent / gp)
+    if not grid_path(gp).exists():
+        fail(("grid",), f"unknown grid {sc.grid!r} (a built-in name such as ieee9, or a path to a grid YAML)")
+    grid = load_grid(gp)
+    params = load_unit_params(grid)
+    names = [u.name for u in grid.units]
+
+    kinds: dict[str, str] = {}
+    for name, choice in sc.units.items():
+        if name not in names:
+            fail(("units", name), f"unknown unit {name} (grid {grid.name} has {', '.join(names)})")
+        if choice.kind == "ibr":
+            fail(("units", name, "kind"), "grid-forming inverter units (kind: ibr) are not implemented yet")
+        kinds[name] = choice.kind
+        if choice.params:
+            params[name] = _apply_params(params[name], choice.params, lambda loc, m, n=name: fail(("units", n, "params") + loc, m))
+    for n in names:
+        kinds.setdefault(n, "sg")
+    if all(kinds[n] == "off" for n in names):
+        fail(("units",), "every unit is off: nothing generates")
+    grid = _without_off_units(grid, kinds, lambda n, m: fail(("units", n, "kind"), m))
+
+    warnings: list[str] = []
+    events: list[Any] = []
+    labels: list[str] = []
+    on = {n for n in names if kinds[n] != "off"}
+    lines_known = [ln.label for ln in grid.lines]
+    buses = {b.id: b for b in grid.buses}
+    n_fault = 0
+    for i, ev in enumerate(sc.events):
+        loc = ("events", i)
+        end = ev.at + (ev.duration if isinstance(ev, S.FaultEvent) else 0.0)
+        if file_t_end is not None and t_end is None and end > sc.simulation.t_end + 1e-12:
+            fail(loc + ("at",), f"{ev.type} at {ev.at:g} s ends at {end:g} s, after t_end = {sc.simulation.t_end:g} s")
+        if ev.at > sc.simulation.t_end + 1e-12:
+            warnings.append(f"events[{i}] ({ev.type} at {ev.at:g} s) is after t_end = {sc.simulation.t_end:g} s: skipped")
+            continue
+        if getattr(ev, "line", None) is not None and ev.line not in lines_known:
+            fail(loc + ("line",), f"unknown line {ev.line!r} (lines: {', '.join(lines_known)})")
+        if getattr(ev, "bus", None) is not None and ev.bus not in buses:
+            fail(loc + ("bus",), f"unknown bus {ev.bus}")
+        if isinstance(ev, S.UnitTripEvent):
+            if ev.unit not in names:
+                fail(loc + ("unit",), f"unknown unit {ev.unit}")
+            if ev.unit not in on:
+                fail(loc + ("unit",), f"unit {ev.unit} is off in this scenario: nothing to trip")
+            events.append(E.UnitTripEvent(ev.at, ev.unit))
+        elif isinstance(ev, S.FaultEvent):
+            n_fault += 1
+            kv = buses[ev.bus].v_base_kv if ev.bus is not None else buses[grid.line(ev.line).from_bus].v_base_kv
+            r_pu = ev.resistance_ohm / (kv**2 / grid.s_base_mva)
+            events.append(E.FaultEvent(ev.at, ev.duration, r_pu, ev.phases, ev.line, ev.bus, ev.location, ev.reclose_after, name=f"F{n_fault}"))
+        elif isinstance(ev, S.LoadStepEvent):
+            events.append(E.LoadStepEvent(ev.at, ev.bus, ev.p_mw / grid.s_base_mva, ev.q_mvar / grid.s_base_mva, name=f"step{i}"))
+        elif isinstance(ev, S.LineOpenEvent):
+            events.append(E.LineOpenEvent(ev.at, ev.line))
+        elif isinstance(ev, S.LineCloseEvent):
+            events.append(E.LineCloseEvent(ev.at, ev.line))
+        labels.append(f"events[{i}] {ev.type}")
+    return ResolvedScenario(path, sc, grid, params, {n: ("sg" if k == "sg" else k) for n, k in kinds.items()}, events, labels, warnings)
+
+
+def _apply_params(base: UnitParams, overrides: dict[str, Any], fail) -> UnitParams:
+    """Overrides by nested block (``machine: {h_s: 5}``) or by a flat name that is
+    found in exactly one block of the unit's synchronous-machine data."""
+    if base.sg is None:
+        fail((), "this unit has no synchronous-machine data to override")
+    sg = base.sg.model_dump()
+    blocks = {k: v for k, v in sg.items() if isinstance(v, dict)}
+    for key, value in overrides.items():
+        if key in sg:
+            if isinstance(value, dict) and isinstance(sg[key], dict):
+                for k2 in value:
+                    if k2 not in sg[key]:
+                        fail((key, k2), f"unknown parameter of the {key}")
+                sg[key] = {**sg[key], **value}
+            else:
+                sg[key] = value
+            continue
+        owners = [b for b, fields in blocks.items() if key in fields]
+        if not owners:
+            fail((key,), "unknown parameter")
+        if len(owners) > 1:
+            fail((key,), f"ambiguous parameter (in {', '.join(owners)}): give it as {owners[0]}: {{{key}: ...}}")
+        sg[owners[0]][key] = value
+    try:
+        return base.model_copy(update={"sg": type(base.sg).model_validate(sg)})
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        fail(tuple(p for p in err["loc"] if isinstance(p, (str, int)) and p not in ("genrou", "two_axis")), err["msg"])
+        raise  # unreachable
+
+
+def _without_off_units(grid: Grid, kinds: dict[str, str], fail) -> Grid:
+    off = {n for n, k in kinds.items() if k == "off"}
+    if not off:
+        return grid
+    units = [u for u in grid.units if u.name not in off]
+    if not any(u.slack for u in units):
+        # The slack's unit is off: the largest remaining unit holds voltage and angle.
+        big = max(units, key=lambda u: u.rating_mva)
+        units = [u.model_copy(update={"slack": True, "p_mw": None}) if u is big else u for u in units]
+    new = grid.model_copy(update={"units": units})
+    try:
+        check_grid(new, LineMap({}), f"grid {grid.name}")
+    except InputError as exc:
+        fail(sorted(off)[0], f"with {', '.join(sorted(off))} off: {exc.message}")
+    return new

@@ -1,0 +1,116 @@
+"""Scenario file schema (DESIGN.md section 1): every key, its unit, range and default.
+
+Times in s, powers in MW/Mvar, resistances in ohm (converted to per unit on the
+nominal voltage of the faulted bus or line). The JSON Schema (``zigrid schema``)
+is generated from these models.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal, Union
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from zigrid_cli.components.fault import parse_phases
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+
+
+class UnitChoice(_Strict):
+    kind: Literal["sg", "ibr", "off"] = Field(description="synchronous generator, grid-forming inverter, or out of the grid")
+    control: str | None = Field(default=None, description="inverter control (ibr only), e.g. dynamic_vsg")
+    params: dict[str, Any] = Field(
+        default_factory=dict,
+        description="overrides of the unit's parameter set in configs/units/ (flat names or nested blocks)",
+    )
+
+    @model_validator(mode="after")
+    def _control_only_for_ibr(self) -> "UnitChoice":
+        if self.control is not None and self.kind != "ibr":
+            raise ValueError("control applies to kind ibr only")
+        return self
+
+
+class FaultEvent(_Strict):
+    type: Literal["fault"]
+    at: float = Field(ge=0, json_schema_extra={"unit": "s"})
+    duration: float = Field(gt=0, json_schema_extra={"unit": "s"})
+    line: str | None = Field(default=None, description='line label, e.g. "5-7"')
+    bus: int | None = None
+    phases: str = Field(default="abcg", pattern=r"^[abcg]{2,4}$", description="faulted phases, g = ground: abcg, ag, bc, bcg, ...")
+    resistance_ohm: float = Field(default=0.01, gt=0, json_schema_extra={"unit": "ohm"})
+    location: float = Field(default=0.5, gt=0, lt=1, description="fraction of the line from its first-named bus")
+    reclose_after: float | None = Field(default=None, gt=0, json_schema_extra={"unit": "s"})
+
+    @model_validator(mode="after")
+    def _where(self) -> "FaultEvent":
+        if (self.line is None) == (self.bus is None):
+            raise ValueError("a fault needs exactly one of line or bus")
+        if self.reclose_after is not None and self.line is None:
+            raise ValueError("reclose_after applies to a line fault")
+        parse_phases(self.phases)  # raises ValueError with the reason
+        return self
+
+
+class LoadStepEvent(_Strict):
+    type: Literal["load_step"]
+    at: float = Field(ge=0, json_schema_extra={"unit": "s"})
+    bus: int
+    p_mw: float = Field(ge=0, json_schema_extra={"unit": "MW"})
+    q_mvar: float = Field(default=0.0, json_schema_extra={"unit": "Mvar"})
+
+    @model_validator(mode="after")
+    def _something(self) -> "LoadStepEvent":
+        if self.p_mw == 0 and self.q_mvar == 0:
+            raise ValueError("a load step with p_mw = 0 and q_mvar = 0 does nothing")
+        return self
+
+
+class UnitTripEvent(_Strict):
+    type: Literal["unit_trip"]
+    at: float = Field(ge=0, json_schema_extra={"unit": "s"})
+    unit: str
+
+
+class LineOpenEvent(_Strict):
+    type: Literal["line_open"]
+    at: float = Field(ge=0, json_schema_extra={"unit": "s"})
+    line: str
+
+
+class LineCloseEvent(_Strict):
+    type: Literal["line_close"]
+    at: float = Field(ge=0, json_schema_extra={"unit": "s"})
+    line: str
+
+
+Event = Annotated[
+    Union[FaultEvent, LoadStepEvent, UnitTripEvent, LineOpenEvent, LineCloseEvent], Field(discriminator="type")
+]
+
+
+class Simulation(_Strict):
+    t_end: float = Field(default=10.0, gt=0, le=3600, json_schema_extra={"unit": "s"})
+    dt: float = Field(default=50e-6, gt=0, le=1e-3, description="network step", json_schema_extra={"unit": "s"})
+    inverter_model: Literal["averaged", "switching"] = "averaged"
+    output_rate_hz: float = Field(default=1000.0, gt=0, le=1e6, json_schema_extra={"unit": "Hz"})
+    waveforms: bool = Field(default=False, description="also write waveforms.parquet (every step)")
+
+    @model_validator(mode="after")
+    def _rates(self) -> "Simulation":
+        if 1.0 / self.output_rate_hz < self.dt * (1 - 1e-9):
+            raise ValueError("output_rate_hz is faster than the step (1/dt)")
+        if self.t_end < self.dt:
+            raise ValueError("t_end is shorter than one step")
+        return self
+
+
+class Scenario(_Strict):
+    name: str = Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9._-]{0,99}$", description="output folder name (a safe file name)")
+    description: str = ""
+    grid: str = Field(default="ieee9", description="built-in grid name or path to a grid YAML (relative to the scenario)")
+    units: dict[str, UnitChoice] = Field(default_factory=dict, description="every unit of the grid, by name; default sg")
+    events: list[Event] = Field(default_factory=list)
+    simulation: Simulation = Field(default_factory=Simulation)

@@ -1,0 +1,175 @@
+"""``zigrid sweep``: the cartesian product of variations of a base scenario.
+
+Cases run on a local process pool (or a Dask cluster, ``--scheduler``); each has
+its own folder; ``summary.parquet`` (one row per case: axis values, headline
+metrics, status, wall time, error) is rewritten after every case, so an
+interrupted sweep leaves what it finished and a second run skips those cases
+(their ``metrics.json`` carries the same scenario hash) unless ``--force``.
+A case that fails (bad input, divergence, an exception) is recorded and the
+others go on.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+import traceback
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from zigrid_cli.errors import InputError, ZigridError
+from zigrid_cli.io import results as R
+from zigrid_cli.io.validation import validate
+from zigrid_cli.io.yaml_loader import LineMap, load_yaml
+from zigrid_cli.schema.sweep import Sweep, cases
+
+HEADLINE = ("freq_nadir_hz", "t_nadir_s", "rocof_max_hz_s", "freq_final_hz", "settling_time_s")
+
+
+def load_sweep(path: Path) -> tuple[Sweep, list[tuple[str, dict[str, str], dict]], Path, LineMap]:
+    data, lines = load_yaml(path)
+    if not isinstance(data, dict):
+        raise InputError("expected a mapping of sweep fields", file=path, line=1)
+    sw = validate(Sweep, data, lines, path)
+    base_path = (path.parent / sw.base).resolve()
+    base, base_lines = load_yaml(base_path)
+    if not isinstance(base, dict):
+        raise InputError("expected a mapping of scenario fields", file=base_path, line=1)
+    if isinstance(base.get("grid"), str) and base["grid"].endswith((".yaml", ".yml")) and not Path(base["grid"]).is_absolute():
+        base["grid"] = str((base_path.parent / base["grid"]).resolve())
+    return sw, cases(sw, base), base_path, base_lines
+
+
+def _row(name: str, labels: dict[str, str], status: str, wall: float, metrics: dict | None, error: str = "") -> dict[str, Any]:
+    row: dict[str, Any] = {"case": name, **{f"axis_{k}": v for k, v in labels.items()}, "status": status,
+                           "survived": bool(metrics["survived"]) if metrics else False, "wall_s": wall, "error": error}
+    sysm = (metrics or {}).get("system", {})
+    for k in HEADLINE:
+        v = sysm.get(k)
+        row[f"system_{k}"] = float("nan") if v is None else float(v)
+    for b, m in ((metrics or {}).get("buses") or {}).items():
+        row[f"bus{b}_v_min_pu"] = float("nan") if m["v_min_pu"] is None else m["v_min_pu"]
+    return row
+
+
+def run_case(name: str, labels: dict[str, str], doc: dict, base_path: str, out_dir: str, force: bool) -> dict[str, Any]:
+    """One case, in a worker process: never raises, returns its summary row."""
+    from zigrid_cli.api import run_scenario
+    from zigrid_cli.schema.load import load_scenario
+
+    t0 = time.perf_counter()
+    out = Path(out_dir) / name
+    try:
+        rs = load_scenario(Path(base_path), data=doc, lines=LineMap({}))
+        h = rs.resolved_dict()["hash"]
+        done = out / "metrics.json"
+        if not force and done.exists():
+            old = json.loads(done.read_text())
+            if old.get("scenario_hash") == h and old.get("status") in ("completed", "diverged"):
+                return {**_row(name, labels, old["status"], old.get("run", {}).get("wall_s", 0.0), old), "skipped": True}
+        outcome = run_scenario(rs, out, quiet=True)
+        m = outcome.metrics
+        return {**_row(name, labels, m["status"], outcome.wall_s, m), "skipped": False}
+    except ZigridError as exc:
+        return {**_row(name, labels, "invalid" if isinstance(exc, InputError) else "failed", time.perf_counter() - t0, None, str(exc)), "skipped": False}
+    except Exception as exc:  # a bug in one case must not stop the sweep
+        tb = traceback.format_exception_only(type(exc), exc)[-1].strip()
+        return {**_row(name, labels, "failed", time.perf_counter() - t0, None, tb), "skipped": False}
+
+
+def write_summary(path: Path, rows: list[dict[str, Any]]) -> None:
+    keys: list[str] = []
+    for r in rows:
+        keys += [k for k in r if k not in keys and k != "skipped"]
+    cols = {}
+    for k in keys:
+        vals = [r.get(k) for r in rows]
+        if all(isinstance(v, (int, float, bool, np.floating)) or v is None for v in vals) and not all(isinstance(v, bool) for v in vals if v is not None):
+            cols[k] = np.array([np.nan if v is None else float(v) for v in vals])
+        elif all(isinstance(v, bool) for v in vals):
+            cols[k] = np.array(vals, dtype=bool)
+        else:
+            cols[k] = np.array(["" if v is None else str(v) for v in vals], dtype=object)
+    R.write_parquet(path, cols, {"zigrid.summary": "1"})
+
+
+def run_sweep(path: Path, out_dir: Path, workers: int | None, force: bool, scheduler: str | None, log) -> list[dict]:
+    sw, all_cases, base_path, _ = load_sweep(path)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    rows: dict[str, dict] = {}
+    order = [c[0] for c in all_cases]
+
+    def record(row: dict) -> None:
+        rows[row["case"]] = row
+        write_summary(out_dir / "summary.parquet", [rows[n] for n in order if n in rows])
+        tag = "skipped (done)" if row.get("skipped") else row["status"]
+        log(f"{row['case']}: {tag}" + (f" - {row['error']}" if row["error"] else ""))
+
+    args = [(n, lab, doc, str(base_path), str(out_dir), force) for n, lab, doc in all_cases]
+    try:
+        _dispatch(args, workers, scheduler, record)
+    except KeyboardInterrupt:
+        log(f"interrupted: {len(rows)} of {len(order)} cases recorded in {out_dir / 'summary.parquet'}")
+        raise
+    plot_summary(out_dir, [rows[n] for n in order], list(sw.axes))
+    return [rows[n] for n in order]
+
+
+def _dispatch(args, workers, scheduler, record) -> None:
+    if scheduler:
+        try:
+            from dask.distributed import Client, as_completed as das_completed
+        except ImportError:
+            raise InputError("--scheduler needs dask.distributed (pip install 'dask[distributed]')", field="--scheduler") from None
+        client = Client(scheduler)
+        futs = [client.submit(run_case, *a, pure=False) for a in args]
+        for f in das_completed(futs):
+            record(f.result())
+        client.close()
+    else:
+        n = workers or os.cpu_count() or 1
+        if n == 1:
+            for a in args:
+                row = run_case(*a)
+                record(row)
+                if row["status"] == "interrupted":
+                    raise KeyboardInterrupt
+        else:
+            with ProcessPoolExecutor(max_workers=n) as ex:
+                futs = [ex.submit(run_case, *a) for a in args]
+                for f in as_completed(futs):
+                    record(f.result())
+
+
+def plot_summary(out_dir: Path, rows: list[dict], axes: list[str]) -> None:
+    """Nadir and RoCoF per case, grouped by the first axis (the mix, usually)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    if not rows:
+        return
+    (out_dir / "plots").mkdir(parents=True, exist_ok=True)
+    for metric, label in (("system_freq_nadir_hz", "frequency nadir (Hz)"), ("system_rocof_max_hz_s", "max RoCoF (Hz/s)")):
+        fig, ax = plt.subplots(figsize=(9, 4.5))
+        names = [r["case"] for r in rows]
+        vals = [r.get(metric, float("nan")) for r in rows]
+        colors = ["C0" if r["survived"] else "C3" for r in rows]
+        ax.bar(range(len(rows)), vals, color=colors)
+        ax.set_xticks(range(len(rows)), [n.split("-", 1)[-1] for n in names], rotation=60, ha="right", fontsize=7)
+        ax.set_ylabel(label)
+        ax.set_title(f"{label} per case (red: did not survive)")
+        if metric.endswith("nadir_hz"):
+            finite = [v for v in vals if np.isfinite(v)]
+            if finite:
+                ax.set_ylim(min(finite) - 0.5, 60.5)
+        fig.tight_layout()
+        tmp = out_dir / "plots" / f".{metric}.png"
+        fig.savefig(tmp, dpi=110)
+        plt.close(fig)
+        tmp.replace(out_dir / "plots" / f"{metric}.png")
