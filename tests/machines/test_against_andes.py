@@ -16,7 +16,10 @@ Two runs of ours per case:
   torque, the frequency sinks longer and the governor-driven recovery
   (T3 = 7 s) lags by 0.4-0.6 s. That is physics the phasor model leaves out, not
   an error: the criteria it moves past their limit are xfail (strict) with that
-  reason, not loosened.
+  reason, not loosened. How large the lag is also depends on a convention both
+  runs share with ANDES: the governor's output taken as torque. Taken as power
+  (T_m = P_m / w, ``output: power`` in tgov1.py), the nadir times come within
+  10 % but the trip nadir misses by 0.07 Hz the other way.
 """
 
 from __future__ import annotations

@@ -67,6 +67,7 @@ CASES = [
     ("fault-no-place", doc_with(events=[{"type": "fault", "at": 1.0, "duration": 0.1}]), "events[0]", "exactly one of line or bus"),
     ("fault-bad-phases", doc_with(events=[{"type": "fault", "line": "5-7", "at": 1.0, "duration": 0.1, "phases": "aa"}]), "events[0]", "each once"),
     ("reclose-before-clearing", doc_with(events=[{"type": "fault", "line": "5-7", "at": 1.0, "duration": 0.1, "reclose_after": -0.2}]), "events[0].reclose_after", "greater than 0"),
+    ("reclose-too-soon", doc_with(events=[{"type": "fault", "line": "5-7", "at": 1.0, "duration": 0.1, "reclose_after": 0.005}]), "events[0].reclose_after", "at least one cycle"),
     ("location-out-of-line", doc_with(events=[{"type": "fault", "line": "5-7", "at": 1.0, "duration": 0.1, "location": 1.5}]), "events[0].location", "less than 1"),
     ("event-after-end", doc_with(events=[{"type": "unit_trip", "unit": "G1", "at": 9.0}]), "events[0].at", "after t_end"),
     ("zero-step", doc_with(simulation__dt=0), "simulation.dt", "greater than 0"),

@@ -57,5 +57,11 @@ class Ieeet1Params(BaseModel):
         x[L.EFD] = efd
         x[L.VM] = vt
         x[L.VR] = (self.ke + self.se(efd)) * efd
+        if not self.vr_min_pu <= x[L.VR] <= self.vr_max_pu:
+            from zigrid_cli.errors import SimulationError
+
+            raise SimulationError(
+                f"exciter: initial V_R = {x[L.VR]:.3f} pu (Efd {efd:.3f}) is outside [{self.vr_min_pu:g}, {self.vr_max_pu:g}]"
+            )
         x[L.RF] = self.kf / self.tf_s * efd
         row[L.VREF] = vt + x[L.VR] / self.ka

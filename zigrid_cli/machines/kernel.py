@@ -42,7 +42,7 @@ import numpy as np
 
 from zigrid_cli._numba import jit_inline
 from zigrid_cli.machines.layout import (
-    CD, CQ, D, DELTA, ED1, EFD, EQ1, EXC_ON, GDT, GOV_ON, GT23, GVMAX, GVMIN, GX1, GX2, I2H, ID, IGR, IGT1,
+    CD, CQ, D, DELTA, ED1, EFD, EQ1, EXC_ON, GDT, GOV_ON, GPOWER, GT23, GVMAX, GVMIN, GX1, GX2, I2H, ID, IGR, IGT1,
     IGT3, IN_SERVICE, IQ, IQ_PREV, ITA, ITD10, ITD20, ITE, ITF, ITQ10, ITQ20, ITR, KA, KD1, KD2, KE, KFTF, KQ1,
     KQ2, MODEL, MODEL_TWO_AXIS, OMEGA, PE, PREF, PSI1D, PSI2Q, QE, RF, SEA, SEB, SPEEDV, TE_, THETA_C, THETA_S, TM, TR,
     VM, VR, VREF, VRMAX, VRMIN, VT, XD, XD1, XD2, XINT, XL, XQ, XQ1, XQ2,
@@ -103,6 +103,8 @@ def _derivs(p, x, i_d, i_q, vt, se, wb, out, a):
         out[GX1] = d1
         out[GX2] = ((1.0 - p[GT23]) * x[GX1] - x[GX2]) * p[IGT3]
         tm = p[GT23] * x[GX1] + x[GX2] - p[GDT] * (w - 1.0)
+        if p[GPOWER] > 0.0:
+            tm = tm / w
     else:
         out[GX1] = 0.0
         out[GX2] = 0.0

@@ -17,9 +17,9 @@ from __future__ import annotations
     # derived when packed (reciprocals and ratios: the step does no division)
     ITD10, ITQ10, ITD20, ITQ20, I2H, KD1, KD2, KQ1, KQ2, CD, CQ,
     ITA, ITE, ITF, ITR, KFTF, IGR, IGT1, IGT3, GT23,
-    SPEEDV,
+    SPEEDV, GPOWER,
     N_PAR,
-) = range(60)
+) = range(61)
 
 # States X[m, :] (their derivatives in F[m, :] with the same columns)
 (

@@ -6,8 +6,10 @@
     T_3 dx_2/dt = (1 - T_2/T_3) x_1 - x_2
     T_m = (T_2/T_3) x_1 + x_2 - D_t (w - 1)
 
-The output is the mechanical torque (as ANDES and PSS/E use it). Packed on the
-system base: R_sys = R S_base/S_rating, limits and D_t times S_rating/S_base.
+By default the output is the mechanical torque (as ANDES's TGOV1 drives its
+GENROU); ``output: power`` makes it the mechanical power, the torque then being
+P_m / w (the steam turbine's physics, and PSS/E's reading of PMECH). Packed on
+the system base: R_sys = R S_base/S_rating, limits and D_t times S_rating/S_base.
 There is no secondary (AGC) loop: after a load step the frequency stays low.
 """
 
@@ -31,6 +33,7 @@ class Tgov1Params(BaseModel):
     dt_pu: float = Field(default=0.0, ge=0)
     v_max_pu: float
     v_min_pu: float
+    output: Literal["torque", "power"] = "torque"
 
     def pack(self, row: np.ndarray, rating_mva: float, s_base_mva: float) -> None:
         k = rating_mva / s_base_mva
@@ -39,6 +42,7 @@ class Tgov1Params(BaseModel):
         row[L.GT1], row[L.GT2], row[L.GT3] = self.t1_s, self.t2_s, self.t3_s
         row[L.GDT] = self.dt_pu * k
         row[L.GVMAX], row[L.GVMIN] = self.v_max_pu * k, self.v_min_pu * k
+        row[L.GPOWER] = 1.0 if self.output == "power" else 0.0
 
     def init_states(self, tm: float, x: np.ndarray, row: np.ndarray) -> None:
         x[L.GX1] = tm

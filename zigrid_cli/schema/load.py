@@ -139,6 +139,10 @@ def load_scenario(
                 fail(loc + ("unit",), f"unit {ev.unit} is off in this scenario: nothing to trip")
             events.append(E.UnitTripEvent(ev.at, ev.unit))
         elif isinstance(ev, S.FaultEvent):
+            if ev.reclose_after is not None and ev.reclose_after < 1.0 / grid.frequency_hz:
+                # the breaker poles need up to half a cycle to open at their zeros;
+                # reclosing before that would never clear the fault
+                fail(loc + ("reclose_after",), f"reclose_after must be at least one cycle ({1e3 / grid.frequency_hz:.1f} ms)")
             n_fault += 1
             kv = buses[ev.bus].v_base_kv if ev.bus is not None else buses[grid.line(ev.line).from_bus].v_base_kv
             r_pu = ev.resistance_ohm / (kv**2 / grid.s_base_mva)

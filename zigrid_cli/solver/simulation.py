@@ -41,8 +41,12 @@ from zigrid_cli.solver import kernel as K
 V_DIVERGED_PU = 10.0
 #: Steps per call of the compiled kernel when nothing else stops it earlier.
 BLOCK_STEPS = 200_000
-#: Event times closer than this fraction of a step to a step boundary are on it.
-ON_GRID = 1e-9
+#: Event times closer than this fraction of a step to a step boundary are on it
+#: (rounding of t = k dt reaches 1e-9 dt at 10 s and 1 us; a step of 1e-4 dt
+#: would be an ill-conditioned factorisation for no gain in timing).
+ON_GRID = 1e-4
+#: Recorder rows kept beyond t_max / (dt * every), for shortened steps.
+ROW_MARGIN = 1000
 
 
 class Simulation:
@@ -120,7 +124,7 @@ class Simulation:
         self.sw.i_last[:] = self.br.i[self.sw.branch]
 
         self.t_max = float(t_max)
-        rows = int(math.floor(t_max / self.dt / record_every + 1e-9)) + 2
+        rows = int(math.floor(t_max / self.dt / record_every + 1e-9)) + 2 + ROW_MARGIN
         self._rec_names = list(record_branches)
         nu = len(self.units)
         self.rec = K.Record(
@@ -215,6 +219,8 @@ class Simulation:
                 self._after_switching()
 
     def close(self, device: str) -> None:
+        if device in self._unit_of_device:
+            raise SimulationError(f"{device}: closing a unit's breaker again (resynchronising) is not modelled")
         poles = self._poles(device)
         self.sw.pending[poles] = 0
         self._set_poles(poles, 1)
@@ -253,6 +259,8 @@ class Simulation:
                     return
             elif status == K.STATUS_DIVERGED:
                 self.status = "diverged"
+            if self.rec.row[0] >= self.rec.t.size:
+                raise SimulationError("the recorder is full (more shortened steps than it was sized for)")
 
     def advance_to(self, t: float) -> None:
         """Step to time ``t`` exactly (a shortened last step if it is off the grid)."""

@@ -81,8 +81,7 @@ def run_study(
         go(t_end)
     except KeyboardInterrupt:
         sim.status = "interrupted"
-    t_first = actions[0][0] if actions else 0.0
-    return StudyResult(grid, pf, study, sim, judge(sim, grid, t_first), applied)
+    return StudyResult(grid, pf, study, sim, judge(sim, grid), applied)
 
 
 def coi_frequency_hz(sim: Simulation, grid: Grid) -> np.ndarray:

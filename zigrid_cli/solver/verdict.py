@@ -4,9 +4,11 @@
   speeds (centre of inertia, COI), ``f_coi = f_n sum(H_i w_i) / sum(H_i)``; the COI
   angle likewise.
 - Loss of synchronism: an in-service machine's rotor angle more than 180 degrees
-  from the COI angle of its island (the machines here never island from each
-  other, so one COI).
-- Frequency: the mean of the last 0.5 s outside 57-63 Hz.
+  from the COI angle of its island. Islands are the parts of the network at the
+  end of the run (after islanding, machines in different islands run at their
+  own frequencies and their angles part without that being a loss of
+  synchronism).
+- Frequency: the mean of the last 0.5 s of any island's COI frequency outside 57-63 Hz.
 - Voltage collapse: a bus whose positive-sequence RMS voltage averaged over the
   last 0.5 s is below 0.5 pu (the paper counts an island at 0.52 pu as surviving).
 - Divergence (a node voltage beyond 10 pu or not finite) is a failure of its own.
@@ -33,19 +35,45 @@ class Verdict:
     reasons: list[str] = field(default_factory=list)
     max_angle_from_coi_deg: float = 0.0
     freq_final_hz: float = float("nan")
+    islands: list[list[str]] = field(default_factory=list)
 
     @property
     def reason(self) -> str:
         return "; ".join(self.reasons) if self.reasons else "stable"
 
 
-def coi(sim, grid: Grid) -> tuple[np.ndarray, np.ndarray]:
-    """COI frequency (Hz) and angle (rad) at each recorded row, in-service units only."""
+def islands(sim) -> list[list[int]]:
+    """Indices of the units in each connected part of the network as it is now."""
+    net = sim.net
+    n = net.n_nodes
+    parent = list(range(n))
+
+    def find(x: int) -> int:
+        while parent[x] != x:
+            parent[x] = parent[parent[x]]
+            x = parent[x]
+        return x
+
+    g = sim._coef(sim.dt)[:, 0]
+    for k in np.flatnonzero(g):
+        if net.f[k] >= 0 and net.t[k] >= 0:
+            parent[find(int(net.f[k]))] = find(int(net.t[k]))
+    groups: dict[int, list[int]] = {}
+    for m, u in enumerate(sim.units):
+        groups.setdefault(find(u.nodes[0]), []).append(m)
+    return list(groups.values())
+
+
+def coi(sim, grid: Grid, members: list[int] | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """COI frequency (Hz) and angle (rad) at each recorded row, in-service units only
+    (of ``members``, default all)."""
     ua, ux = sim.rec.ua[: sim.n_rows], sim.rec.ux[: sim.n_rows]
     if not sim.units:
         n = sim.n_rows
         return np.full(n, grid.frequency_hz), np.zeros(n)
     H = np.array([u.params.machine.h_s for u in sim.units])
+    if members is not None:
+        H = np.where(np.isin(np.arange(H.size), members), H, 0.0)
     on = ua[:, :, L.IN_SERVICE] > 0
     w = np.where(on, H[None, :], 0.0)
     wsum = np.maximum(w.sum(axis=1), 1e-300)
@@ -54,7 +82,7 @@ def coi(sim, grid: Grid) -> tuple[np.ndarray, np.ndarray]:
     return f, ang
 
 
-def judge(sim, grid: Grid, t_first_event: float) -> Verdict:
+def judge(sim, grid: Grid) -> Verdict:
     v = Verdict(survived=True)
     if sim.status == "interrupted":
         v.survived = False
@@ -65,21 +93,30 @@ def judge(sim, grid: Grid, t_first_event: float) -> Verdict:
         v.reasons.append(f"diverged at t = {sim.time:.4f} s")
         return v
     t = sim.t()
-    f, ang = coi(sim, grid)
+    f, _ = coi(sim, grid)
     last = t >= t[-1] - WINDOW_S
     v.freq_final_hz = float(np.mean(f[last]))
-    if sim.units:
-        ua, ux = sim.rec.ua[: sim.n_rows], sim.rec.ux[: sim.n_rows]
-        on = ua[:, :, L.IN_SERVICE] > 0
-        dev = np.where(on, np.abs(ux[:, :, L.DELTA] - ang[:, None]), 0.0)
-        v.max_angle_from_coi_deg = float(np.degrees(dev.max()))
-        if v.max_angle_from_coi_deg > 180.0:
-            k, m = np.unravel_index(np.argmax(dev), dev.shape)
+    parts = islands(sim) if sim.units else []
+    ua, ux = sim.rec.ua[: sim.n_rows], sim.rec.ux[: sim.n_rows]
+    for members in parts:
+        on_now = [m for m in members if sim.un.A[m, L.IN_SERVICE] > 0]
+        if not on_now:
+            continue
+        fi, ang = coi(sim, grid, members)
+        on = ua[:, members, L.IN_SERVICE] > 0
+        dev = np.where(on, np.abs(ux[:, members, L.DELTA] - ang[:, None]), 0.0)
+        v.max_angle_from_coi_deg = max(v.max_angle_from_coi_deg, float(np.degrees(dev.max())))
+        if np.degrees(dev.max()) > 180.0:
+            k, j = np.unravel_index(np.argmax(dev), dev.shape)
             v.survived = False
-            v.reasons.append(f"loss of synchronism: {sim.units[m].name} {np.degrees(dev[k, m]):.0f} deg from the COI at t = {t[k]:.3f} s")
-    if not F_MIN_HZ <= v.freq_final_hz <= F_MAX_HZ:
-        v.survived = False
-        v.reasons.append(f"final frequency {v.freq_final_hz:.2f} Hz outside {F_MIN_HZ:g}-{F_MAX_HZ:g} Hz")
+            v.reasons.append(f"loss of synchronism: {sim.units[members[j]].name} {np.degrees(dev[k, j]):.0f} deg from the COI of its island at t = {t[k]:.3f} s")
+        ff = float(np.mean(fi[last]))
+        if not F_MIN_HZ <= ff <= F_MAX_HZ:
+            v.survived = False
+            names = ", ".join(sim.units[m].name for m in on_now)
+            v.reasons.append(f"final frequency {ff:.2f} Hz outside {F_MIN_HZ:g}-{F_MAX_HZ:g} Hz (island of {names})")
+    if len(parts) > 1:
+        v.islands = [[sim.units[m].name for m in members] for members in parts]
     for bus in grid.buses:
         vm = np.abs(positive_sequence(sim.bus_v(bus.id), t, sim.omega))
         if np.mean(vm[last]) < V_COLLAPSE_PU:

@@ -1,0 +1,357 @@
+#!/usr/bin/env python3
+"""Independent phasor-domain (RMS) reference for zigrid: critical clearing
+time of a mid-line fault on line 5-7 of the IEEE 9-bus system, in ANDES.
+
+What
+----
+Same IEEE 9-bus case as ``make_andes_ieee9.py`` (GENROU + IEEET1 + TGOV1 on
+every unit, constant-impedance loads, Sauer-Pai data, 60 Hz, 100 MVA; all
+case-building and ANDES helper functions are imported from that script, see
+its docstring for every modelling choice and per-unit conversion), except
+that line 5-7 is split at its middle:
+
+* a new bus 10 (230 kV) is added and line 5-7 (R 0.032, X 0.161, total
+  charging B 0.306 pu on 100 MVA) is replaced by two half-length sections
+  5-10 and 10-7, each an ANDES Line with R/2 = 0.016, X/2 = 0.0805 and total
+  charging B/2 = 0.153 (i.e. 0.0765 at each end): two pi sections in cascade.
+  (This is not exactly the single pi of the base case -- the cascade's
+  equivalent shunt and series elements differ at second order -- so the
+  power flow moves slightly, e.g. G1 Q by ~0.1 Mvar; the changes are
+  recorded in ``powerflow_change_vs_unsplit`` and asserted small.)
+
+Event sequence (one simulation per fault duration D):
+
+* t = 1.0 s: bolted-ish three-phase-to-ground fault at bus 10, ANDES
+  ``Fault`` device with rf = 0.01 ohm / 529 ohm = 1.890e-5 pu and xf = 0
+  (ANDES accepts xf = 0 when rf > 0: gf = 1/rf, bf = 0).
+* t = 1.0 + D: the fault is removed (``Fault.tc``) AND both halves 5-10 and
+  10-7 are taken out of service (one ``Toggle`` each) at the same instant.
+  Bus 10 is then isolated; ANDES's connectivity check (TDS.check_conn = 1)
+  marks it as an islanded bus and freezes its voltage variables.
+* case ``no_reclose``: nothing else; the post-fault network is the 9-bus
+  system without line 5-7.
+* case ``reclose_0p5s``: both halves are switched back in (a second Toggle
+  each) at t = 1.0 + D + 0.5 s; the fault is gone by then, so this is a
+  successful reclosure onto the intact network.
+
+Each run goes to t = 5 s with ANDES's implicit trapezoidal rule at the fixed
+step h = 1/600 s (shrinkt = 0), TDS.criteria = 0 (ANDES's own stop on a
+rotor-angle separation > 180 deg is off), exactly the configuration of
+``make_andes_ieee9.py``. ANDES inserts extra solver points 1e-4 s either side
+of every event time, so the fault lasts exactly D in the phasor model.
+
+Recorded per run: max over t of (max_i delta_i - min_i delta_i) over the
+three machines (deg, rotor angles unwrapped), its time, the first time the
+spread exceeds 180 deg, lost_synchronism = (max spread > 180 deg), the COI
+frequency 60 sum(H_i w_i)/sum(H_i) at t = 5 s, whether the solver reached
+5 s, and the wall-clock time. If the Newton iteration fails after the
+spread has passed 180 deg (pole slipping) the run is kept as unstable with
+``completed = false``; a failure before that aborts the script.
+
+The critical clearing time is first bracketed by the given D list (last
+stable / first unstable value; stability is checked to be monotonic in D)
+and then bisected on a 1-ms grid (integer milliseconds) until the bracket
+is [stable_D, unstable_D] with unstable_D - stable_D = 1 ms.
+
+EMT comparison caveat
+---------------------
+Here the fault removal and the trip of both line halves happen at the same
+instant t = 1.0 + D in all three phases. In the EMT model the breaker poles
+open at their individual current zeros, up to half a cycle (8.3 ms at 60 Hz)
+after the trip command, and the fault current carries a DC offset; ANDES
+(phasor model, network at nominal frequency, no stator transients) cannot
+represent either. The EMT bracket may therefore sit a few ms below this one
+(effective fault duration longer than D) or differ by the DC-offset braking
+effect; a few-ms shift is not a discrepancy.
+
+How to re-run
+-------------
+    python3 -m venv /tmp/andesvenv && /tmp/andesvenv/bin/pip install andes
+    /tmp/andesvenv/bin/python tests/machines/reference/make_andes_cct.py
+
+Writes ``andes_cct.json`` beside this file (keys sorted, floats at full
+precision). The temporary ANDES case files go to a temporary directory and
+are deleted. ANDES 2.0.0 was used (version recorded in the JSON). Runtime
+(2 cores): a few seconds per 5-s simulation, about 1.5 minutes in total;
+the per-run and total wall times are recorded in the JSON.
+"""
+
+import copy
+import json
+import math
+import os
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+import andes
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+sys.dont_write_bytecode = True  # no __pycache__ beside the reference files
+import make_andes_ieee9 as base  # noqa: E402  (case data and ANDES helpers)
+
+T_FAULT = 1.0
+T_END = 5.0
+RECLOSE_DELAY = 0.5
+Z_BASE_230 = 230.0 ** 2 / base.S_BASE      # 529 ohm
+RF_OHM = 0.01
+RF_PU = RF_OHM / Z_BASE_230
+XF_PU = 0.0
+MID_BUS = 10
+SPLIT_LINE = (5, 7)
+HALVES = ('L5-10', 'L10-7')
+D_NO_RECLOSE = (0.10, 0.12, 0.14, 0.15, 0.155, 0.16, 0.17, 0.20, 0.30)
+D_RECLOSE = (0.14, 0.16, 0.18, 0.20)
+LOS_DEG = 180.0
+
+
+# --------------------------------------------------------------------------
+# Case construction
+# --------------------------------------------------------------------------
+def split_records():
+    """Base 9-bus records with line 5-7 replaced by 5-10 + 10-7 (no events)."""
+    rec = base.base_records()
+    f, t = SPLIT_LINE
+    old = [ln for ln in rec['Line'] if ln['idx'] == f'L{f}-{t}']
+    assert len(old) == 1
+    old = old[0]
+    ref = [ln for ln in base.LINES if (ln[0], ln[1]) == SPLIT_LINE][0]
+    assert (old['r'], old['x'], old['b']) == ref[2:] == (0.032, 0.161, 0.306)
+    rec['Line'] = [ln for ln in rec['Line'] if ln['idx'] != old['idx']]
+    bus_tmpl = [b for b in rec['Bus'] if b['idx'] == f][0]
+    rec['Bus'].append(dict(bus_tmpl, idx=MID_BUS, name=f'Bus{MID_BUS}', Vn=230.0,
+                           v0=1.0, a0=0.0))
+    for name, b1, b2 in ((HALVES[0], f, MID_BUS), (HALVES[1], MID_BUS, t)):
+        ln = copy.deepcopy(old)
+        ln.update(idx=name, name=name, bus1=b1, bus2=b2, Vn1=230.0, Vn2=230.0,
+                  r=old['r'] / 2, x=old['x'] / 2, b=old['b'] / 2)
+        rec['Line'].append(ln)
+    return rec
+
+
+def event_records(duration, reclose):
+    rec = split_records()
+    tc = T_FAULT + duration
+    rec['Fault'] = [dict(idx='F10', u=1, name='F10', bus=MID_BUS, tf=T_FAULT, tc=tc,
+                         rf=RF_PU, xf=XF_PU)]
+    rec['Toggle'] = [dict(idx=f'TRIP_{ln}', u=1, name=f'TRIP_{ln}', model='Line',
+                          dev=ln, t=tc) for ln in HALVES]
+    if reclose:
+        rec['Toggle'] += [dict(idx=f'RECL_{ln}', u=1, name=f'RECL_{ln}', model='Line',
+                               dev=ln, t=tc + RECLOSE_DELAY) for ln in HALVES]
+    return rec
+
+
+def load_records(rec, tmpdir, name):
+    path = os.path.join(tmpdir, name + '.json')
+    with open(path, 'w') as fh:
+        json.dump(rec, fh, indent=1)
+    return base.load(path, tf=T_END)
+
+
+# --------------------------------------------------------------------------
+# Simulation
+# --------------------------------------------------------------------------
+def run_tds_tolerant(ss):
+    """Like base.run_tds, but returns (series, completed) instead of raising
+    when the Newton iteration fails during the run (pole slipping)."""
+    ss.TDS.init()
+    if not ss.TDS.initialized:
+        raise RuntimeError('TDS init failed')
+    x0, y0 = ss.dae.x.copy(), ss.dae.y.copy()
+    ss.TDS.config.tf = T_END
+    ok = ss.TDS.run()
+    completed = (ok is not False) and ss.exit_code == 0 and not ss.TDS.busted
+    ss.dae.ts.unpack()
+    t = np.asarray(ss.dae.ts.t, dtype=float)
+    x, y = ss.dae.ts.x, ss.dae.ts.y
+    if t[0] > 1e-12:
+        t = np.concatenate([[0.0], t])
+        x = np.vstack([x0, x])
+        y = np.vstack([y0, y])
+    keep = np.ones(len(t), dtype=bool)
+    keep[:-1] = np.diff(t) > 1e-9
+    completed = completed and abs(t[keep][-1] - T_END) < 1e-9
+    return base.Series(t[keep], x[keep], y[keep]), completed
+
+
+def check_steps(t, events, completed):
+    """Fixed step h except ANDES's event sub-steps (t_e +- 1e-4) and the
+    shortened steps landing on t_e - 1e-4 and on tf."""
+    dt = np.diff(t)
+    assert np.all(dt > 0), 'non-increasing time'
+    near = np.zeros(len(dt), dtype=bool)
+    for te in events:
+        near |= (np.abs(t[1:] - te) < 2e-4 + 1e-9) | (np.abs(t[:-1] - te) < 2e-4 + 1e-9)
+    near[-1] = True
+    assert np.allclose(dt[~near], base.H_STEP, rtol=1e-6, atol=1e-10), \
+        (dt[~near].min(), dt[~near].max())
+    assert np.all(dt <= base.H_STEP * (1 + 1e-6)), dt.max()
+    for te in events:
+        if completed or te < t[-1]:
+            for tq in (te - 1e-4, te, te + 1e-4):
+                assert np.min(np.abs(t - tq)) < 1e-9, ('missing event point', tq)
+
+
+def simulate(duration, reclose, tmpdir):
+    t0 = time.perf_counter()
+    tc = T_FAULT + duration
+    events = [T_FAULT, tc] + ([tc + RECLOSE_DELAY] if reclose else [])
+    ss = load_records(event_records(duration, reclose), tmpdir,
+                      f'cct_{"rc" if reclose else "nr"}_{duration:.6f}')
+    base.run_pf(ss)
+    base.check_params(ss)
+    assert ss.TDS.config.criteria == 0
+    ts, completed = run_tds_tolerant(ss)
+    t = ts.t
+    check_steps(t, events, completed)
+
+    dl = ts.x[:, base.gen_rows(ss, 'GENROU', [1, 2, 3], 'delta')]
+    w = ts.x[:, base.gen_rows(ss, 'GENROU', [1, 2, 3], 'omega')]
+    spread = np.degrees(dl.max(axis=1) - dl.min(axis=1))
+    k = int(np.argmax(spread))
+    over = np.nonzero(spread > LOS_DEG)[0]
+    lost = bool(spread[k] > LOS_DEG)
+    if not completed and not lost:
+        raise RuntimeError(f'TDS stopped at t={t[-1]} before loss of synchronism (D={duration})')
+    H = np.array([base.MACHINES[g][0] for g in (1, 2, 3)])
+    fcoi = base.F_N * (w @ H) / H.sum()
+
+    # sanity checks on the event sequence
+    iv10 = int(ss.Bus.v.a[ss.Bus.idx.v.index(MID_BUS)])
+    kf = int(np.argmin(np.abs(t - (T_FAULT + 1e-4))))
+    kc = int(np.argmin(np.abs(t - tc)))           # stored pre-clearance point
+    v10_fault = float(ts.y[kf, iv10])
+    v10_preclear = float(ts.y[kc, iv10])
+    assert v10_fault < 0.01 and v10_preclear < 0.01, (v10_fault, v10_preclear)
+    u_end = {ln: float(ss.Line.u.v[ss.Line.idx.v.index(ln)]) for ln in HALVES}
+    if completed:
+        assert all(u == (1.0 if reclose else 0.0) for u in u_end.values()), u_end
+    kpost = int(np.argmin(np.abs(t - (tc + 1e-4))))
+    v10_post = float(ts.y[kpost, iv10])
+
+    res = dict(duration_s=float(duration),
+               fault_clear_and_trip_time_s=float(tc),
+               max_angle_diff_deg=float(spread[k]),
+               t_max_angle_diff_s=float(t[k]),
+               t_first_exceed_180deg_s=(float(t[over[0]]) if len(over) else None),
+               lost_synchronism=lost,
+               coi_freq_end_hz=float(fcoi[-1]),
+               t_end_s=float(t[-1]),
+               completed=bool(completed),
+               v_bus10_during_fault_pu=v10_fault,
+               v_bus10_just_before_clearing_pu=v10_preclear,
+               v_bus10_after_trip_pu_frozen=v10_post,
+               line_half_status_at_end=u_end,
+               wall_time_s=time.perf_counter() - t0)
+    if reclose:
+        res['reclose_time_s'] = float(tc + RECLOSE_DELAY)
+    print(f'  {"reclose" if reclose else "no-reclose"} D={duration:.4f} s: '
+          f'max spread {spread[k]:9.2f} deg at {t[k]:.3f} s, '
+          f'{"LOST" if lost else "stable"}, f_coi(end) {fcoi[-1]:.5f} Hz, '
+          f'completed={completed}, {res["wall_time_s"]:.1f} s', flush=True)
+    return res
+
+
+def study(durations, reclose, tmpdir):
+    t0 = time.perf_counter()
+    runs = [simulate(d, reclose, tmpdir) for d in durations]
+    flags = [r['lost_synchronism'] for r in runs]
+    out = dict(runs=runs, durations_list_s=list(durations))
+    if not (any(flags) and not all(flags)):
+        out['cct_s'] = None
+        out['note'] = 'no stable/unstable transition in the list'
+        out['wall_time_s'] = time.perf_counter() - t0
+        return out
+    first_bad = flags.index(True)
+    monotonic = all(flags[first_bad:]) and not any(flags[:first_bad])
+    assert monotonic, ('stability not monotonic in D', list(zip(durations, flags)))
+    lo_ms = int(round(durations[first_bad - 1] * 1000))
+    hi_ms = int(round(durations[first_bad] * 1000))
+    assert abs(lo_ms / 1000 - durations[first_bad - 1]) < 1e-9
+    assert abs(hi_ms / 1000 - durations[first_bad]) < 1e-9
+    bis = []
+    while hi_ms - lo_ms > 1:
+        mid = (lo_ms + hi_ms) // 2
+        r = simulate(mid / 1000.0, reclose, tmpdir)
+        bis.append(r)
+        if r['lost_synchronism']:
+            hi_ms = mid
+        else:
+            lo_ms = mid
+    out.update(bisection_runs=bis, cct_s=[lo_ms / 1000.0, hi_ms / 1000.0],
+               cct_resolution_s=0.001, wall_time_s=time.perf_counter() - t0)
+    return out
+
+
+def powerflow_change(tmpdir):
+    """Split-case power flow vs the unsplit base case (both without events)."""
+    ss0 = load_records(base.base_records(), tmpdir, 'pf_unsplit')
+    base.run_pf(ss0)
+    ss1 = load_records(split_records(), tmpdir, 'pf_split')
+    base.run_pf(ss1)
+    pf0, pf1 = base.pf_results(ss0), base.pf_results(ss1)
+    base.check_pf(pf0)  # the unsplit case reproduces the published power flow
+    dv = max(abs(pf1['bus'][b]['v_pu'] - pf0['bus'][b]['v_pu']) for b in pf0['bus'])
+    da = max(abs(pf1['bus'][b]['angle_deg'] - pf0['bus'][b]['angle_deg']) for b in pf0['bus'])
+    dq = max(abs(pf1['units'][g]['Q_Mvar'] - pf0['units'][g]['Q_Mvar']) for g in pf0['units'])
+    dp = max(abs(pf1['units'][g]['P_MW'] - pf0['units'][g]['P_MW']) for g in pf0['units'])
+    assert dv < 1e-3 and da < 0.1 and dp < 0.1 and dq < 0.5, (dv, da, dp, dq)
+    return pf1, dict(max_abs_dv_pu=dv, max_abs_dangle_deg=da, max_abs_dP_MW=dp,
+                     max_abs_dQ_Mvar=dq)
+
+
+def main():
+    andes.config_logger(stream_level=40)
+    t_all = time.perf_counter()
+    with tempfile.TemporaryDirectory(prefix='andes_cct_') as tmpdir:
+        pf, dpf = powerflow_change(tmpdir)
+        print('power flow change vs unsplit:', dpf, flush=True)
+        print('no reclosing:', flush=True)
+        nr = study(D_NO_RECLOSE, False, tmpdir)
+        print('  CCT bracket', nr['cct_s'], flush=True)
+        print(f'reclosing both halves {RECLOSE_DELAY} s after clearing:', flush=True)
+        rc = study(D_RECLOSE, True, tmpdir)
+        print('  CCT bracket', rc['cct_s'], flush=True)
+    out = dict(
+        description=('ANDES phasor-domain reference: critical clearing time of a '
+                     'three-phase-to-ground fault at the middle of line 5-7 (new bus 10) '
+                     'of the IEEE 9-bus case of make_andes_ieee9.py, cleared at 1.0 + D '
+                     'by tripping both line halves; see make_andes_cct.py docstring'),
+        andes_version=andes.__version__, python=sys.version.split()[0],
+        script='make_andes_cct.py', base_case_script='make_andes_ieee9.py',
+        network=dict(mid_bus=MID_BUS, mid_bus_kV=230.0, replaced_line='5-7',
+                     line_5_7_total=dict(r_pu=0.032, x_pu=0.161, b_pu=0.306),
+                     halves={h: dict(r_pu=0.016, x_pu=0.0805, b_total_pu=0.153)
+                             for h in HALVES},
+                     note='two pi sections in cascade, pu on 100 MVA'),
+        fault=dict(bus=MID_BUS, type='three-phase-to-ground (ANDES Fault)',
+                   t_on_s=T_FAULT, rf_ohm=RF_OHM, rf_pu=RF_PU, xf_pu=XF_PU,
+                   z_base_ohm=Z_BASE_230,
+                   clearing=('at 1.0 + D: Fault.tc and Toggle of both line halves at '
+                             'the same instant (all phases simultaneously)'),
+                   emt_caveat=('EMT breaker poles open at current zeros up to half a cycle '
+                               '(8.3 ms) later; ANDES cannot represent this, so the EMT '
+                               'bracket may shift by a few ms')),
+        integration=dict(method='trapezoid', h_s=base.H_STEP, fixed_step=True, tf_s=T_END,
+                         newton_tol=base.CONFIG['TDS']['tol'], criteria=0,
+                         event_substeps_s=1e-4),
+        stability_criterion=('lost_synchronism = max over t in [0, 5] s of the largest '
+                             'rotor-angle difference between any two machines > 180 deg'),
+        coi_definition='60 * sum(H_i w_i) / sum(H_i), all three machines, at t = 5 s',
+        powerflow_split_case=pf,
+        powerflow_change_vs_unsplit=dpf,
+        no_reclose=nr,
+        reclose_0p5s=dict(rc, reclose_delay_after_clearing_s=RECLOSE_DELAY),
+        total_wall_time_s=time.perf_counter() - t_all)
+    with open(os.path.join(HERE, 'andes_cct.json'), 'w') as fh:
+        json.dump(out, fh, indent=2, sort_keys=True)
+        fh.write('\n')
+    print(f'total {out["total_wall_time_s"]:.1f} s')
+
+
+if __name__ == '__main__':
+    main()
