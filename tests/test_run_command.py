@@ -119,3 +119,25 @@ def test_divergence_keeps_the_partial_result(tmp_path):
     assert m["survived"] is False and "diverged" in m["reason"]
     t = pq.read_table(tmp_path / "div" / "timeseries.parquet").column("time_s").to_numpy()
     assert 0.2 < t[-1] < 2.0
+
+
+def test_waveforms_when_asked(tmp_path):
+    doc = copy.deepcopy(LOADSTEP)
+    doc["name"] = "t-wave"
+    doc["simulation"] = {"t_end": 0.05, "dt": 50e-6, "output_rate_hz": 1000, "waveforms": True}
+    doc["events"] = []
+    p = write(tmp_path, doc)
+    r = zigrid("run", p, "--out", tmp_path / "w", "-q", "--no-plots")
+    assert r.returncode == 0, r.stderr
+    w = pq.read_table(tmp_path / "w" / "waveforms.parquet").to_pydict()
+    t = np.array(w["time_s"])
+    assert np.allclose(np.diff(t), 50e-6)  # every step
+    va = np.array(w["bus5_va_kv"])
+    # phase-to-ground peak = sqrt(2/3) x 230 kV x |V5| (0.9956 pu in the power flow)
+    assert abs(np.max(np.abs(va)) - np.sqrt(2 / 3) * 230 * 0.99563) < 0.01
+    ia = np.array(w["G1_ia_ka"])
+    # G1: 71.6 MW + j27.0 Mvar at 16.5 kV * 1.04: |I| = 2.68 kA RMS, 3.79 kA peak
+    i_rms = abs(complex(71.641, -27.046)) / (np.sqrt(3) * 16.5 * 1.04)
+    assert abs(np.max(np.abs(ia)) - np.sqrt(2) * i_rms) < 0.01 * np.sqrt(2) * i_rms
+    # and the decimated time series is still there
+    assert (tmp_path / "w" / "timeseries.parquet").exists()
