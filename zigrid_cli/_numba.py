@@ -40,9 +40,6 @@ if NO_JIT:
     def jit(fn: Callable[..., Any]) -> Callable[..., Any]:
         return fn
 
-    def jit_inline(fn: Callable[..., Any]) -> Callable[..., Any]:
-        return fn
-
 else:
     import numba
 
@@ -51,8 +48,3 @@ else:
 
     def jit(fn: Callable[..., Any]) -> Callable[..., Any]:
         return numba.njit(cache=True, fastmath=False, error_model="numpy")(fn)
-
-    def jit_inline(fn: Callable[..., Any]) -> Callable[..., Any]:
-        """For the step's stages: inlined into the loop by numba itself, so the
-        blocks of arrays are not passed through a call on every step."""
-        return numba.njit(cache=True, fastmath=False, error_model="numpy", inline="always")(fn)

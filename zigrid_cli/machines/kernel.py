@@ -32,6 +32,11 @@ above the step (the fastest, T''d0 = 30 ms, is 600 steps of 50 us):
 
 Limits (exciter V_R, governor valve) are non-windup: the state is clamped and its
 derivative is zero while it pushes against the limit.
+
+Implementation note: these functions take their arrays as arguments and index
+rows as ``P[m, COL]``, never making row views or unpacking tuples inside the step:
+each new array reference costs numba an atomic reference-count pair, which at
+one step in 50 us would cost more than the arithmetic.
 """
 
 from __future__ import annotations
@@ -40,12 +45,12 @@ from collections import namedtuple
 
 import numpy as np
 
-from zigrid_cli._numba import jit_inline
+from zigrid_cli._numba import jit
 from zigrid_cli.machines.layout import (
     CD, CQ, D, DELTA, ED1, EFD, EQ1, EXC_ON, GDT, GOV_ON, GPOWER, GT23, GVMAX, GVMIN, GX1, GX2, I2H, ID, IGR, IGT1,
     IGT3, IN_SERVICE, IQ, IQ_PREV, ITA, ITD10, ITD20, ITE, ITF, ITQ10, ITQ20, ITR, KA, KD1, KD2, KE, KFTF, KQ1,
-    KQ2, MODEL, MODEL_TWO_AXIS, OMEGA, PE, PREF, PSI1D, PSI2Q, QE, RF, SEA, SEB, SPEEDV, TE_, THETA_C, THETA_S, TM, TR,
-    VM, VR, VREF, VRMAX, VRMIN, VT, XD, XD1, XD2, XINT, XL, XQ, XQ1, XQ2,
+    KQ2, MODEL, MODEL_TWO_AXIS, OMEGA, PE, PREF, PSI1D, PSI2Q, QE, RF, SEA, SEB, SPEEDV, TE_, THETA_C, THETA_S, TM,
+    TR, VM, VR, VREF, VRMAX, VRMIN, VT, XD, XD1, XD2, XINT, XL, XQ, XQ1, XQ2,
 )
 
 #: P parameters, X states, F derivatives at the last step, FP the step before, XP
@@ -57,115 +62,103 @@ SQ3_2 = np.sqrt(3.0) / 2.0
 INV_SQ3 = 1.0 / np.sqrt(3.0)
 
 
-@jit_inline
-def _psi2(p, x, f, iq_pred, diq):
-    """Subtransient flux linkages (behind X_int) and their time derivatives."""
-    if p[MODEL] == MODEL_TWO_AXIS:
-        dx = p[XQ1] - p[XINT]
-        return x[EQ1], -x[ED1] - dx * iq_pred, f[EQ1], -f[ED1] - dx * diq
-    psid = p[KD1] * x[EQ1] + p[KD2] * x[PSI1D]
-    psiq = -p[KQ1] * x[ED1] + p[KQ2] * x[PSI2Q]
-    return psid, psiq, p[KD1] * f[EQ1] + p[KD2] * f[PSI1D], -p[KQ1] * f[ED1] + p[KQ2] * f[PSI2Q]
-
-
-@jit_inline
-def _derivs(p, x, i_d, i_q, vt, se, wb, out, a):
-    """State derivatives of one unit (``se``: the exciter saturation factor, taken
-    once per step); also writes Te and Tm into ``a``. Divisions and ratios of
-    parameters are precomputed when packing (see unit.derive)."""
-    w = x[OMEGA]
-    if p[MODEL] == MODEL_TWO_AXIS:
-        out[EQ1] = (-x[EQ1] - (p[XD] - p[XD1]) * i_d + x[EFD]) * p[ITD10]
-        out[ED1] = (-x[ED1] + (p[XQ] - p[XQ1]) * i_q) * p[ITQ10]
-        out[PSI1D] = 0.0
-        out[PSI2Q] = 0.0
-        psid = -p[XD1] * i_d + x[EQ1]
-        psiq = -p[XQ1] * i_q - x[ED1]
+@jit
+def _derivs(P, m, x, i_d, i_q, vt, se, wb, out, A):
+    """State derivatives of unit ``m`` at states ``x[m]`` into ``out[m]`` (``se``: the
+    exciter saturation factor, taken once per step); also writes Te and Tm into
+    ``A[m]``. Divisions and ratios of parameters are precomputed (unit.derive)."""
+    w = x[m, OMEGA]
+    if P[m, MODEL] == MODEL_TWO_AXIS:
+        out[m, EQ1] = (-x[m, EQ1] - (P[m, XD] - P[m, XD1]) * i_d + x[m, EFD]) * P[m, ITD10]
+        out[m, ED1] = (-x[m, ED1] + (P[m, XQ] - P[m, XQ1]) * i_q) * P[m, ITQ10]
+        out[m, PSI1D] = 0.0
+        out[m, PSI2Q] = 0.0
+        psid = -P[m, XD1] * i_d + x[m, EQ1]
+        psiq = -P[m, XQ1] * i_q - x[m, ED1]
     else:  # GENROU, Sauer & Pai sixth-order model
-        xd1l = p[XD1] - p[XL]
-        xq1l = p[XQ1] - p[XL]
-        out[EQ1] = (
-            -x[EQ1] - (p[XD] - p[XD1]) * (i_d - p[CD] * (x[PSI1D] + xd1l * i_d - x[EQ1])) + x[EFD]
-        ) * p[ITD10]
-        out[PSI1D] = (-x[PSI1D] + x[EQ1] - xd1l * i_d) * p[ITD20]
-        out[ED1] = (-x[ED1] + (p[XQ] - p[XQ1]) * (i_q - p[CQ] * (x[PSI2Q] + xq1l * i_q + x[ED1]))) * p[ITQ10]
-        out[PSI2Q] = (-x[PSI2Q] - x[ED1] - xq1l * i_q) * p[ITQ20]
-        psid = -p[XD2] * i_d + p[KD1] * x[EQ1] + p[KD2] * x[PSI1D]
-        psiq = -p[XQ2] * i_q - p[KQ1] * x[ED1] + p[KQ2] * x[PSI2Q]
+        xd1l = P[m, XD1] - P[m, XL]
+        xq1l = P[m, XQ1] - P[m, XL]
+        out[m, EQ1] = (
+            -x[m, EQ1] - (P[m, XD] - P[m, XD1]) * (i_d - P[m, CD] * (x[m, PSI1D] + xd1l * i_d - x[m, EQ1])) + x[m, EFD]
+        ) * P[m, ITD10]
+        out[m, PSI1D] = (-x[m, PSI1D] + x[m, EQ1] - xd1l * i_d) * P[m, ITD20]
+        out[m, ED1] = (
+            -x[m, ED1] + (P[m, XQ] - P[m, XQ1]) * (i_q - P[m, CQ] * (x[m, PSI2Q] + xq1l * i_q + x[m, ED1]))
+        ) * P[m, ITQ10]
+        out[m, PSI2Q] = (-x[m, PSI2Q] - x[m, ED1] - xq1l * i_q) * P[m, ITQ20]
+        psid = -P[m, XD2] * i_d + P[m, KD1] * x[m, EQ1] + P[m, KD2] * x[m, PSI1D]
+        psiq = -P[m, XQ2] * i_q - P[m, KQ1] * x[m, ED1] + P[m, KQ2] * x[m, PSI2Q]
     te = psid * i_q - psiq * i_d
 
     # Governor TGOV1: valve lag with non-windup limits, then (1 + s T2)/(1 + s T3).
-    if p[GOV_ON] > 0.0:
-        pin = p[PREF] - (w - 1.0) * p[IGR]
-        d1 = (pin - x[GX1]) * p[IGT1]
-        if (x[GX1] >= p[GVMAX] and d1 > 0.0) or (x[GX1] <= p[GVMIN] and d1 < 0.0):
+    if P[m, GOV_ON] > 0.0:
+        pin = P[m, PREF] - (w - 1.0) * P[m, IGR]
+        d1 = (pin - x[m, GX1]) * P[m, IGT1]
+        if (x[m, GX1] >= P[m, GVMAX] and d1 > 0.0) or (x[m, GX1] <= P[m, GVMIN] and d1 < 0.0):
             d1 = 0.0
-        out[GX1] = d1
-        out[GX2] = ((1.0 - p[GT23]) * x[GX1] - x[GX2]) * p[IGT3]
-        tm = p[GT23] * x[GX1] + x[GX2] - p[GDT] * (w - 1.0)
-        if p[GPOWER] > 0.0:
+        out[m, GX1] = d1
+        out[m, GX2] = ((1.0 - P[m, GT23]) * x[m, GX1] - x[m, GX2]) * P[m, IGT3]
+        tm = P[m, GT23] * x[m, GX1] + x[m, GX2] - P[m, GDT] * (w - 1.0)
+        if P[m, GPOWER] > 0.0:
             tm = tm / w
     else:
-        out[GX1] = 0.0
-        out[GX2] = 0.0
-        tm = p[PREF]
+        out[m, GX1] = 0.0
+        out[m, GX2] = 0.0
+        tm = P[m, PREF]
 
-    out[DELTA] = wb * (w - 1.0)
-    out[OMEGA] = (tm - te - p[D] * (w - 1.0)) * p[I2H]
+    out[m, DELTA] = wb * (w - 1.0)
+    out[m, OMEGA] = (tm - te - P[m, D] * (w - 1.0)) * P[m, I2H]
 
     # Exciter IEEE Type 1 (DC1A): transducer lag, amplifier with non-windup limits,
     # exciter with saturation S_E = A exp(B Efd), rate feedback.
-    if p[EXC_ON] > 0.0:
-        vm = x[VM]
-        if p[TR] > 0.0:
-            out[VM] = (vt - vm) * p[ITR]
+    if P[m, EXC_ON] > 0.0:
+        vm = x[m, VM]
+        if P[m, TR] > 0.0:
+            out[m, VM] = (vt - vm) * P[m, ITR]
         else:
-            out[VM] = 0.0
+            out[m, VM] = 0.0
             vm = vt
-        out[EFD] = (-(p[KE] + se) * x[EFD] + x[VR]) * p[ITE]
-        dvr = (-x[VR] + p[KA] * x[RF] - p[KA] * p[KFTF] * x[EFD] + p[KA] * (p[VREF] - vm)) * p[ITA]
-        if (x[VR] >= p[VRMAX] and dvr > 0.0) or (x[VR] <= p[VRMIN] and dvr < 0.0):
+        out[m, EFD] = (-(P[m, KE] + se) * x[m, EFD] + x[m, VR]) * P[m, ITE]
+        dvr = (-x[m, VR] + P[m, KA] * x[m, RF] - P[m, KA] * P[m, KFTF] * x[m, EFD] + P[m, KA] * (P[m, VREF] - vm)) * P[m, ITA]
+        if (x[m, VR] >= P[m, VRMAX] and dvr > 0.0) or (x[m, VR] <= P[m, VRMIN] and dvr < 0.0):
             dvr = 0.0
-        out[VR] = dvr
-        out[RF] = (-x[RF] + p[KFTF] * x[EFD]) * p[ITF]
+        out[m, VR] = dvr
+        out[m, RF] = (-x[m, RF] + P[m, KFTF] * x[m, EFD]) * P[m, ITF]
     else:
-        out[VM] = 0.0
-        out[EFD] = 0.0
-        out[VR] = 0.0
-        out[RF] = 0.0
-    a[TE_] = te
-    a[TM] = tm
+        out[m, VM] = 0.0
+        out[m, EFD] = 0.0
+        out[m, VR] = 0.0
+        out[m, RF] = 0.0
+    A[m, TE_] = te
+    A[m, TM] = tm
 
 
-@jit_inline
-def _clamp(p, x):
-    if p[EXC_ON] > 0.0:
-        x[VR] = min(max(x[VR], p[VRMIN]), p[VRMAX])
-    if p[GOV_ON] > 0.0:
-        x[GX1] = min(max(x[GX1], p[GVMIN]), p[GVMAX])
-
-
-@jit_inline
-def units_predict(t_new, h, wb, un, br, rhs):
+@jit
+def units_predict(t_new, h, wb, P, X, F, FP, XP, W, A, ubr, hp, e, f, g, rhs):
     """Predict the states at ``t_new``, write each unit's EMF and its injection."""
-    P, X, F, FP, XP, A = un.P, un.X, un.F, un.FP, un.XP, un.A
-    hp = un.hp[0]
-    r = h / (2.0 * hp)
+    r = h / (2.0 * hp[0])
+    q = h / hp[0]
     for m in range(P.shape[0]):
         if A[m, IN_SERVICE] == 0.0:
             continue
-        p = P[m]
         for s in range(X.shape[1]):
             XP[m, s] = X[m, s] + h * ((1.0 + r) * F[m, s] - r * FP[m, s])
-        # derivative at t_new by linear extrapolation (for the transformer voltage term)
-        fpr = un.W[m]
-        for s in range(X.shape[1]):
-            fpr[s] = F[m, s] + (h / hp) * (F[m, s] - FP[m, s])
-        diq = (A[m, IQ] - A[m, IQ_PREV]) / hp
-        iq_pred = A[m, IQ] + h * diq
-        psid, psiq, dpsid, dpsiq = _psi2(p, XP[m], fpr, iq_pred, diq)
+            W[m, s] = F[m, s] + q * (F[m, s] - FP[m, s])  # derivative at t_new, extrapolated
+        # subtransient fluxes behind X_int and their derivatives (transformer voltage)
+        if P[m, MODEL] == MODEL_TWO_AXIS:
+            diq = (A[m, IQ] - A[m, IQ_PREV]) / hp[0]
+            dx = P[m, XQ1] - P[m, XINT]
+            psid = XP[m, EQ1]
+            psiq = -XP[m, ED1] - dx * (A[m, IQ] + h * diq)
+            dpsid = W[m, EQ1]
+            dpsiq = -W[m, ED1] - dx * diq
+        else:
+            psid = P[m, KD1] * XP[m, EQ1] + P[m, KD2] * XP[m, PSI1D]
+            psiq = -P[m, KQ1] * XP[m, ED1] + P[m, KQ2] * XP[m, PSI2Q]
+            dpsid = P[m, KD1] * W[m, EQ1] + P[m, KD2] * W[m, PSI1D]
+            dpsiq = -P[m, KQ1] * W[m, ED1] + P[m, KQ2] * W[m, PSI2Q]
         # speed voltage with the rotor speed (EMT), or at 1 pu (the phasor tools' stator)
-        w = XP[m, OMEGA] if p[SPEEDV] > 0.0 else 1.0
+        w = XP[m, OMEGA] if P[m, SPEEDV] > 0.0 else 1.0
         ed = -w * psiq + dpsid / wb
         eq = w * psid + dpsiq / wb
         th = wb * t_new + XP[m, DELTA] - 0.5 * np.pi
@@ -175,35 +168,36 @@ def units_predict(t_new, h, wb, un, br, rhs):
         A[m, THETA_S] = s_
         esr = ed * c - eq * s_
         esi = ed * s_ + eq * c
-        ea = esr
-        eb = -0.5 * esr + SQ3_2 * esi
-        ec = -0.5 * esr - SQ3_2 * esi
-        k0, k1, k2 = un.br[m, 0], un.br[m, 1], un.br[m, 2]
-        br.e[k0] = ea
-        br.e[k1] = eb
-        br.e[k2] = ec
-        rhs[br.f[k0]] += br.g[k0] * ea
-        rhs[br.f[k1]] += br.g[k1] * eb
-        rhs[br.f[k2]] += br.g[k2] * ec
+        k0 = ubr[m, 0]
+        k1 = ubr[m, 1]
+        k2 = ubr[m, 2]
+        e[k0] = esr
+        e[k1] = -0.5 * esr + SQ3_2 * esi
+        e[k2] = -0.5 * esr - SQ3_2 * esi
+        rhs[f[k0]] += g[k0] * e[k0]
+        rhs[f[k1]] += g[k1] * e[k1]
+        rhs[f[k2]] += g[k2] * e[k2]
 
 
-@jit_inline
-def units_correct(h, wb, un, br, v):
+@jit
+def units_correct(h, wb, P, X, F, FP, XP, W, A, ubr, unode, hp, i, v):
     """Correct the states with the solved currents and terminal voltages."""
-    P, X, F, FP, XP, W, A = un.P, un.X, un.F, un.FP, un.XP, un.W, un.A
     for m in range(P.shape[0]):
         if A[m, IN_SERVICE] == 0.0:
             continue
-        p = P[m]
-        k0, k1, k2 = un.br[m, 0], un.br[m, 1], un.br[m, 2]
         # generator currents leave the machine: minus the branch current (bus -> ground)
-        ia, ib, ic = -br.i[k0], -br.i[k1], -br.i[k2]
+        ia = -i[ubr[m, 0]]
+        ib = -i[ubr[m, 1]]
+        ic = -i[ubr[m, 2]]
         isr = (2.0 * ia - ib - ic) / 3.0
         isi = (ib - ic) * INV_SQ3
-        va, vb, vc = v[un.node[m, 0]], v[un.node[m, 1]], v[un.node[m, 2]]
+        va = v[unode[m, 0]]
+        vb = v[unode[m, 1]]
+        vc = v[unode[m, 2]]
         vsr = (2.0 * va - vb - vc) / 3.0
         vsi = (vb - vc) * INV_SQ3
-        c, s_ = A[m, THETA_C], A[m, THETA_S]
+        c = A[m, THETA_C]
+        s_ = A[m, THETA_S]
         i_d = isr * c + isi * s_
         i_q = -isr * s_ + isi * c
         v_d = vsr * c + vsi * s_
@@ -215,20 +209,17 @@ def units_correct(h, wb, un, br, v):
         A[m, VT] = vt
         A[m, PE] = v_d * i_d + v_q * i_q
         A[m, QE] = v_q * i_d - v_d * i_q
-        wm = W[m]
         # saturation once per step, at the predicted field voltage (it moves slowly)
-        se = p[SEA] * np.exp(p[SEB] * XP[m, EFD]) if p[SEA] > 0.0 else 0.0
-        _derivs(p, XP[m], i_d, i_q, vt, se, wb, wm, A[m])
-        xm = X[m]
-        for s in range(xm.size):
-            xm[s] += 0.5 * h * (F[m, s] + wm[s])
-        _clamp(p, xm)
-        _derivs(p, xm, i_d, i_q, vt, se, wb, wm, A[m])
-        for s in range(xm.size):
+        se = P[m, SEA] * np.exp(P[m, SEB] * XP[m, EFD]) if P[m, SEA] > 0.0 else 0.0
+        _derivs(P, m, XP, i_d, i_q, vt, se, wb, W, A)  # f(x*, i_{n+1})
+        for s in range(X.shape[1]):
+            X[m, s] += 0.5 * h * (F[m, s] + W[m, s])
+        if P[m, EXC_ON] > 0.0:
+            X[m, VR] = min(max(X[m, VR], P[m, VRMIN]), P[m, VRMAX])
+        if P[m, GOV_ON] > 0.0:
+            X[m, GX1] = min(max(X[m, GX1], P[m, GVMIN]), P[m, GVMAX])
+        _derivs(P, m, X, i_d, i_q, vt, se, wb, W, A)  # f_{n+1}
+        for s in range(X.shape[1]):
             FP[m, s] = F[m, s]
-            F[m, s] = wm[s]
-
-
-@jit_inline
-def units_step_done(h, un):
-    un.hp[0] = h
+            F[m, s] = W[m, s]
+    hp[0] = h

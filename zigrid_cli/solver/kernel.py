@@ -15,7 +15,10 @@ After a topology change the next step is taken as two backward-Euler half steps
 trapezoidal rule's undamped oscillation after a current chop never starts.
 
 Python calls :func:`advance` for a block of steps (to the next event, output flush
-or progress tick); nothing in here allocates or calls back into Python.
+or progress tick); nothing in here allocates or calls back into Python. The
+blocks of arrays (named tuples) are unpacked once per call of :func:`advance`,
+and the stages take plain arrays: unpacking or slicing inside the step would
+cost numba an atomic reference-count pair per array per step.
 """
 
 from __future__ import annotations
@@ -24,7 +27,7 @@ from collections import namedtuple
 
 import numpy as np
 
-from zigrid_cli._numba import jit, jit_inline
+from zigrid_cli._numba import jit
 from zigrid_cli.machines.kernel import units_correct, units_predict
 
 #: Per-branch arrays. f, t: nodes, ground mapped to the extra node ``n`` (whose
@@ -49,18 +52,16 @@ Record = namedtuple("Record", "every t v i branches ux ua row")
 STATUS_DONE, STATUS_SWITCH, STATUS_DIVERGED = 0, 1, 2
 
 
-@jit_inline
-def _solve(sol):
+@jit
+def _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf):
     # Column-oriented products with each inverse (column-major): the inner loop is a
     # contiguous axpy. Node sets that share an inverse (the phases) go together, so
     # each column of the inverse is loaded once for all of them.
-    size, inv_ptr, inv, set_ptr, node_ptr, nodes = sol.size, sol.inv_ptr, sol.inv, sol.set_ptr, sol.node_ptr, sol.nodes
-    rhs, v, buf = sol.rhs, sol.v, sol.buf
-    for u in range(size.size):
-        m = size[u]
-        s0 = set_ptr[u]
-        ns = set_ptr[u + 1] - s0
-        off = inv_ptr[u]
+    for uu in range(size.size):
+        m = size[uu]
+        s0 = set_ptr[uu]
+        ns = set_ptr[uu + 1] - s0
+        off = inv_ptr[uu]
         for r in range(ns * m):
             buf[r] = 0.0
         for j in range(m):
@@ -77,52 +78,39 @@ def _solve(sol):
                 v[nodes[p0 + r]] = buf[base + r]
 
 
-@jit_inline
-def _history(use_be, br, rhs_hist):
-    """h = a i + b u for every branch, and its injection into ``rhs_hist``."""
-    a = br.a_be if use_be else br.a_tr
-    b = br.b_be if use_be else br.b_tr
-    f, t, wf, wt, i, u, h = br.f, br.t, br.wf, br.wt, br.i, br.u, br.h
-    rhs_hist[:] = 0.0
+@jit
+def _history(a, b, f, t, wf, wt, i, u, h, rh):
+    """h = a i + b u for every branch, and its injection into ``rh``."""
+    for n in range(rh.size):
+        rh[n] = 0.0
     for k in range(f.size):
         hk = a[k] * i[k] + b[k] * u[k]
         h[k] = hk
-        rhs_hist[f[k]] -= wf[k] * hk
-        rhs_hist[t[k]] -= wt[k] * hk
+        rh[f[k]] -= wf[k] * hk
+        rh[t[k]] -= wt[k] * hk
 
 
-@jit_inline
-def _substep(t_new, h_step, omega, next_be, br, emf, un, sol):
-    """One solve at ``t_new``; leaves the history of the *next* (sub)step in place.
-
-    ``sol.rhs_hist`` holds the history injection of this step on entry. The update
-    loop computes the next history as it goes (one pass over the branches instead
-    of two), with the backward-Euler factors if ``next_be``. One loop per branch
-    class, each with only the operations its class needs.
-    """
-    # 1. sources: their EMF enters as w g e at their nodes
+@jit
+def _sources(t_new, omega, eb, ec, es, e, f, t, wf, wt, g, rhs, rh):
+    """rhs = history part + the sinusoidal EMFs' injections w g e at t_new."""
+    for n in range(rhs.size):
+        rhs[n] = rh[n]
     cw = np.cos(omega * t_new)
     sw = np.sin(omega * t_new)
-    e, g, f, t, wf, wt = br.e, br.g, br.f, br.t, br.wf, br.wt
-    rhs = sol.rhs
-    rh = sol.rhs_hist
-    for n in range(rhs.size):  # an explicit loop: a slice copy may allocate
-        rhs[n] = rh[n]
-    for j in range(emf.branch.size):
-        k = emf.branch[j]
-        ek = emf.ec[j] * cw - emf.es[j] * sw
+    for j in range(eb.size):
+        k = eb[j]
+        ek = ec[j] * cw - es[j] * sw
         e[k] = ek
         rhs[f[k]] += wf[k] * g[k] * ek
         rhs[t[k]] += wt[k] * g[k] * ek
-    units_predict(t_new, h_step, omega, un, br, rhs)
-    # 2. solve (the ground entry of v stays 0)
-    _solve(sol)
-    # 3. update, and the next step's history
-    v = sol.v
-    i, u, h = br.i, br.u, br.h
-    a = br.a_be if next_be else br.a_tr
-    b = br.b_be if next_be else br.b_tr
-    c0, c1, c2 = br.cls[0], br.cls[1], br.cls[2]
+
+
+@jit
+def _update(a, b, cls, f, t, wf, wt, g, e, i, u, h, v, rh):
+    """u, i from the solved v; the next step's history h' = a i + b u and its
+    injection ``rh`` in the same pass. One loop per branch class, each with only
+    the operations its class needs."""
+    c0, c1, c2 = cls[0], cls[1], cls[2]
     for n in range(rh.size):
         rh[n] = 0.0
     for k in range(c0):  # shunts with an EMF
@@ -159,9 +147,6 @@ def _substep(t_new, h_step, omega, next_be, br, emf, un, sol):
         h[k] = hk
         rh[f[k]] -= wf[k] * hk
         rh[t[k]] -= wt[k] * hk
-    # 4. the units' states, with the currents and voltages just solved
-    units_correct(h_step, omega, un, br, v)
-    un.hp[0] = h_step
 
 
 @jit
@@ -173,50 +158,76 @@ def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, sw, sol, rec):
     STATUS_SWITCH (a pole must open: refactorise, then call again) or
     STATUS_DIVERGED (a node voltage beyond ``vmax`` or not finite).
     """
+    f, t, wf, wt, g, a_tr, b_tr, a_be, b_be, e, i, u, h, cls = br
+    eb, ec, es = emf
+    P, X, F, FP, XP, W, A, ubr, unode, hp = un
+    sbr, pending, i_last, fired_flag = sw
+    size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, rh, v, buf = sol
+    every, rt, rv, ri, rbranches, rux, rua, row = rec
     # Coefficients may have changed since the last call (a switching): history afresh.
-    _history(cda > 0, br, sol.rhs_hist)
+    if cda > 0:
+        _history(a_be, b_be, f, t, wf, wt, i, u, h, rh)
+    else:
+        _history(a_tr, b_tr, f, t, wf, wt, i, u, h, rh)
+    n_nodes = v.size - 1
     for s in range(n_steps):
         t_end = t0 + (s + 1) * dt
         if cda > 0:
-            _substep(t0 + (s + 0.5) * dt, 0.5 * dt, omega, True, br, emf, un, sol)
+            # two backward-Euler half steps (critical damping adjustment)
+            tm = t0 + (s + 0.5) * dt
+            _sources(tm, omega, eb, ec, es, e, f, t, wf, wt, g, rhs, rh)
+            units_predict(tm, 0.5 * dt, omega, P, X, F, FP, XP, W, A, ubr, hp, e, f, g, rhs)
+            _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf)
+            _update(a_be, b_be, cls, f, t, wf, wt, g, e, i, u, h, v, rh)
+            units_correct(0.5 * dt, omega, P, X, F, FP, XP, W, A, ubr, unode, hp, i, v)
             cda -= 1
-            _substep(t_end, 0.5 * dt, omega, cda > 0, br, emf, un, sol)
+            _sources(t_end, omega, eb, ec, es, e, f, t, wf, wt, g, rhs, rh)
+            units_predict(t_end, 0.5 * dt, omega, P, X, F, FP, XP, W, A, ubr, hp, e, f, g, rhs)
+            _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf)
+            if cda > 0:
+                _update(a_be, b_be, cls, f, t, wf, wt, g, e, i, u, h, v, rh)
+            else:
+                _update(a_tr, b_tr, cls, f, t, wf, wt, g, e, i, u, h, v, rh)
+            units_correct(0.5 * dt, omega, P, X, F, FP, XP, W, A, ubr, unode, hp, i, v)
         else:
-            _substep(t_end, dt, omega, False, br, emf, un, sol)
+            _sources(t_end, omega, eb, ec, es, e, f, t, wf, wt, g, rhs, rh)
+            units_predict(t_end, dt, omega, P, X, F, FP, XP, W, A, ubr, hp, e, f, g, rhs)
+            _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf)
+            _update(a_tr, b_tr, cls, f, t, wf, wt, g, e, i, u, h, v, rh)
+            units_correct(dt, omega, P, X, F, FP, XP, W, A, ubr, unode, hp, i, v)
 
         fired = False
-        for p in range(sw.branch.size):
-            if sw.pending[p] == 1:
-                i_now = br.i[sw.branch[p]]
-                if i_now * sw.i_last[p] <= 0.0:
-                    sw.fired[p] = 1
+        for p in range(sbr.size):
+            if pending[p] == 1:
+                i_now = i[sbr[p]]
+                if i_now * i_last[p] <= 0.0:
+                    fired_flag[p] = 1
                     fired = True
-                sw.i_last[p] = i_now
+                i_last[p] = i_now
 
         # Divergence (a node voltage not finite or beyond vmax) is looked for at every
         # recorded step and at the end of the block: a run that blows up is caught
         # within one output interval and its last row shows it.
-        v = sol.v
-        record = (k0 + s + 1) % rec.every == 0
+        record = (k0 + s + 1) % every == 0
         bad = False
         if record or s == n_steps - 1 or fired:
-            for n in range(v.size - 1):
+            for n in range(n_nodes):
                 if not (abs(v[n]) <= vmax):
                     bad = True
         if record or bad:
-            r = rec.row[0]
-            if r < rec.t.size:
-                rec.t[r] = t_end
-                for n in range(v.size - 1):
-                    rec.v[r, n] = v[n]
-                for q in range(rec.branches.size):
-                    rec.i[r, q] = br.i[rec.branches[q]]
-                for m in range(un.X.shape[0]):
-                    for c in range(un.X.shape[1]):
-                        rec.ux[r, m, c] = un.X[m, c]
-                    for c in range(un.A.shape[1]):
-                        rec.ua[r, m, c] = un.A[m, c]
-                rec.row[0] = r + 1
+            r = row[0]
+            if r < rt.size:
+                rt[r] = t_end
+                for n in range(n_nodes):
+                    rv[r, n] = v[n]
+                for q in range(rbranches.size):
+                    ri[r, q] = i[rbranches[q]]
+                for m in range(X.shape[0]):
+                    for c in range(X.shape[1]):
+                        rux[r, m, c] = X[m, c]
+                    for c in range(A.shape[1]):
+                        rua[r, m, c] = A[m, c]
+                row[0] = r + 1
         if bad:
             return s + 1, STATUS_DIVERGED, cda
         if fired:

@@ -35,10 +35,23 @@ Event sequence (one simulation per fault duration D):
   successful reclosure onto the intact network.
 
 Each run goes to t = 5 s with ANDES's implicit trapezoidal rule at the fixed
-step h = 1/600 s (shrinkt = 0), TDS.criteria = 0 (ANDES's own stop on a
+step h = 1/600 s (fixt = 1, shrinkt = 0; ANDES still shortens a few steps
+right after the fault events when Newton needs many iterations, never going
+above h -- see ``check_steps``; counts in ``step_statistics``),
+TDS.criteria = 0 (ANDES's own stop on a
 rotor-angle separation > 180 deg is off), exactly the configuration of
-``make_andes_ieee9.py``. ANDES inserts extra solver points 1e-4 s either side
-of every event time, so the fault lasts exactly D in the phasor model.
+``make_andes_ieee9.py``, with one addition: the Newton iteration limit per
+step TDS.max_iter is raised from ANDES's default 15 to 50. With xf = 0 and
+rf = 1.89e-5 pu the fault admittance is 52900 pu; starting from the
+pre-fault voltage the Newton steps on the v^2 gf term roughly halve the bus
+10 voltage per iteration until it reaches ~1e-4 pu, which takes more than
+15 iterations (the step is then declared non-converged; with xf >= 1e-4 the
+default would do). The limit only allows convergence, it does not change the
+converged solution (tolerance 1e-6 as before). ANDES inserts extra solver
+points 1e-4 s either side of every event time, so the fault lasts exactly D
+in the phasor model. Step-size check: the two ends of each final bracket
+are re-run with h/2 = 1/1200 s and must give the same stable / unstable
+classification (``half_step_check_runs``).
 
 Recorded per run: max over t of (max_i delta_i - min_i delta_i) over the
 three machines (deg, rotor angles unwrapped), its time, the first time the
@@ -106,6 +119,7 @@ HALVES = ('L5-10', 'L10-7')
 D_NO_RECLOSE = (0.10, 0.12, 0.14, 0.15, 0.155, 0.16, 0.17, 0.20, 0.30)
 D_RECLOSE = (0.14, 0.16, 0.18, 0.20)
 LOS_DEG = 180.0
+TDS_MAX_ITER = 50   # Newton iterations per step (ANDES default 15, see docstring)
 
 
 # --------------------------------------------------------------------------
@@ -145,25 +159,68 @@ def event_records(duration, reclose):
     return rec
 
 
-def load_records(rec, tmpdir, name):
+def load_records(rec, tmpdir, name, h=base.H_STEP):
     path = os.path.join(tmpdir, name + '.json')
     with open(path, 'w') as fh:
         json.dump(rec, fh, indent=1)
-    return base.load(path, tf=T_END)
+    ss = base.load(path, tf=T_END)   # sets and asserts the base-case config
+    ss.TDS.config.max_iter = TDS_MAX_ITER
+    ss.TDS.config.tstep = h
+    assert ss.TDS.config.fixt == 1 and ss.TDS.config.shrinkt == 0
+    assert ss.TDS.config.criteria == 0 and ss.TDS.config.check_conn == 1
+    return ss
 
 
 # --------------------------------------------------------------------------
 # Simulation
 # --------------------------------------------------------------------------
-def run_tds_tolerant(ss):
+def seed_mid_bus(ss):
+    """Initial guess for the dead mid-line bus: V10 = (V5 + V7) / 2.
+
+    While both halves are out, bus 10 is islanded and ANDES freezes its
+    voltage variables (zero residual, eps Jacobian diagonal) at the pre-fault
+    values restored by Fault.clear_fault. After a large swing those are far
+    from the solution at reclosing (bus 5 and 7 angles can be > 100 deg
+    apart) and Newton then fails at the reclosing step. Setting the frozen
+    values to the midpoint of the bus 5 and 7 phasors just before reclosing
+    only changes the starting point of the Newton iteration (the bus has no
+    equations while islanded), not the converged solution.
+    """
+    B = ss.Bus
+    assert B.idx.v.index(MID_BUS) in list(B.islanded_buses), 'bus 10 not islanded'
+    ph = {}
+    for b in (5, 7):
+        i = B.idx.v.index(b)
+        ph[b] = ss.dae.y[int(B.v.a[i])] * np.exp(1j * ss.dae.y[int(B.a.a[i])])
+    vm = (ph[5] + ph[7]) / 2
+    i = B.idx.v.index(MID_BUS)
+    ss.dae.y[int(B.v.a[i])] = abs(vm)
+    ss.dae.y[int(B.a.a[i])] = float(np.angle(vm))
+    ss.vars_to_models()
+
+
+def run_tds_tolerant(ss, t_reclose=None):
     """Like base.run_tds, but returns (series, completed) instead of raising
-    when the Newton iteration fails during the run (pole slipping)."""
+    when the Newton iteration fails during the run (pole slipping).
+
+    With t_reclose, the run is split at t_reclose - 1e-4 (an ANDES event
+    sub-step point anyway) to seed the mid-line bus voltage (seed_mid_bus).
+    """
     ss.TDS.init()
     if not ss.TDS.initialized:
         raise RuntimeError('TDS init failed')
     x0, y0 = ss.dae.x.copy(), ss.dae.y.copy()
-    ss.TDS.config.tf = T_END
-    ok = ss.TDS.run()
+    ok = True
+    if t_reclose is not None:
+        ss.TDS.config.tf = t_reclose - 1e-4
+        ok = ss.TDS.run()
+        ok = (ok is not False) and ss.exit_code == 0 and not ss.TDS.busted
+        if ok:
+            assert abs(ss.dae.t - (t_reclose - 1e-4)) < 1e-9, ss.dae.t
+            seed_mid_bus(ss)
+    if ok:
+        ss.TDS.config.tf = T_END
+        ok = ss.TDS.run()
     completed = (ok is not False) and ss.exit_code == 0 and not ss.TDS.busted
     ss.dae.ts.unpack()
     t = np.asarray(ss.dae.ts.t, dtype=float)
@@ -178,36 +235,46 @@ def run_tds_tolerant(ss):
     return base.Series(t[keep], x[keep], y[keep]), completed
 
 
-def check_steps(t, events, completed):
-    """Fixed step h except ANDES's event sub-steps (t_e +- 1e-4) and the
-    shortened steps landing on t_e - 1e-4 and on tf."""
+def check_steps(t, events, completed, h):
+    """Every step <= h, and ANDES's event points (t_e - 1e-4, t_e, t_e + 1e-4)
+    present. Returns statistics of the steps shorter than h.
+
+    With fixt = 1 ANDES 2.0.0 still applies its Newton-iteration heuristic
+    (ImplicitIter.niter_next_h): after a step needing >= 15 iterations the
+    next step is halved, after <= 6 it grows by 1.1, in between by 0.95,
+    always capped at tstep = h. Right after the fault application / clearing
+    a few steps are therefore shorter than h and recover to h within ~10
+    steps; the count and the shortest such step are recorded.
+    """
     dt = np.diff(t)
     assert np.all(dt > 0), 'non-increasing time'
+    assert np.all(dt <= h * (1 + 1e-6)), dt.max()
     near = np.zeros(len(dt), dtype=bool)
     for te in events:
         near |= (np.abs(t[1:] - te) < 2e-4 + 1e-9) | (np.abs(t[:-1] - te) < 2e-4 + 1e-9)
     near[-1] = True
-    assert np.allclose(dt[~near], base.H_STEP, rtol=1e-6, atol=1e-10), \
-        (dt[~near].min(), dt[~near].max())
-    assert np.all(dt <= base.H_STEP * (1 + 1e-6)), dt.max()
     for te in events:
         if completed or te < t[-1]:
             for tq in (te - 1e-4, te, te + 1e-4):
                 assert np.min(np.abs(t - tq)) < 1e-9, ('missing event point', tq)
+    short = (~near) & (dt < h * (1 - 1e-6))
+    return dict(n_steps=int(len(dt)),
+                n_steps_shorter_than_h_excl_event_substeps=int(short.sum()),
+                min_step_excl_event_substeps_s=float(dt[~near].min()))
 
 
-def simulate(duration, reclose, tmpdir):
+def simulate(duration, reclose, tmpdir, h=base.H_STEP):
     t0 = time.perf_counter()
     tc = T_FAULT + duration
     events = [T_FAULT, tc] + ([tc + RECLOSE_DELAY] if reclose else [])
     ss = load_records(event_records(duration, reclose), tmpdir,
-                      f'cct_{"rc" if reclose else "nr"}_{duration:.6f}')
+                      f'cct_{"rc" if reclose else "nr"}_{duration:.6f}', h=h)
     base.run_pf(ss)
     base.check_params(ss)
     assert ss.TDS.config.criteria == 0
-    ts, completed = run_tds_tolerant(ss)
+    ts, completed = run_tds_tolerant(ss, (tc + RECLOSE_DELAY) if reclose else None)
     t = ts.t
-    check_steps(t, events, completed)
+    steps = check_steps(t, events, completed, h)
 
     dl = ts.x[:, base.gen_rows(ss, 'GENROU', [1, 2, 3], 'delta')]
     w = ts.x[:, base.gen_rows(ss, 'GENROU', [1, 2, 3], 'omega')]
@@ -233,7 +300,7 @@ def simulate(duration, reclose, tmpdir):
     kpost = int(np.argmin(np.abs(t - (tc + 1e-4))))
     v10_post = float(ts.y[kpost, iv10])
 
-    res = dict(duration_s=float(duration),
+    res = dict(duration_s=float(duration), h_s=float(h),
                fault_clear_and_trip_time_s=float(tc),
                max_angle_diff_deg=float(spread[k]),
                t_max_angle_diff_s=float(t[k]),
@@ -245,14 +312,15 @@ def simulate(duration, reclose, tmpdir):
                v_bus10_during_fault_pu=v10_fault,
                v_bus10_just_before_clearing_pu=v10_preclear,
                v_bus10_after_trip_pu_frozen=v10_post,
-               line_half_status_at_end=u_end,
+               line_half_status_at_end=u_end, step_statistics=steps,
                wall_time_s=time.perf_counter() - t0)
     if reclose:
         res['reclose_time_s'] = float(tc + RECLOSE_DELAY)
     print(f'  {"reclose" if reclose else "no-reclose"} D={duration:.4f} s: '
           f'max spread {spread[k]:9.2f} deg at {t[k]:.3f} s, '
           f'{"LOST" if lost else "stable"}, f_coi(end) {fcoi[-1]:.5f} Hz, '
-          f'completed={completed}, {res["wall_time_s"]:.1f} s', flush=True)
+          f'completed={completed}, h=1/{1 / h:.0f} s, {res["wall_time_s"]:.1f} s',
+          flush=True)
     return res
 
 
@@ -282,8 +350,14 @@ def study(durations, reclose, tmpdir):
             hi_ms = mid
         else:
             lo_ms = mid
+    # step-size check: the two bracket ends again with h/2
+    half = [simulate(d_ms / 1000.0, reclose, tmpdir, h=base.H_STEP / 2)
+            for d_ms in (lo_ms, hi_ms)]
+    assert [r['lost_synchronism'] for r in half] == [False, True], \
+        'bracket changes with h/2'
     out.update(bisection_runs=bis, cct_s=[lo_ms / 1000.0, hi_ms / 1000.0],
-               cct_resolution_s=0.001, wall_time_s=time.perf_counter() - t0)
+               cct_resolution_s=0.001, half_step_check_runs=half,
+               wall_time_s=time.perf_counter() - t0)
     return out
 
 
@@ -337,8 +411,11 @@ def main():
                                '(8.3 ms) later; ANDES cannot represent this, so the EMT '
                                'bracket may shift by a few ms')),
         integration=dict(method='trapezoid', h_s=base.H_STEP, fixed_step=True, tf_s=T_END,
-                         newton_tol=base.CONFIG['TDS']['tol'], criteria=0,
-                         event_substeps_s=1e-4),
+                         newton_tol=base.CONFIG['TDS']['tol'],
+                         newton_max_iter=TDS_MAX_ITER, criteria=0,
+                         event_substeps_s=1e-4,
+                         half_step_check=('both bracket ends re-run with h/2 = 1/1200 s; '
+                                          'same classification asserted')),
         stability_criterion=('lost_synchronism = max over t in [0, 5] s of the largest '
                              'rotor-angle difference between any two machines > 180 deg'),
         coi_definition='60 * sum(H_i w_i) / sum(H_i), all three machines, at t = 5 s',
