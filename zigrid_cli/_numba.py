@@ -40,6 +40,8 @@ if NO_JIT:
     def jit(fn: Callable[..., Any]) -> Callable[..., Any]:
         return fn
 
+    jit_inline = jit
+
 else:
     import numba
 
@@ -48,3 +50,6 @@ else:
 
     def jit(fn: Callable[..., Any]) -> Callable[..., Any]:
         return numba.njit(cache=True, fastmath=False, error_model="numpy")(fn)
+
+    def jit_inline(fn: Callable[..., Any]) -> Callable[..., Any]:
+        return numba.njit(cache=True, fastmath=False, error_model="numpy", inline="always")(fn)

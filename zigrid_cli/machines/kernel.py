@@ -45,7 +45,7 @@ from collections import namedtuple
 
 import numpy as np
 
-from zigrid_cli._numba import jit
+from zigrid_cli._numba import jit, jit_inline
 from zigrid_cli.machines.layout import (
     CD, CQ, D, DELTA, ED1, EFD, EQ1, EXC_ON, GDT, GOV_ON, GPOWER, GT23, GVMAX, GVMIN, GX1, GX2, I2H, ID, IGR, IGT1,
     IGT3, IN_SERVICE, IQ, IQ_PREV, ITA, ITD10, ITD20, ITE, ITF, ITQ10, ITQ20, ITR, KA, KD1, KD2, KE, KFTF, KQ1,
@@ -62,7 +62,7 @@ SQ3_2 = np.sqrt(3.0) / 2.0
 INV_SQ3 = 1.0 / np.sqrt(3.0)
 
 
-@jit
+@jit_inline
 def _derivs(P, m, x, i_d, i_q, vt, se, wb, out, A):
     """State derivatives of unit ``m`` at states ``x[m]`` into ``out[m]`` (``se``: the
     exciter saturation factor, taken once per step); also writes Te and Tm into
@@ -133,7 +133,7 @@ def _derivs(P, m, x, i_d, i_q, vt, se, wb, out, A):
     A[m, TM] = tm
 
 
-@jit
+@jit_inline
 def units_predict(t_new, h, wb, P, X, F, FP, XP, W, A, ubr, hp, e, f, g, rhs):
     """Predict the states at ``t_new``, write each unit's EMF and its injection."""
     r = h / (2.0 * hp[0])
@@ -179,7 +179,7 @@ def units_predict(t_new, h, wb, P, X, F, FP, XP, W, A, ubr, hp, e, f, g, rhs):
         rhs[f[k2]] += g[k2] * e[k2]
 
 
-@jit
+@jit_inline
 def units_correct(h, wb, P, X, F, FP, XP, W, A, ubr, unode, hp, i, v):
     """Correct the states with the solved currents and terminal voltages."""
     for m in range(P.shape[0]):

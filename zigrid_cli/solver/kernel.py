@@ -27,7 +27,7 @@ from collections import namedtuple
 
 import numpy as np
 
-from zigrid_cli._numba import jit
+from zigrid_cli._numba import jit, jit_inline
 from zigrid_cli.machines.kernel import units_correct, units_predict
 
 #: Per-branch arrays. f, t: nodes, ground mapped to the extra node ``n`` (whose
@@ -52,7 +52,7 @@ Record = namedtuple("Record", "every t v i branches ux ua row")
 STATUS_DONE, STATUS_SWITCH, STATUS_DIVERGED = 0, 1, 2
 
 
-@jit
+@jit_inline
 def _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf):
     # Column-oriented products with each inverse (column-major): the inner loop is a
     # contiguous axpy. Node sets that share an inverse (the phases) go together, so
@@ -78,7 +78,7 @@ def _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf):
                 v[nodes[p0 + r]] = buf[base + r]
 
 
-@jit
+@jit_inline
 def _history(a, b, f, t, wf, wt, i, u, h, rh):
     """h = a i + b u for every branch, and its injection into ``rh``."""
     for n in range(rh.size):
@@ -90,7 +90,7 @@ def _history(a, b, f, t, wf, wt, i, u, h, rh):
         rh[t[k]] -= wt[k] * hk
 
 
-@jit
+@jit_inline
 def _sources(t_new, omega, eb, ec, es, e, f, t, wf, wt, g, rhs, rh):
     """rhs = history part + the sinusoidal EMFs' injections w g e at t_new."""
     for n in range(rhs.size):
@@ -105,7 +105,7 @@ def _sources(t_new, omega, eb, ec, es, e, f, t, wf, wt, g, rhs, rh):
         rhs[t[k]] += wt[k] * g[k] * ek
 
 
-@jit
+@jit_inline
 def _update(a, b, cls, f, t, wf, wt, g, e, i, u, h, v, rh):
     """u, i from the solved v; the next step's history h' = a i + b u and its
     injection ``rh`` in the same pass. One loop per branch class, each with only
