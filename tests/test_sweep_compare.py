@@ -20,7 +20,7 @@ def sweep_files(tmp, t_end=2.0, with_bad=True):
     write(tmp, base, "base.yaml")
     mix = {"3sg": {"units": {"G1": {"kind": "sg"}}}}
     if with_bad:
-        mix["ibr1"] = {"units": {"G1": {"kind": "ibr", "control": "dynamic_vsg"}}}  # not implemented: invalid
+        mix["bad"] = {"units": {"G1": {"params": {"inertia": 5.0}}}}  # no such parameter: an invalid case
     sweep = {"name": "sw", "base": "base.yaml", "axes": {
         "mix": mix,
         "h": {"h24": {}, "h10": {"units": {"G1": {"params": {"h_s": 10.0}}}}},
@@ -38,9 +38,9 @@ def test_sweep_records_a_failing_case_and_resumes(tmp_path):
     r = zigrid("sweep", sw, "--out", out, "--workers", "2")
     assert r.returncode == 0, r.stderr
     rows = {x["case"]: x for x in summary(out / "summary.parquet")}
-    assert set(rows) == {"sw-3sg-h24", "sw-3sg-h10", "sw-ibr1-h24", "sw-ibr1-h10"}
+    assert set(rows) == {"sw-3sg-h24", "sw-3sg-h10", "sw-bad-h24", "sw-bad-h10"}
     assert rows["sw-3sg-h24"]["status"] == "completed" and rows["sw-3sg-h10"]["status"] == "completed"
-    assert rows["sw-ibr1-h24"]["status"] == "invalid" and "not implemented yet" in rows["sw-ibr1-h24"]["error"]
+    assert rows["sw-bad-h24"]["status"] == "invalid" and "units.G1.params.inertia: unknown parameter" in rows["sw-bad-h24"]["error"]
     # less inertia on G1: a deeper nadir (the variation really reached the case)
     assert rows["sw-3sg-h10"]["system_freq_nadir_hz"] < rows["sw-3sg-h24"]["system_freq_nadir_hz"] - 0.05
     assert (out / "sw-3sg-h10" / "metrics.json").exists() and (out / "plots" / "system_freq_nadir_hz.png").exists()

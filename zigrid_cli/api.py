@@ -73,7 +73,7 @@ def run_scenario(rs: ResolvedScenario, out_dir: Path, *, quiet: bool = True, plo
     sim = res.sim
     status = {"running": "completed"}.get(sim.status, sim.status)
     cols = TS.build(res, every=every_out // rec_every if sim_cfg.waveforms else 1)
-    unit_names = [u.name for u in sim.units]
+    unit_names = [u.name for u in sim.units] + [u.name for u in sim.inverters]
     buses = [b.id for b in rs.grid.buses]
     t_first = min((a[0] for a in res.applied), default=0.0)
     metrics = M.compute(cols, unit_names, buses, t_first, status, res.verdict.survived, res.verdict.reason)

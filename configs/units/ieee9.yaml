@@ -7,6 +7,10 @@
 # - exciters: IEEE Type 1, Sauer & Pai's data, with T_R = 0.02 s and the
 #   saturation S_E = 0.0039 exp(1.555 Efd).
 # - governors: TGOV1, per unit on the machine rating (247.5, 192, 128 MVA).
+# - inverters (ibr): capacities from the paper's Table III (unit 1 150 MW / 200
+#   Mvar, unit 2 250 / 300, unit 3 100 / 200); the active capacity is the unit's
+#   rating for its per-unit data. Filter and control data are typical values
+#   (not from the paper); see zigrid_cli/inverters.
 # source: the stand-in for a unit when no machine model is asked for: an ideal
 #   three-phase EMF behind X'd (the classical model's internal impedance).
 _exciter: &exciter
@@ -32,6 +36,7 @@ _governor: &governor
   v_min_pu: 0.0
 
 G1:
+  ibr: {p_max_mw: 150.0, q_max_mvar: 200.0}
   rating_mva: 247.5
   source: {r_pu: 0.0, x_pu: 0.0608}
   sg:
@@ -41,6 +46,7 @@ G1:
     exciter: *exciter
     governor: *governor
 G2:
+  ibr: {p_max_mw: 250.0, q_max_mvar: 300.0}
   rating_mva: 192.0
   source: {r_pu: 0.0, x_pu: 0.1198}
   sg:
@@ -50,6 +56,7 @@ G2:
     exciter: *exciter
     governor: *governor
 G3:
+  ibr: {p_max_mw: 100.0, q_max_mvar: 200.0}
   rating_mva: 128.0
   source: {r_pu: 0.0, x_pu: 0.1813}
   sg:

@@ -1,6 +1,6 @@
 # The study matrix of the paper (sec. IV; DESIGN.md sec. 5): four unit mixes times
-# five events. The inverter mixes need the grid-forming inverter models (issue 5):
-# until they exist those cases are recorded as invalid input, not run.
+# five events. The inverters run the paper's dynamic VSG with the averaged converter
+# and direct inner control (the controls' tuning is still to be settled: issue 5).
 name: matrix
 base: sg3-loadstep.yaml
 axes:

@@ -109,9 +109,8 @@ def phasor_reference(model, t_end):
         # network: v = E_th + Z_th i  (in dq: multiply by rot^-1)
         e = eth / rot
         z = zth
-        # unknowns i_d, i_q: v_d + j v_q = e + z (i_d + j i_q)
-        A = np.array([[-(z.real), xqi - (-z.imag)], [-xdi - z.imag, -z.real]])
-        # rows: v_d eq: xqi*i_q - pq = Re(e) + z.r i_d - z.i i_q ; v_q eq: -xdi*i_d + pd = Im(e) + z.i i_d + z.r i_q
+        # unknowns i_d, i_q, from v_d + j v_q = e + z (i_d + j i_q):
+        #   v_d: xqi i_q - pq = Re(e) + z.r i_d - z.i i_q ;  v_q: -xdi i_d + pd = Im(e) + z.i i_d + z.r i_q
         A = np.array([[-z.real, xqi + z.imag], [-xdi - z.imag, -z.real]])
         b = np.array([e.real + pq, e.imag - pd])
         i_d, i_q = np.linalg.solve(A, b)

@@ -9,6 +9,7 @@ from zigrid_cli.errors import InputError
 from zigrid_cli.grid.model import Grid
 from zigrid_cli.io.validation import validate
 from zigrid_cli.io.yaml_loader import load_yaml
+from zigrid_cli.inverters.unit import IbrParams
 from zigrid_cli.machines.unit import SgParams
 
 
@@ -28,6 +29,7 @@ class UnitParams(BaseModel):
     rating_mva: float = Field(gt=0)
     source: SourceParams
     sg: SgParams | None = None
+    ibr: IbrParams | None = None
 
 
 class UnitParamSet(RootModel[dict[str, UnitParams]]):

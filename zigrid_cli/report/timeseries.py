@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from zigrid_cli.inverters import layout as IL
 from zigrid_cli.machines import layout as L
 from zigrid_cli.report.pll import pll_frequency_hz
 from zigrid_cli.solver.measure import positive_sequence
@@ -40,6 +41,16 @@ def build(result, every: int = 1) -> dict[str, np.ndarray]:
         cols[f"{u.name}_q_mvar"] = np.where(on, ua[:, m, L.QE] * sb, 0.0)
         i = np.hypot(ua[:, m, L.ID], ua[:, m, L.IQ]) * sb / u.rating_mva
         cols[f"{u.name}_i_pu"] = np.where(on, i, 0.0)
+    ix, ia = sim.rec.ix[rows], sim.rec.ia[rows]
+    for m, u in enumerate(sim.inverters):
+        on = ia[:, m, IL.ON] > 0
+        sr = u.sr * sb
+        cols[f"{u.name}_freq_hz"] = np.where(on, grid.frequency_hz * ia[:, m, IL.FREQ_PU], np.nan)
+        cols[f"{u.name}_p_mw"] = np.where(on, ia[:, m, IL.P] * sr, 0.0)
+        cols[f"{u.name}_q_mvar"] = np.where(on, ia[:, m, IL.Q] * sr, 0.0)
+        cols[f"{u.name}_i_pu"] = np.where(on, ia[:, m, IL.I_PU], 0.0)
+        cols[f"{u.name}_alpha"] = ia[:, m, IL.ALPHA]
+        cols[f"{u.name}_gamma_pu"] = ix[:, m, IL.GAMMA]
     ts = float(np.median(np.diff(t))) if t.size > 1 else sim.dt
     for bus in grid.buses:
         abc = sim.bus_v(bus.id)[rows]

@@ -24,6 +24,7 @@ from zigrid_cli.grid.load import check_grid, load_grid
 from zigrid_cli.grid.model import Grid
 from zigrid_cli.grid.units import UnitParams, load_unit_params
 from zigrid_cli.io.validation import validate
+from zigrid_cli.inverters.controls import CONTROLS
 from zigrid_cli.io.yaml_loader import LineMap, format_path, load_yaml
 from zigrid_cli.schema import scenario as S
 from zigrid_cli.solver import events as E
@@ -102,11 +103,18 @@ def load_scenario(
     for name, choice in sc.units.items():
         if name not in names:
             fail(("units", name), f"unknown unit {name} (grid {grid.name} has {', '.join(names)})")
-        if choice.kind == "ibr":
-            fail(("units", name, "kind"), "grid-forming inverter units (kind: ibr) are not implemented yet")
         kinds[name] = choice.kind
+        if choice.kind == "ibr":
+            if params[name].ibr is None:
+                fail(("units", name, "kind"), f"unit {name} has no inverter parameter set in configs/units/")
+            control = choice.control or "dynamic_vsg"
+            if control not in CONTROLS:
+                fail(("units", name, "control"), f"unknown control {control!r} (one of {', '.join(CONTROLS)})")
+            if params[name].ibr.control.control != control:
+                params[name] = params[name].model_copy(update={"ibr": params[name].ibr.model_copy(update={"control": CONTROLS[control]()})})
         if choice.params:
-            params[name] = _apply_params(params[name], choice.params, lambda loc, m, n=name: fail(("units", n, "params") + loc, m))
+            apply = _apply_ibr_params if choice.kind == "ibr" else _apply_params
+            params[name] = apply(params[name], choice.params, lambda loc, m, n=name: fail(("units", n, "params") + loc, m))
     for n in names:
         kinds.setdefault(n, "sg")
     if all(kinds[n] == "off" for n in names):
@@ -186,6 +194,32 @@ def _apply_params(base: UnitParams, overrides: dict[str, Any], fail) -> UnitPara
         err = exc.errors()[0]
         fail(tuple(p for p in err["loc"] if isinstance(p, (str, int)) and p not in ("genrou", "two_axis")), err["msg"])
         raise  # unreachable
+
+
+def _apply_ibr_params(base: UnitParams, overrides: dict[str, Any], fail) -> UnitParams:
+    """Inverter overrides: a field of the unit (p_max_mw, c_p, ...), of its filter or of
+    its control law, by flat name or as a nested block."""
+    ibr = base.ibr.model_dump()
+    blocks = {"filter": ibr["filter"], "control": ibr["control"]}
+    for key, value in overrides.items():
+        if key in ibr and not isinstance(ibr[key], dict):
+            ibr[key] = value
+        elif key in blocks and isinstance(value, dict):
+            for k2 in value:
+                if k2 not in blocks[key]:
+                    fail((key, k2), f"unknown parameter of the {key}")
+            ibr[key] = {**ibr[key], **value}
+        else:
+            owners = [b for b, fields in blocks.items() if key in fields and key != "control"]
+            if not owners:
+                fail((key,), "unknown parameter")
+            ibr[owners[0]][key] = value
+    try:
+        return base.model_copy(update={"ibr": type(base.ibr).model_validate(ibr)})
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        fail(tuple(p for p in err["loc"] if isinstance(p, str) and p not in CONTROLS), err["msg"])
+        raise
 
 
 def _without_off_units(grid: Grid, kinds: dict[str, str], fail) -> Grid:

@@ -12,10 +12,11 @@ as the study allows.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from zigrid_cli.components import REGISTRY, Breaker, ConstantImpedanceLoad, Fault, VoltageSource
 from zigrid_cli.errors import SimulationError
+from zigrid_cli.inverters.unit import IbrUnit
 from zigrid_cli.machines.unit import SgUnit
 from zigrid_cli.components.context import GridContext
 from zigrid_cli.grid.model import Grid
@@ -38,6 +39,7 @@ class LoadStepSpec:
 class StudyNetwork:
     net: Network
     units: list[SgUnit]
+    inverters: list[IbrUnit] = field(default_factory=list)
 
 
 @dataclass(frozen=True)
@@ -72,7 +74,8 @@ def build_study_network(
     faults: tuple[FaultSpec, ...] = (),
     load_steps: tuple[LoadStepSpec, ...] = (),
 ) -> StudyNetwork:
-    """``kinds``: per unit ``"sg"`` (synchronous machine) or ``"source"``."""
+    """``kinds``: per unit ``"sg"`` (synchronous machine), ``"ibr"`` (grid-forming
+    inverter) or ``"source"`` (ideal EMF behind an impedance)."""
     spec: dict[str, tuple[str, object]] = {}
     for u in grid.units:
         kind = kinds.get(u.name, "sg")
@@ -81,6 +84,10 @@ def build_study_network(
             if p.sg is None:
                 raise SimulationError(f"unit {u.name} has no synchronous machine parameters")
             spec[u.name] = ("sg", p)
+        elif kind == "ibr":
+            if p.ibr is None:
+                raise SimulationError(f"unit {u.name} has no inverter parameters")
+            spec[u.name] = ("ibr", p.ibr)
         elif kind == "source":
             spec[u.name] = ("source", p.source)
         else:
@@ -114,6 +121,7 @@ def _build(grid, pf, spec, line_breakers, faults, load_steps) -> StudyNetwork:
         Breaker(f"LOAD {ls.name}", nb.bus_nodes[ls.bus], nodes, closed=False).build(nb)
         ConstantImpedanceLoad(f"load {ls.name}", ls.bus, ls.p_pu, ls.q_pu, abs(pf.bus_v(ls.bus)), nodes=nodes).build(nb)
     units: list[SgUnit] = []
+    inverters: list[IbrUnit] = []
     for u in grid.units:
         v = pf.bus_v(u.bus)
         s = pf.unit_s[u.name]
@@ -123,6 +131,8 @@ def _build(grid, pf, spec, line_breakers, faults, load_steps) -> StudyNetwork:
             m = p.sg.machine
             emf = v + complex(m.ra_pu, m.x_interface_pu) * i
             units.append(SgUnit.build(nb, u.name, u.bus, p.rating_mva, p.sg, emf))
+        elif kind == "ibr":
+            inverters.append(IbrUnit.build(nb, u.name, u.bus, p, grid.s_base_mva, v, s))
         else:
             z = complex(p.r_pu, p.x_pu)
             VoltageSource(u.name, u.bus, v + z * i, z.real, z.imag).build(nb)
@@ -132,4 +142,4 @@ def _build(grid, pf, spec, line_breakers, faults, load_steps) -> StudyNetwork:
         else:
             inner = ctx.built[fs.line]
             Fault(fs.name, inner[fs.location], fs.phases, fs.r_pu).build(nb)
-    return StudyNetwork(nb.build(), units)
+    return StudyNetwork(nb.build(), units, inverters)

@@ -28,6 +28,7 @@ from collections import namedtuple
 import numpy as np
 
 from zigrid_cli._numba import jit, jit_inline
+from zigrid_cli.inverters.kernel import inverters_correct, inverters_predict
 from zigrid_cli.machines.kernel import units_correct, units_predict
 
 #: Per-branch arrays. f, t: nodes, ground mapped to the extra node ``n`` (whose
@@ -45,9 +46,10 @@ Switches = namedtuple("Switches", "branch pending i_last fired")
 #: Block inverses (see network.factor.Factor); rhs, rhs_hist (the history part of
 #: rhs) and v have n + 1 entries (ground last); buf: work.
 Solve = namedtuple("Solve", "size inv_ptr inv set_ptr node_ptr nodes rhs rhs_hist v buf")
-#: Recorder: every-th step, rows of node voltages, chosen branch currents and the
-#: states (ux) and algebraic values (ua) of the synchronous units.
-Record = namedtuple("Record", "every t v i branches ux ua row")
+#: Recorder: every-th step, rows of node voltages, chosen branch currents, the
+#: states (ux) and algebraic values (ua) of the synchronous units and those (ix,
+#: ia) of the inverter units.
+Record = namedtuple("Record", "every t v i branches ux ua ix ia row")
 
 STATUS_DONE, STATUS_SWITCH, STATUS_DIVERGED = 0, 1, 2
 
@@ -150,7 +152,7 @@ def _update(a, b, cls, f, t, wf, wt, g, e, i, u, h, v, rh):
 
 
 @jit
-def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, sw, sol, rec):
+def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec):
     """Take up to ``n_steps`` steps of ``dt`` from time ``t0`` (step count ``k0``, for
     the output decimation).
 
@@ -161,9 +163,10 @@ def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, sw, sol, rec):
     f, t, wf, wt, g, a_tr, b_tr, a_be, b_be, e, i, u, h, cls = br
     eb, ec, es = emf
     P, X, F, FP, XP, W, A, ubr, unode, hp = un
+    IQ, IY, IF, IFP, IYP, IW, IB, ibr, inode, ihp = iv
     sbr, pending, i_last, fired_flag = sw
     size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, rh, v, buf = sol
-    every, rt, rv, ri, rbranches, rux, rua, row = rec
+    every, rt, rv, ri, rbranches, rux, rua, rix, ria, row = rec
     # Coefficients may have changed since the last call (a switching): history afresh.
     if cda > 0:
         _history(a_be, b_be, f, t, wf, wt, i, u, h, rh)
@@ -177,24 +180,30 @@ def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, sw, sol, rec):
             tm = t0 + (s + 0.5) * dt
             _sources(tm, omega, eb, ec, es, e, f, t, wf, wt, g, rhs, rh)
             units_predict(tm, 0.5 * dt, omega, P, X, F, FP, XP, W, A, ubr, hp, e, f, g, rhs)
+            inverters_predict(tm, 0.5 * dt, omega, IQ, IY, IF, IFP, IYP, IW, IB, ibr, ihp, e, f, g, rhs)
             _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf)
             _update(a_be, b_be, cls, f, t, wf, wt, g, e, i, u, h, v, rh)
             units_correct(0.5 * dt, omega, P, X, F, FP, XP, W, A, ubr, unode, hp, i, v)
+            inverters_correct(0.5 * dt, omega, IQ, IY, IF, IFP, IYP, IW, IB, ibr, inode, ihp, i, v)
             cda -= 1
             _sources(t_end, omega, eb, ec, es, e, f, t, wf, wt, g, rhs, rh)
             units_predict(t_end, 0.5 * dt, omega, P, X, F, FP, XP, W, A, ubr, hp, e, f, g, rhs)
+            inverters_predict(t_end, 0.5 * dt, omega, IQ, IY, IF, IFP, IYP, IW, IB, ibr, ihp, e, f, g, rhs)
             _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf)
             if cda > 0:
                 _update(a_be, b_be, cls, f, t, wf, wt, g, e, i, u, h, v, rh)
             else:
                 _update(a_tr, b_tr, cls, f, t, wf, wt, g, e, i, u, h, v, rh)
             units_correct(0.5 * dt, omega, P, X, F, FP, XP, W, A, ubr, unode, hp, i, v)
+            inverters_correct(0.5 * dt, omega, IQ, IY, IF, IFP, IYP, IW, IB, ibr, inode, ihp, i, v)
         else:
             _sources(t_end, omega, eb, ec, es, e, f, t, wf, wt, g, rhs, rh)
             units_predict(t_end, dt, omega, P, X, F, FP, XP, W, A, ubr, hp, e, f, g, rhs)
+            inverters_predict(t_end, dt, omega, IQ, IY, IF, IFP, IYP, IW, IB, ibr, ihp, e, f, g, rhs)
             _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf)
             _update(a_tr, b_tr, cls, f, t, wf, wt, g, e, i, u, h, v, rh)
             units_correct(dt, omega, P, X, F, FP, XP, W, A, ubr, unode, hp, i, v)
+            inverters_correct(dt, omega, IQ, IY, IF, IFP, IYP, IW, IB, ibr, inode, ihp, i, v)
 
         fired = False
         for p in range(sbr.size):
@@ -227,6 +236,11 @@ def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, sw, sol, rec):
                         rux[r, m, c] = X[m, c]
                     for c in range(A.shape[1]):
                         rua[r, m, c] = A[m, c]
+                for m in range(IY.shape[0]):
+                    for c in range(IY.shape[1]):
+                        rix[r, m, c] = IY[m, c]
+                    for c in range(IB.shape[1]):
+                        ria[r, m, c] = IB[m, c]
                 row[0] = r + 1
         if bad:
             return s + 1, STATUS_DIVERGED, cda

@@ -28,6 +28,8 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from zigrid_cli.errors import SimulationError
+from zigrid_cli.inverters import layout as IL
+from zigrid_cli.inverters.unit import IbrUnit, init_inverters, pack_inverters
 from zigrid_cli.machines import layout as ML
 from zigrid_cli.machines.unit import SgUnit, init_units, pack_units
 from zigrid_cli.network.builder import Network
@@ -64,6 +66,7 @@ class Simulation:
         vmax: float = V_DIVERGED_PU,
         damp_switching: bool = True,
         units: Sequence[SgUnit] = (),
+        inverters: Sequence[IbrUnit] = (),
         s_base_mva: float = 100.0,
     ) -> None:
         if not dt > 0:
@@ -80,6 +83,7 @@ class Simulation:
         self.cda = 0
         self.status = "running"
         self.units = list(units)
+        self.inverters = list(inverters)
         self.closed = net.switch_closed0.copy()
         self._factors: dict[tuple, Factor] = {}
         self._coef_cache: dict[float, np.ndarray] = {}
@@ -105,7 +109,9 @@ class Simulation:
         ns = net.switch_branch.size
         self.sw = K.Switches(cmap[net.switch_branch], np.zeros(ns, np.int64), np.zeros(ns), np.zeros(ns, np.int64))
         self.un = pack_units(self.units, cmap, s_base_mva, self.dt)
+        self.iv = pack_inverters(self.inverters, cmap, s_base_mva, self.dt)
         self._unit_of_device = {f"UNIT {u.name}": m for m, u in enumerate(self.units)}
+        self._ibr_of_device = {f"UNIT {u.name}": m for m, u in enumerate(self.inverters)}
         self.v = np.zeros(n + 1)  # the last entry is ground
         if start == "steady":
             if self.omega == 0.0 and np.any(net.kind == 1):
@@ -115,8 +121,10 @@ class Simulation:
             self.br.u[:] = self.plan.element_voltage(ss.u.real)
             self.v[:n] = ss.v.real
             init_units(self.units, self.un, [-ss.i[u.branches[0]] for u in self.units], [ss.v[u.nodes[0]] for u in self.units])
+            init_inverters(self.inverters, self.iv, [-ss.i[u.branches[0]] for u in self.inverters],
+                           [ss.v[u.nodes[0]] for u in self.inverters])
         elif start == "zero":
-            if self.units:
+            if self.units or self.inverters:
                 raise SimulationError("a de-energised start is for networks without units")
             self.cda = 1 if damp_switching else 0
         else:
@@ -126,15 +134,18 @@ class Simulation:
         self.t_max = float(t_max)
         rows = int(math.floor(t_max / self.dt / record_every + 1e-9)) + 2 + ROW_MARGIN
         self._rec_names = list(record_branches)
-        nu = len(self.units)
+        nu, ni = len(self.units), len(self.inverters)
         self.rec = K.Record(
             int(record_every), np.zeros(rows), np.zeros((rows, n)), np.zeros((rows, idx.size)), cmap[idx],
-            np.zeros((rows, nu, ML.N_STATE)), np.zeros((rows, nu, ML.N_ALG)), np.zeros(1, np.int64),
+            np.zeros((rows, nu, ML.N_STATE)), np.zeros((rows, nu, ML.N_ALG)),
+            np.zeros((rows, ni, IL.N_STATE)), np.zeros((rows, ni, IL.N_ALG)), np.zeros(1, np.int64),
         )
         self.rec.v[0] = self.v[:n]
         self.rec.i[0] = self.br.i[cmap[idx]]
         self.rec.ux[0] = self.un.X
         self.rec.ua[0] = self.un.A
+        self.rec.ix[0] = self.iv.Y
+        self.rec.ia[0] = self.iv.B
         self.rec.row[0] = 1
         self.events: list[tuple[float, str]] = []
         self._refactor(self.dt)
@@ -183,6 +194,10 @@ class Simulation:
             if self.un.A[m, ML.IN_SERVICE] and np.all(self.closed[self.net.devices[dev]] == 0):
                 self.un.A[m, ML.IN_SERVICE] = 0.0
                 self.events.append((self.time, f"{dev}: out of service"))
+        for dev, m in self._ibr_of_device.items():
+            if self.iv.B[m, IL.ON] and np.all(self.closed[self.net.devices[dev]] == 0):
+                self.iv.B[m, IL.ON] = 0.0
+                self.events.append((self.time, f"{dev}: out of service"))
         ready = [w for w in self._watch if all(np.all(self.closed[self.net.devices[d]] == 0) for d in w[0])]
         # Taken off the list before they run: an action may switch again.
         self._watch = [w for w in self._watch if w not in ready]
@@ -219,7 +234,7 @@ class Simulation:
                 self._after_switching()
 
     def close(self, device: str) -> None:
-        if device in self._unit_of_device:
+        if device in self._unit_of_device or device in self._ibr_of_device:
             raise SimulationError(f"{device}: closing a unit's breaker again (resynchronising) is not modelled")
         poles = self._poles(device)
         self.sw.pending[poles] = 0
@@ -238,7 +253,7 @@ class Simulation:
             t0 = self.t_base + self.k * self.dt if h == self.dt else self.time
             done, status, self.cda = K.advance(
                 t0, self.k_total, min(left, BLOCK_STEPS), h, self.omega, self.cda, self.vmax,
-                self.br, self.emf, self.un, self.sw, self.sol, self.rec,
+                self.br, self.emf, self.un, self.iv, self.sw, self.sol, self.rec,
             )
             left -= done
             self.k_total += done
@@ -304,6 +319,14 @@ class Simulation:
     def unit_alg(self, name: str, col: int) -> np.ndarray:
         m = [u.name for u in self.units].index(name)
         return self.rec.ua[: self.n_rows, m, col]
+
+    def inverter_state(self, name: str, col: int) -> np.ndarray:
+        m = [u.name for u in self.inverters].index(name)
+        return self.rec.ix[: self.n_rows, m, col]
+
+    def inverter_alg(self, name: str, col: int) -> np.ndarray:
+        m = [u.name for u in self.inverters].index(name)
+        return self.rec.ia[: self.n_rows, m, col]
 
     def _own(self, k: int) -> int:
         c = int(self.plan.comp_of[k])

@@ -54,7 +54,7 @@ def run_study(
         line_breakers=tuple(sorted(req.line_breakers)), faults=tuple(req.faults), load_steps=tuple(req.load_steps),
     )
     every = record_every or max(1, int(round(output_dt / dt)))
-    sim = Simulation(study.net, dt, t_max=t_end, record_every=every, units=study.units,
+    sim = Simulation(study.net, dt, t_max=t_end, record_every=every, units=study.units, inverters=study.inverters,
                      s_base_mva=grid.s_base_mva, record_branches=record_branches)
     actions = sorted((a for ev in events for a in ev.actions(grid)), key=lambda a: a[0])
     applied: list[tuple[float, str]] = []

@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from zigrid_cli.grid.model import Grid
+from zigrid_cli.inverters import layout as IL
 from zigrid_cli.machines import layout as L
 from zigrid_cli.solver.measure import positive_sequence
 
@@ -42,8 +43,39 @@ class Verdict:
         return "; ".join(self.reasons) if self.reasons else "stable"
 
 
+def unit_series(sim, grid: Grid) -> tuple[list[str], np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Names, frequency (Hz), angle (rad), in-service flag (rows x units) and weight
+    (MWs) of every unit, synchronous units first, then inverters.
+
+    Weights: a synchronous unit its stored energy H S_base; a VSM inverter its
+    virtual H S_r; an inverter whose control has no fixed inertia (dynamic VSG,
+    droop) its rating times 1 s (DESIGN.md: "weighted by rating where a control
+    has no inertia")."""
+    n = sim.n_rows
+    names, f, ang, on, w = [], [], [], [], []
+    ua, ux = sim.rec.ua[:n], sim.rec.ux[:n]
+    for m, u in enumerate(sim.units):
+        names.append(u.name)
+        f.append(grid.frequency_hz * ux[:, m, L.OMEGA])
+        ang.append(ux[:, m, L.DELTA])
+        on.append(ua[:, m, L.IN_SERVICE] > 0)
+        w.append(u.params.machine.h_s * grid.s_base_mva)
+    ia = sim.rec.ia[:n]
+    for m, u in enumerate(sim.inverters):
+        names.append(u.name)
+        f.append(grid.frequency_hz * ia[:, m, IL.FREQ_PU])
+        ang.append(ia[:, m, IL.THSET])
+        on.append(ia[:, m, IL.ON] > 0)
+        c = u.params.control
+        h = c.h_s if getattr(c, "control", "") == "vsm" else 1.0
+        w.append(h * u.params.p_max_mw)
+    if not names:
+        return [], np.zeros((n, 0)), np.zeros((n, 0)), np.zeros((n, 0), bool), np.zeros(0)
+    return names, np.column_stack(f), np.column_stack(ang), np.column_stack(on), np.array(w)
+
+
 def islands(sim) -> list[list[int]]:
-    """Indices of the units in each connected part of the network as it is now."""
+    """Indices (into unit_series) of the units in each connected part of the network now."""
     net = sim.net
     n = net.n_nodes
     parent = list(range(n))
@@ -59,27 +91,23 @@ def islands(sim) -> list[list[int]]:
         if net.f[k] >= 0 and net.t[k] >= 0:
             parent[find(int(net.f[k]))] = find(int(net.t[k]))
     groups: dict[int, list[int]] = {}
-    for m, u in enumerate(sim.units):
+    for m, u in enumerate(list(sim.units) + list(sim.inverters)):
         groups.setdefault(find(u.nodes[0]), []).append(m)
     return list(groups.values())
 
 
 def coi(sim, grid: Grid, members: list[int] | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """COI frequency (Hz) and angle (rad) at each recorded row, in-service units only
-    (of ``members``, default all)."""
-    ua, ux = sim.rec.ua[: sim.n_rows], sim.rec.ux[: sim.n_rows]
-    if not sim.units:
-        n = sim.n_rows
+    """COI frequency (Hz) and angle (rad) at each recorded row over the in-service
+    units (of ``members``, indices into unit_series; default all)."""
+    names, f, ang, on, w = unit_series(sim, grid)
+    n = sim.n_rows
+    if not names:
         return np.full(n, grid.frequency_hz), np.zeros(n)
-    H = np.array([u.params.machine.h_s for u in sim.units])
     if members is not None:
-        H = np.where(np.isin(np.arange(H.size), members), H, 0.0)
-    on = ua[:, :, L.IN_SERVICE] > 0
-    w = np.where(on, H[None, :], 0.0)
-    wsum = np.maximum(w.sum(axis=1), 1e-300)
-    f = grid.frequency_hz * (w * ux[:, :, L.OMEGA]).sum(axis=1) / wsum
-    ang = (w * ux[:, :, L.DELTA]).sum(axis=1) / wsum
-    return f, ang
+        w = np.where(np.isin(np.arange(w.size), members), w, 0.0)
+    ww = np.where(on, w[None, :], 0.0)
+    wsum = np.maximum(ww.sum(axis=1), 1e-300)
+    return (ww * np.nan_to_num(f)).sum(axis=1) / wsum, (ww * ang).sum(axis=1) / wsum
 
 
 def judge(sim, grid: Grid) -> Verdict:
@@ -96,27 +124,27 @@ def judge(sim, grid: Grid) -> Verdict:
     f, _ = coi(sim, grid)
     last = t >= t[-1] - WINDOW_S
     v.freq_final_hz = float(np.mean(f[last]))
-    parts = islands(sim) if sim.units else []
-    ua, ux = sim.rec.ua[: sim.n_rows], sim.rec.ux[: sim.n_rows]
+    names, _, angles, online, _ = unit_series(sim, grid)
+    parts = islands(sim) if names else []
     for members in parts:
-        on_now = [m for m in members if sim.un.A[m, L.IN_SERVICE] > 0]
+        on_now = [m for m in members if online[-1, m]]
         if not on_now:
             continue
         fi, ang = coi(sim, grid, members)
-        on = ua[:, members, L.IN_SERVICE] > 0
-        dev = np.where(on, np.abs(ux[:, members, L.DELTA] - ang[:, None]), 0.0)
+        on = online[:, members]
+        dev = np.where(on, np.abs(angles[:, members] - ang[:, None]), 0.0)
         v.max_angle_from_coi_deg = max(v.max_angle_from_coi_deg, float(np.degrees(dev.max())))
         if np.degrees(dev.max()) > 180.0:
             k, j = np.unravel_index(np.argmax(dev), dev.shape)
             v.survived = False
-            v.reasons.append(f"loss of synchronism: {sim.units[members[j]].name} {np.degrees(dev[k, j]):.0f} deg from the COI of its island at t = {t[k]:.3f} s")
+            v.reasons.append(f"loss of synchronism: {names[members[j]]} {np.degrees(dev[k, j]):.0f} deg from the COI of its island at t = {t[k]:.3f} s")
         ff = float(np.mean(fi[last]))
         if not F_MIN_HZ <= ff <= F_MAX_HZ:
             v.survived = False
-            names = ", ".join(sim.units[m].name for m in on_now)
-            v.reasons.append(f"final frequency {ff:.2f} Hz outside {F_MIN_HZ:g}-{F_MAX_HZ:g} Hz (island of {names})")
+            who = ", ".join(names[m] for m in on_now)
+            v.reasons.append(f"final frequency {ff:.2f} Hz outside {F_MIN_HZ:g}-{F_MAX_HZ:g} Hz (island of {who})")
     if len(parts) > 1:
-        v.islands = [[sim.units[m].name for m in members] for members in parts]
+        v.islands = [[names[m] for m in members] for members in parts]
     for bus in grid.buses:
         vm = np.abs(positive_sequence(sim.bus_v(bus.id), t, sim.omega))
         if np.mean(vm[last]) < V_COLLAPSE_PU:

@@ -174,53 +174,152 @@ def load_records(rec, tmpdir, name, h=base.H_STEP):
 # --------------------------------------------------------------------------
 # Simulation
 # --------------------------------------------------------------------------
-def seed_mid_bus(ss):
-    """Initial guess for the dead mid-line bus: V10 = (V5 + V7) / 2.
+class Network:
+    """Linear phasor network of the ANDES case, used to seed and to check.
 
-    While both halves are out, bus 10 is islanded and ANDES freezes its
-    voltage variables (zero residual, eps Jacobian diagonal) at the pre-fault
-    values restored by Fault.clear_fault. After a large swing those are far
-    from the solution at reclosing (bus 5 and 7 angles can be > 100 deg
-    apart) and Newton then fails at the reclosing step. Setting the frozen
-    values to the midpoint of the bus 5 and 7 phasors just before reclosing
-    only changes the starting point of the Newton iteration (the bus has no
-    equations while islanded), not the converged solution.
+    With ra = 0, xd2 = xq2 and saturation off, ANDES's GENROU is exactly a
+    voltage E'' = (psi2d - j psi2q) exp(j delta) behind j xd2 (E'' depends on
+    the machine states only); the loads are constant admittances
+    Req - j Xeq (PQ with p2z = q2z = 1), lines and transformers are pi
+    sections (tap 1, phi 0), the fault is 1/(rf + j xf). So for given
+    machine states the bus voltages solve a linear system
+    (Y_net + Y_load + Y_gen + Y_fault) V = E'' / (j xd2), the topology
+    depending on whether the fault is on and the line halves are in.
+
+    Used (a) as the Newton starting point of the bus voltages right after
+    every event (``seed``) and (b) to check every stored ANDES point against
+    this exact solution (``check``), which excludes spurious solutions of the
+    polar power-balance equations (V = 0 at a node without sources or
+    constant-power loads; ANDES did land on V10 = 0 after reclosing when only
+    the mid-bus voltage was seeded).
     """
-    B = ss.Bus
-    assert B.idx.v.index(MID_BUS) in list(B.islanded_buses), 'bus 10 not islanded'
-    ph = {}
-    for b in (5, 7):
-        i = B.idx.v.index(b)
-        ph[b] = ss.dae.y[int(B.v.a[i])] * np.exp(1j * ss.dae.y[int(B.a.a[i])])
-    vm = (ph[5] + ph[7]) / 2
-    i = B.idx.v.index(MID_BUS)
-    ss.dae.y[int(B.v.a[i])] = abs(vm)
-    ss.dae.y[int(B.a.a[i])] = float(np.angle(vm))
-    ss.vars_to_models()
+
+    def __init__(self, ss):
+        self.ss = ss
+        B = ss.Bus
+        self.nb = B.n
+        self.uid10 = B.idx.v.index(MID_BUS)
+        self.ia = np.array([int(B.a.a[i]) for i in range(B.n)])
+        self.iv = np.array([int(B.v.a[i]) for i in range(B.n)])
+        L = ss.Line
+        assert np.all(L.tap.v == 1.0) and np.all(L.phi.v == 0.0)
+        for nm in ('g', 'g1', 'b1', 'g2', 'b2'):
+            assert np.all(getattr(L, nm).v == 0.0), nm
+        G = ss.GENROU
+        assert np.all(G.ra.v == 0.0) and np.allclose(G.xd2.v, G.xq2.v)
+        assert np.all(G.SAT_B.v == 0.0)
+        self.gbus = np.array([B.idx.v.index(b) for b in G.bus.v])
+        self.xd2 = np.array(G.xd2.v, dtype=float)
+        self.idelta = np.array([int(a) for a in G.delta.a])
+        self.ipsd = np.array([int(a) for a in G.psi2d.a])
+        self.ipsq = np.array([int(a) for a in G.psi2q.a])
+        self.cache = {}
+
+    def ymat(self, fault_on, lines_in):
+        key = (bool(fault_on), bool(lines_in))
+        if key in self.cache:
+            return self.cache[key]
+        ss, B = self.ss, self.ss.Bus
+        Y = np.zeros((self.nb, self.nb), dtype=complex)
+        L = ss.Line
+        for i in range(L.n):
+            if L.idx.v[i] in HALVES and not lines_in:
+                continue
+            f, t = B.idx.v.index(L.bus1.v[i]), B.idx.v.index(L.bus2.v[i])
+            y = 1.0 / complex(L.r.v[i], L.x.v[i])
+            ysh = 0.5j * L.b.v[i]
+            Y[f, f] += y + ysh
+            Y[t, t] += y + ysh
+            Y[f, t] -= y
+            Y[t, f] -= y
+        P = ss.PQ
+        for i in range(P.n):
+            k = B.idx.v.index(P.bus.v[i])
+            Y[k, k] += complex(P.Req.v[i], -P.Xeq.v[i])
+        for k, x in zip(self.gbus, self.xd2):
+            Y[k, k] += 1.0 / (1j * x)
+        if fault_on:
+            F = ss.Fault
+            Y[self.uid10, self.uid10] += 1.0 / complex(F.rf.v[0], F.xf.v[0])
+        keep = np.arange(self.nb)
+        if not lines_in:  # bus 10 is isolated: no equation, leave it out
+            keep = keep[keep != self.uid10]
+        self.cache[key] = (Y[np.ix_(keep, keep)], keep)
+        return self.cache[key]
+
+    def emf(self, x, y):
+        """E'' of the machines, rows of (x, y) -> (rows, ngen) complex."""
+        return ((y[..., self.ipsd] - 1j * y[..., self.ipsq])
+                * np.exp(1j * x[..., self.idelta]))
+
+    def solve(self, x, y, fault_on, lines_in):
+        """Bus voltage phasors (rows, nb); NaN for an isolated bus 10."""
+        Y, keep = self.ymat(fault_on, lines_in)
+        x, y = np.atleast_2d(x), np.atleast_2d(y)
+        inj = np.zeros((x.shape[0], self.nb), dtype=complex)
+        inj[:, self.gbus] = self.emf(x, y) / (1j * self.xd2)
+        V = np.full((x.shape[0], self.nb), np.nan + 0j)
+        V[:, keep] = np.linalg.solve(Y, inj[:, keep].T).T
+        return V
+
+    def andes_v(self, y):
+        y = np.atleast_2d(y)
+        return y[:, self.iv] * np.exp(1j * y[:, self.ia])
+
+    def seed(self, fault_on, lines_in):
+        """Overwrite the bus a, v in dae.y with the exact network solution."""
+        dae = self.ss.dae
+        V = self.solve(dae.x, dae.y, fault_on, lines_in)[0]
+        for k in range(self.nb):
+            if np.isnan(V[k]):
+                continue
+            a_old = dae.y[self.ia[k]]
+            a_new = float(np.angle(V[k]))
+            a_new += 2 * np.pi * round((a_old - a_new) / (2 * np.pi))  # keep unwrapped
+            dae.y[self.ia[k]] = a_new
+            dae.y[self.iv[k]] = abs(V[k])
+        self.ss.vars_to_models()
 
 
-def run_tds_tolerant(ss, t_reclose=None):
-    """Like base.run_tds, but returns (series, completed) instead of raising
-    when the Newton iteration fails during the run (pole slipping).
+def topology(t, tc, t_reclose):
+    """(fault_on, lines_in) for a STORED point at time t (the point stored at
+    an event time is the pre-event solution)."""
+    eps = 1e-9
+    fault_on = (t > T_FAULT + eps) and (t <= tc + eps)
+    lines_in = (t <= tc + eps) or (t_reclose is not None and t > t_reclose + eps)
+    return fault_on, lines_in
 
-    With t_reclose, the run is split at t_reclose - 1e-4 (an ANDES event
-    sub-step point anyway) to seed the mid-line bus voltage (seed_mid_bus).
-    """
+
+def run_tds_tolerant(ss, tc, t_reclose):
+    """Like base.run_tds, but returns (series, completed, seeds, net) instead of
+    raising when the Newton iteration fails (pole slipping), and seeds the bus
+    voltages with the exact network solution on the first step after every
+    event (through ANDES's perturbation hook TDS.callpert, which is called at
+    the start of each step, after the event has been applied)."""
+    events = [T_FAULT, tc] + ([t_reclose] if t_reclose is not None else [])
+    pending = list(events)
+    seeds = []
+
+    def pert(t, system):
+        if pending and t > pending[0] + 1e-9:
+            te = pending.pop(0)
+            fault_on, lines_in = topology(te + 1e-6, tc, t_reclose)
+            net.seed(fault_on, lines_in)
+            seeds.append(float(te))
+
     ss.TDS.init()
     if not ss.TDS.initialized:
         raise RuntimeError('TDS init failed')
     x0, y0 = ss.dae.x.copy(), ss.dae.y.copy()
-    ok = True
-    if t_reclose is not None:
-        ss.TDS.config.tf = t_reclose - 1e-4
-        ok = ss.TDS.run()
-        ok = (ok is not False) and ss.exit_code == 0 and not ss.TDS.busted
-        if ok:
-            assert abs(ss.dae.t - (t_reclose - 1e-4)) < 1e-9, ss.dae.t
-            seed_mid_bus(ss)
-    if ok:
-        ss.TDS.config.tf = T_END
-        ok = ss.TDS.run()
+    net = Network(ss)  # after TDS.init: the DAE addresses are final
+    # E'' at the initial point equals V + j xd2 It (It from Pe, Qe)
+    V0 = net.andes_v(y0)[0][net.gbus]
+    S0 = y0[[int(a) for a in ss.GENROU.Pe.a]] + 1j * y0[[int(a) for a in ss.GENROU.Qe.a]]
+    E0 = net.emf(x0, y0)
+    assert np.allclose(E0, V0 + 1j * net.xd2 * np.conj(S0 / V0), atol=1e-9, rtol=0), (E0, V0)
+    ss.TDS.callpert = pert
+    ss.TDS.config.tf = T_END
+    ok = ss.TDS.run()
     completed = (ok is not False) and ss.exit_code == 0 and not ss.TDS.busted
     ss.dae.ts.unpack()
     t = np.asarray(ss.dae.ts.t, dtype=float)
@@ -232,7 +331,23 @@ def run_tds_tolerant(ss, t_reclose=None):
     keep = np.ones(len(t), dtype=bool)
     keep[:-1] = np.diff(t) > 1e-9
     completed = completed and abs(t[keep][-1] - T_END) < 1e-9
-    return base.Series(t[keep], x[keep], y[keep]), completed
+    return base.Series(t[keep], x[keep], y[keep]), completed, seeds, net
+
+
+def check_network(net, ts, tc, t_reclose):
+    """Max |V_andes - V_exact| over all stored points (islanded bus 10 left
+    out), per topology segment."""
+    worst = 0.0
+    segs = {}
+    for k, tk in enumerate(ts.t):
+        segs.setdefault(topology(tk, tc, t_reclose), []).append(k)
+    for (fault_on, lines_in), rows in segs.items():
+        rows = np.array(rows)
+        V = net.solve(ts.x[rows], ts.y[rows], fault_on, lines_in)
+        Va = net.andes_v(ts.y[rows])
+        err = np.abs(V - Va)
+        worst = max(worst, float(np.nanmax(err)))
+    return worst
 
 
 def check_steps(t, events, completed, h):
@@ -272,9 +387,12 @@ def simulate(duration, reclose, tmpdir, h=base.H_STEP):
     base.run_pf(ss)
     base.check_params(ss)
     assert ss.TDS.config.criteria == 0
-    ts, completed = run_tds_tolerant(ss, (tc + RECLOSE_DELAY) if reclose else None)
+    t_reclose = (tc + RECLOSE_DELAY) if reclose else None
+    ts, completed, seeds, net = run_tds_tolerant(ss, tc, t_reclose)
     t = ts.t
     steps = check_steps(t, events, completed, h)
+    net_err = check_network(net, ts, tc, t_reclose)
+    assert net_err < 1e-5, ('ANDES network solution differs from the exact one', net_err)
 
     dl = ts.x[:, base.gen_rows(ss, 'GENROU', [1, 2, 3], 'delta')]
     w = ts.x[:, base.gen_rows(ss, 'GENROU', [1, 2, 3], 'omega')]
@@ -313,6 +431,7 @@ def simulate(duration, reclose, tmpdir, h=base.H_STEP):
                v_bus10_just_before_clearing_pu=v10_preclear,
                v_bus10_after_trip_pu_frozen=v10_post,
                line_half_status_at_end=u_end, step_statistics=steps,
+               max_network_residual_pu=net_err, seeded_after_events_s=seeds,
                wall_time_s=time.perf_counter() - t0)
     if reclose:
         res['reclose_time_s'] = float(tc + RECLOSE_DELAY)

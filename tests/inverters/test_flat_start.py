@@ -1,0 +1,40 @@
+"""Every unit mix starts flat (DESIGN.md sec. 5 mixes; issue 5's flat-start check):
+frequencies within 1e-4 Hz of 60 Hz and bus voltages within 1e-4 pu of the power
+flow over 2 s, with each control law on the inverters."""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import pytest
+
+from zigrid_cli.inverters import layout as IL
+from zigrid_cli.inverters.controls import CONTROLS
+from zigrid_cli.machines import layout as ML
+from zigrid_cli.solver.measure import positive_sequence
+from zigrid_cli.solver.study import run_study
+
+MIXES = {"1ibr2sg": ("G1",), "2ibr1sg": ("G1", "G2"), "3ibr": ("G1", "G2", "G3")}
+
+
+@pytest.mark.parametrize("control", list(CONTROLS))
+@pytest.mark.parametrize("mix", list(MIXES))
+def test_mix_starts_flat(ieee9, ieee9_params, mix, control):
+    params = copy.deepcopy(ieee9_params)
+    for name in MIXES[mix]:
+        params[name].ibr.control = CONTROLS[control]()
+    kinds = {n: "ibr" for n in MIXES[mix]}
+    r = run_study(ieee9, params, kinds, [], t_end=2.0, dt=50e-6, output_dt=5e-3)
+    sim, t = r.sim, r.sim.t()
+    assert len(sim.inverters) == len(MIXES[mix])
+    for u in sim.inverters:
+        f = 60.0 * sim.inverter_alg(u.name, IL.FREQ_PU)
+        assert np.max(np.abs(f - 60.0)) < 1e-4, u.name
+        p = sim.inverter_alg(u.name, IL.P) * u.params.p_max_mw
+        assert np.max(np.abs(p - r.pf.unit_s[u.name].real * ieee9.s_base_mva)) < 1e-2, u.name
+    for u in sim.units:
+        assert np.max(np.abs(60.0 * sim.unit_state(u.name, ML.OMEGA) - 60.0)) < 1e-4, u.name
+    for bus in ieee9.buses:
+        vm = np.abs(positive_sequence(sim.bus_v(bus.id), t, sim.omega))
+        assert np.max(np.abs(vm - abs(r.pf.bus_v(bus.id)))) < 1e-4, bus.id

@@ -1,0 +1,59 @@
+"""The paper's VSG with dynamic inertia and damping (DESIGN.md sec. 3).
+
+Per unit on the unit's rating; ``P_out`` the filtered terminal power, ``ω`` the
+per-unit frequency deviation, ``θ`` the angle relative to the rated-frequency
+frame, ``ω_b`` the rated angular frequency (rad/s)::
+
+    τ_ω dω/dt = −ω + α (P_ref − P_out)
+    dθ/dt     = ω_b (ω − c_ω γ)
+    τ_γ dγ/dt = −γ + max(0, P_out − P_max) + min(0, P_out − P_min)
+    θ_set     = θ − c_θ γ
+    α         = clip(α_min + c_α |γ|, α_min, α_max)
+    f_unit    = f_n (1 + ω − c_ω γ)
+
+Virtual inertia 2H = τ_ω/α and damping D = 1/α while α > 0. With α_min = 0 (the
+default, the paper's equations literally) the unit inside its limits is an
+isochronous voltage source. ``|γ|`` in α is DESIGN.md's resolution of the
+paper's α = c_α γ (whose sign would push the power the wrong way at P_min).
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from zigrid_cli._numba import jit_inline
+from zigrid_cli.inverters import layout as L
+
+
+class DynamicVsgParams(BaseModel):
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    control: Literal["dynamic_vsg"] = "dynamic_vsg"
+    tau_omega: float = Field(default=1.0, gt=0, description="VSG time constant, s")
+    alpha_min: float = Field(default=0.0, ge=0, description="lower bound of alpha (0: isochronous inside the limits)")
+    alpha_max: float = Field(default=0.02, gt=0, description="upper bound of alpha: 2H = tau/alpha >= 50 s")
+    c_alpha: float = Field(default=0.1, ge=0, description="alpha per pu of gamma")
+    c_theta: float = Field(default=0.5, ge=0, description="angle shift per pu of gamma, rad")
+    c_omega: float = Field(default=0.05, ge=0, description="frequency shift per pu of gamma, pu")
+    tau_gamma: float = Field(default=0.1, gt=0, description="penalty filter time constant, s")
+
+    def pack(self, row: np.ndarray) -> None:
+        row[L.CONTROL] = L.CONTROL_DYNAMIC_VSG
+        row[L.TAU_W], row[L.ALPHA_MIN], row[L.ALPHA_MAX] = self.tau_omega, self.alpha_min, self.alpha_max
+        row[L.C_ALPHA], row[L.C_THETA], row[L.C_OMEGA], row[L.TAU_G] = self.c_alpha, self.c_theta, self.c_omega, self.tau_gamma
+
+
+@jit_inline
+def derivs(Q, m, Y, wb, out, B):
+    p_out = Y[m, L.PF]
+    g = Y[m, L.GAMMA]
+    alpha = min(max(Q[m, L.ALPHA_MIN] + Q[m, L.C_ALPHA] * abs(g), Q[m, L.ALPHA_MIN]), Q[m, L.ALPHA_MAX])
+    out[m, L.W] = (-Y[m, L.W] + alpha * (Q[m, L.PREF] - p_out)) / Q[m, L.TAU_W]
+    out[m, L.THETA] = wb * (Y[m, L.W] - Q[m, L.C_OMEGA] * g)
+    pen = max(0.0, p_out - Q[m, L.PMAX]) + min(0.0, p_out - Q[m, L.PMIN])
+    out[m, L.GAMMA] = (-g + pen) / Q[m, L.TAU_G]
+    B[m, L.ALPHA] = alpha
+    B[m, L.FREQ_PU] = 1.0 + Y[m, L.W] - Q[m, L.C_OMEGA] * g
+    return Y[m, L.THETA] - Q[m, L.C_THETA] * g

@@ -1,0 +1,115 @@
+"""Compiled per-step stages of the grid-forming inverter units (averaged model).
+
+Network interface: per phase, the bridge voltage ``e = m V_dc/2`` (averaged: the
+modulator follows its reference exactly) behind the filter ``R_f + L_f`` from
+the unit's bus to ground, with the shunt filter capacitor at that bus (a plain
+branch of the network). Inner control ``direct`` (the paper's): the bridge
+voltage is the outer control's set point,
+
+    e_k(t) = V_set cos(w_b t + θ_set − 2π k/3)
+
+Measurements at the filter terminal (the unit's bus), from the bridge current and
+the bus voltage (amplitude-invariant space vectors), filtered with τ_m::
+
+    P = Re(v i*) / S_r,  Q = Im(v i*) / S_r,  V = |v|;   τ_m dx_f/dt = x − x_f
+
+Voltage control (PI, DESIGN.md): V_set = c_P (V_ref − V_f) + ξ,  dξ/dt = c_I (V_ref − V_f).
+
+States are integrated like the synchronous units' (AB2 predict, trapezoidal
+correct, evaluate; see machines/kernel.py); the outer law's derivatives come from
+its module in ``controls/``.
+"""
+
+from __future__ import annotations
+
+from collections import namedtuple
+
+import numpy as np
+
+from zigrid_cli._numba import jit_inline
+from zigrid_cli.inverters import layout as L
+from zigrid_cli.inverters.controls import droop, dynamic_vsg, vsm
+
+#: Q parameters, Y states, F/FP derivatives now/before, YP predicted, W scratch,
+#: B algebraic values, br the bridge branch of each phase, node the bus nodes,
+#: hp[0] the previous step.
+Inverters = namedtuple("Inverters", "Q Y F FP YP W B br node hp")
+
+SQ3_2 = np.sqrt(3.0) / 2.0
+INV_SQ3 = 1.0 / np.sqrt(3.0)
+
+
+@jit_inline
+def _derivs(Q, m, Y, wb, out, B):
+    """Derivatives of unit m's states at Y[m] into out[m]; returns θ_set."""
+    tm = Q[m, L.TAU_M]
+    out[m, L.PF] = (B[m, L.P] - Y[m, L.PF]) / tm
+    out[m, L.QF] = (B[m, L.Q] - Y[m, L.QF]) / tm
+    out[m, L.VF] = (B[m, L.V] - Y[m, L.VF]) / tm
+    out[m, L.XI] = Q[m, L.CI] * (Q[m, L.VREF] - Y[m, L.VF])
+    c = Q[m, L.CONTROL]
+    if c == L.CONTROL_DYNAMIC_VSG:
+        return dynamic_vsg.derivs(Q, m, Y, wb, out, B)
+    if c == L.CONTROL_VSM:
+        return vsm.derivs(Q, m, Y, wb, out, B)
+    return droop.derivs(Q, m, Y, wb, out, B)
+
+
+@jit_inline
+def inverters_predict(t_new, h, wb, Q, Y, F, FP, YP, W, B, ibr, hp, e, f, g, rhs):
+    """Predict the control states at t_new; write the bridge voltages and their injections."""
+    r = h / (2.0 * hp[0])
+    for m in range(Q.shape[0]):
+        if B[m, L.ON] == 0.0:
+            continue
+        for s in range(Y.shape[1]):
+            YP[m, s] = Y[m, s] + h * ((1.0 + r) * F[m, s] - r * FP[m, s])
+        th_set = _derivs(Q, m, YP, wb, W, B)  # θ_set and the outputs at the predicted states
+        vset = Q[m, L.CP] * (Q[m, L.VREF] - YP[m, L.VF]) + YP[m, L.XI]
+        B[m, L.VSET] = vset
+        B[m, L.THSET] = th_set
+        th = wb * t_new + th_set
+        c = np.cos(th)
+        s_ = np.sin(th)
+        B[m, L.COS_T] = c
+        B[m, L.SIN_T] = s_
+        k0 = ibr[m, 0]
+        k1 = ibr[m, 1]
+        k2 = ibr[m, 2]
+        e[k0] = vset * c
+        e[k1] = vset * (-0.5 * c + SQ3_2 * s_)
+        e[k2] = vset * (-0.5 * c - SQ3_2 * s_)
+        rhs[f[k0]] += g[k0] * e[k0]
+        rhs[f[k1]] += g[k1] * e[k1]
+        rhs[f[k2]] += g[k2] * e[k2]
+
+
+@jit_inline
+def inverters_correct(h, wb, Q, Y, F, FP, YP, W, B, ibr, inode, hp, i, v):
+    """Measure P, Q, V with the solved network and correct the control states."""
+    for m in range(Q.shape[0]):
+        if B[m, L.ON] == 0.0:
+            continue
+        ia = -i[ibr[m, 0]]
+        ib = -i[ibr[m, 1]]
+        ic = -i[ibr[m, 2]]
+        isr = (2.0 * ia - ib - ic) / 3.0
+        isi = (ib - ic) * INV_SQ3
+        va = v[inode[m, 0]]
+        vb = v[inode[m, 1]]
+        vc = v[inode[m, 2]]
+        vsr = (2.0 * va - vb - vc) / 3.0
+        vsi = (vb - vc) * INV_SQ3
+        sr = Q[m, L.SR]
+        B[m, L.P] = (vsr * isr + vsi * isi) / sr
+        B[m, L.Q] = (vsi * isr - vsr * isi) / sr
+        B[m, L.V] = np.sqrt(vsr * vsr + vsi * vsi)
+        B[m, L.I_PU] = np.sqrt(isr * isr + isi * isi) / sr
+        _derivs(Q, m, YP, wb, W, B)
+        for s in range(Y.shape[1]):
+            Y[m, s] += 0.5 * h * (F[m, s] + W[m, s])
+        _derivs(Q, m, Y, wb, W, B)
+        for s in range(Y.shape[1]):
+            FP[m, s] = F[m, s]
+            F[m, s] = W[m, s]
+    hp[0] = h

@@ -1,0 +1,39 @@
+"""Column layout of the inverter-unit arrays (one row per grid-forming inverter).
+
+Control quantities are per unit on the unit's rating ``S_r`` (its active-power
+capacity, MW); the network branch is on the system base. ``ω`` is the per-unit
+frequency deviation of the control, ``θ`` its angle relative to the frame that
+rotates at the rated frequency.
+"""
+
+from __future__ import annotations
+
+# Parameters Q[m, :]
+(
+    CONTROL,  # CONTROL_* code
+    SR,  # rating / system base (S_r / S_base)
+    TAU_W, ALPHA_MIN, ALPHA_MAX, C_ALPHA, C_THETA, C_OMEGA, TAU_G,  # dynamic VSG
+    PMAX, PMIN,  # power limits, pu on the rating
+    H_VSM, D_VSM,  # fixed VSM: 2H dω/dt = P_ref - P - D ω
+    MP, TAU_PF,  # droop: ω = m_p (P_ref - P_f), T_pf dP_f/dt = P - P_f
+    CP, CI,  # voltage PI
+    TAU_M,  # measurement filter of P, Q, V
+    PREF, VREF,
+    N_PAR,
+) = range(21)
+
+# States Y[m, :]
+(
+    W, THETA, GAMMA, XI, PF, QF, VF,
+    N_STATE,
+) = range(8)
+
+# Algebraic values B[m, :]
+(
+    P, Q, V, ALPHA, VSET, THSET, FREQ_PU, I_PU, COS_T, SIN_T, ON,
+    N_ALG,
+) = range(12)
+
+CONTROL_DYNAMIC_VSG = 0
+CONTROL_VSM = 1
+CONTROL_DROOP = 2

@@ -1,0 +1,130 @@
+"""A grid-forming inverter unit (averaged two-level converter), its network branch
+and its initialisation.
+
+Circuit (DESIGN.md sec. 3): DC source (ideal: the DC link is not modelled yet) ->
+bridge (averaged: a controlled voltage) -> R_f + L_f -> the unit's bus, where the
+shunt filter capacitor C_f sits -> the unit's step-up transformer (the grid's).
+Filter data per unit on the unit's rating S_r (its MW capacity), converted to the
+system base: X_sys = X S_base/S_r, B_sys = B S_r/S_base.
+
+Initialisation from the steady state of the discretised network: with the bridge
+EMF phasor E the network was solved with, the unit's output current I (bridge
+current) and bus voltage V from that solution: θ = angle(E), ξ = |E|,
+V_ref = V_f = |V|, P_ref = P_f = Re(V I*)/S_r, ω = γ = 0 — every derivative zero.
+"""
+
+from __future__ import annotations
+
+import cmath
+import math
+from dataclasses import dataclass
+from typing import Annotated, Union
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from zigrid_cli.errors import SimulationError
+from zigrid_cli.inverters import layout as L
+from zigrid_cli.inverters.controls.droop import DroopParams
+from zigrid_cli.inverters.controls.dynamic_vsg import DynamicVsgParams
+from zigrid_cli.inverters.controls.vsm import VsmParams
+from zigrid_cli.inverters.kernel import Inverters
+from zigrid_cli.network.builder import PHASES, NetworkBuilder
+
+ControlParams = Annotated[Union[DynamicVsgParams, VsmParams, DroopParams], Field(discriminator="control")]
+
+
+class FilterParams(BaseModel):
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    r_pu: float = Field(default=0.005, ge=0, description="filter resistance, on the rating")
+    x_pu: float = Field(default=0.10, gt=0, description="filter reactance, on the rating")
+    b_pu: float = Field(default=0.05, ge=0, description="filter capacitor susceptance, on the rating")
+
+
+class IbrParams(BaseModel):
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    p_max_mw: float = Field(gt=0, description="active-power capacity (also the unit's rating S_r)")
+    p_min_mw: float = Field(default=0.0, description="lowest active power (negative: it can absorb)")
+    q_max_mvar: float = Field(gt=0, description="reactive-power capacity (reported, not enforced by 'direct')")
+    filter: FilterParams = Field(default_factory=FilterParams)
+    tau_m_s: float = Field(default=0.005, gt=0, description="measurement filter of P, Q, V")
+    c_p: float = Field(default=0.5, ge=0, description="voltage PI: proportional gain, pu/pu")
+    c_i: float = Field(default=20.0, ge=0, description="voltage PI: integral gain, 1/s")
+    control: ControlParams = Field(default_factory=DynamicVsgParams)
+
+    @model_validator(mode="after")
+    def _limits(self) -> "IbrParams":
+        if self.p_min_mw >= self.p_max_mw:
+            raise ValueError("p_min_mw must be below p_max_mw")
+        return self
+
+
+@dataclass(frozen=True)
+class IbrUnit:
+    name: str
+    bus: int
+    params: IbrParams
+    branches: tuple[int, int, int]
+    nodes: tuple[int, int, int]
+    emf: complex
+    sr: float  # rating / system base
+
+    @staticmethod
+    def build(nb: NetworkBuilder, name: str, bus: int, params: IbrParams, s_base_mva: float, v: complex, s: complex) -> "IbrUnit":
+        """Add the filter and the bridge branch behind the unit breaker ``UNIT name``;
+        ``v``, ``s``: the power-flow voltage and the unit's injection (system base)."""
+        wb = 2 * math.pi * nb.frequency_hz
+        sr = params.p_max_mw / s_base_mva
+        fl = params.filter
+        r, x, b = fl.r_pu / sr, fl.x_pu / sr, fl.b_pu * sr
+        nodes = nb.bus_nodes[bus]
+        i_out = (s / v).conjugate()
+        emf = v + complex(r, x) * (i_out + 1j * b * v)  # the bridge also feeds the filter capacitor
+        a = cmath.exp(-2j * math.pi / 3)
+        ks = []
+        for p, ph in enumerate(PHASES):
+            if b > 0:
+                nb.capacitor(nodes[p], -1, b / wb, name=f"{name}.cf.{ph}", group=name)
+            k = nb.series_rl(nodes[p], -1, r, x / wb, name=f"{name}.{ph}", group=name, emf=emf * a**p, driven=True)
+            nb.make_switch(k, True, f"UNIT {name}")
+            ks.append(k)
+        return IbrUnit(name, bus, params, tuple(ks), nodes, emf, sr)  # type: ignore[arg-type]
+
+
+def pack_inverters(units: list[IbrUnit], comp_of: np.ndarray, s_base_mva: float, dt: float) -> Inverters:
+    n = len(units)
+    Q = np.zeros((n, L.N_PAR))
+    for m, u in enumerate(units):
+        p = u.params
+        p.control.pack(Q[m])
+        Q[m, L.SR] = u.sr
+        Q[m, L.PMAX] = 1.0
+        Q[m, L.PMIN] = p.p_min_mw / p.p_max_mw
+        Q[m, L.CP], Q[m, L.CI], Q[m, L.TAU_M] = p.c_p, p.c_i, p.tau_m_s
+    br = np.array([[comp_of[k] for k in u.branches] for u in units], dtype=np.int64).reshape(n, 3)
+    node = np.array([list(u.nodes) for u in units], dtype=np.int64).reshape(n, 3)
+    B = np.zeros((n, L.N_ALG))
+    B[:, L.ON] = 1.0
+    z = lambda: np.zeros((n, L.N_STATE))  # noqa: E731
+    return Inverters(Q, z(), z(), z(), z(), z(), B, br, node, np.array([dt]))
+
+
+def init_inverters(units: list[IbrUnit], iv: Inverters, i_out: list[complex], v: list[complex]) -> None:
+    for m, u in enumerate(units):
+        Q, Y, B = iv.Q, iv.Y, iv.B
+        s = v[m] * i_out[m].conjugate() / u.sr
+        if not Q[m, L.PMIN] - 1e-9 <= s.real <= Q[m, L.PMAX] + 1e-9:
+            raise SimulationError(f"unit {u.name}: the power flow asks {s.real * u.params.p_max_mw:.1f} MW, "
+                                  f"outside its limits [{u.params.p_min_mw:g}, {u.params.p_max_mw:g}] MW")
+        Y[m, L.THETA] = cmath.phase(u.emf)
+        Y[m, L.XI] = abs(u.emf)
+        Y[m, L.VF] = abs(v[m])
+        Y[m, L.PF] = s.real
+        Y[m, L.QF] = s.imag
+        Y[m, L.GAMMA] = s.real if Q[m, L.CONTROL] == L.CONTROL_DROOP else 0.0
+        Q[m, L.VREF] = abs(v[m])
+        Q[m, L.PREF] = s.real
+        B[m, L.P], B[m, L.Q], B[m, L.V] = s.real, s.imag, abs(v[m])
+        B[m, L.VSET], B[m, L.THSET] = abs(u.emf), cmath.phase(u.emf)
+        B[m, L.FREQ_PU] = 1.0
+        B[m, L.I_PU] = abs(i_out[m]) / u.sr
