@@ -5,9 +5,9 @@
 - 300 ms fault: our verdict (loss of synchronism) against the extended equal-area
   criterion on the classical model (tests/solver/eeac.py), an independent
   calculation: its critical clearing time is 0.29 s, so 0.30 s is beyond it and
-  0.015 s far inside. The detailed models (flux decay, transient saliency X'q > X'd,
-  which the classical model ignores) have a shorter critical time still, so a
-  fault the classical model cannot survive the detailed one cannot either.
+  0.015 s far inside; and against ANDES with the detailed models
+  (reference/make_andes_cct.py), whose critical clearing time is 0.150-0.151 s:
+  the first swing and the verdict on either side of it agree.
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ from zigrid_cli.solver.verdict import coi
 R_FAULT_PU = 0.01 / 529.0  # 0.01 ohm at 230 kV
 
 
-def fault(duration, reclose=0.5):
+def fault(duration, reclose: float | None = 0.5):
     return FaultEvent(at=1.0, duration=duration, r_pu=R_FAULT_PU, line="5-7", location=0.5, reclose_after=reclose)
 
 
@@ -90,3 +90,25 @@ def test_step_convergence_of_the_load_step_nadir(ieee9, ieee9_params):
     dev = 60.0 - nadir[0]
     assert dev > 0.5
     assert abs(nadir[0] - nadir[1]) < 1e-3 * dev
+
+
+CCT_REF = __import__("json").loads(
+    (__import__("pathlib").Path(__file__).parents[1] / "machines" / "reference" / "andes_cct.json").read_text()
+)
+
+
+@pytest.mark.parametrize("duration", [0.10, 0.12, 0.14, 0.15, 0.155, 0.16])
+def test_first_swing_against_andes(ieee9, ieee9_params, duration):
+    """The same fault in ANDES (mid-line bus, line tripped at clearing, no reclosing;
+    reference/make_andes_cct.py): the largest rotor-angle difference between two
+    machines within 3 degrees while stable, and the same verdict on each side of
+    ANDES's critical clearing time (0.150-0.151 s). Our breakers open at their
+    current zeros, up to half a cycle after ANDES's instantaneous clearing."""
+    runs = {round(r["duration_s"], 4): r for r in CCT_REF["no_reclose"]["runs"]}
+    ref = runs[round(duration, 4)]
+    r = run_study(ieee9, ieee9_params, {}, [fault(duration, reclose=None)], t_end=5.0, dt=50e-6, output_dt=2e-3)
+    d = np.column_stack([r.sim.unit_state(u.name, L.DELTA) for u in r.study.units])
+    pair = max(np.max(np.abs(d[:, i] - d[:, j])) for i in range(3) for j in range(i + 1, 3))
+    assert r.verdict.survived == (not ref["lost_synchronism"]), (duration, r.verdict.reason)
+    if not ref["lost_synchronism"]:
+        assert abs(np.degrees(pair) - ref["max_angle_diff_deg"]) < 3.0

@@ -34,42 +34,75 @@ Event sequence (one simulation per fault duration D):
   each) at t = 1.0 + D + 0.5 s; the fault is gone by then, so this is a
   successful reclosure onto the intact network.
 
+Integration and solver settings
+-------------------------------
 Each run goes to t = 5 s with ANDES's implicit trapezoidal rule at the fixed
-step h = 1/600 s (fixt = 1, shrinkt = 0; ANDES still shortens a few steps
-right after the fault events when Newton needs many iterations, never going
-above h -- see ``check_steps``; counts in ``step_statistics``),
-TDS.criteria = 0 (ANDES's own stop on a
-rotor-angle separation > 180 deg is off), exactly the configuration of
-``make_andes_ieee9.py``, with one addition: the Newton iteration limit per
-step TDS.max_iter is raised from ANDES's default 15 to 50. With xf = 0 and
-rf = 1.89e-5 pu the fault admittance is 52900 pu; starting from the
-pre-fault voltage the Newton steps on the v^2 gf term roughly halve the bus
-10 voltage per iteration until it reaches ~1e-4 pu, which takes more than
-15 iterations (the step is then declared non-converged; with xf >= 1e-4 the
-default would do). The limit only allows convergence, it does not change the
-converged solution (tolerance 1e-6 as before). ANDES inserts extra solver
-points 1e-4 s either side of every event time, so the fault lasts exactly D
-in the phasor model. Step-size check: the two ends of each final bracket
-are re-run with h/2 = 1/1200 s and must give the same stable / unstable
-classification (``half_step_check_runs``).
+step h = 1/600 s, fixt = 1, shrinkt = 0, Newton tolerance 1e-6 and
+TDS.criteria = 0 (ANDES's own stop on a rotor-angle separation > 180 deg is
+off), exactly the configuration of ``make_andes_ieee9.py``, plus:
 
-Recorded per run: max over t of (max_i delta_i - min_i delta_i) over the
-three machines (deg, rotor angles unwrapped), its time, the first time the
-spread exceeds 180 deg, lost_synchronism = (max spread > 180 deg), the COI
-frequency 60 sum(H_i w_i)/sum(H_i) at t = 5 s, whether the solver reached
-5 s, and the wall-clock time. If the Newton iteration fails after the
-spread has passed 180 deg (pole slipping) the run is kept as unstable with
-``completed = false``; a failure before that aborts the script.
+* TDS.honest = 1 (Jacobian refactorised at every Newton iteration). With
+  fixt = 1 ANDES 2.0.0 still shortens the step when Newton needs >= 7
+  iterations (ImplicitIter.niter_next_h: x0.95, x0.5 at >= 15, then x1.1
+  back up to h); with the default dishonest Newton that happened for
+  hundreds of steps after the fault clearing in the marginal cases. With
+  honest Newton every step is h except ANDES's event sub-steps and, in some
+  pole-slipping runs, a few dozen steps during the slip (never larger than
+  h; the count is in ``step_statistics``).
+* TDS.max_iter = 50 instead of 15, as a safety margin only: it lets Newton
+  converge on hard steps (with the unseeded start below, applying the
+  rf = 1.89e-5 pu fault took > 15 iterations), it does not change the
+  converged solution.
+* Newton starting point after each event: the bus voltages are set to the
+  exact solution of the linear network for the new topology (class
+  ``Network``: GENROU with ra = 0, xd2 = xq2 and no saturation is exactly
+  E'' = (psi2d - j psi2q) e^{j delta} behind j xd2, E'' depending on the
+  states only; loads are constant admittances; lines are pi sections), set
+  through ANDES's perturbation hook TDS.callpert on the first step after the
+  event. This only changes where Newton starts. Without it ANDES failed to
+  converge at reclosing after a large swing, or, when only bus 10 was
+  seeded, converged to a SPURIOUS solution with V10 = 0 (the polar
+  power-balance equations of a node without sources or constant-power loads
+  are satisfied by V = 0), which amounts to re-applying the fault. As a
+  guard, every stored ANDES point is compared with the exact linear network
+  solution for its topology and the difference must be < 1e-5 pu
+  (``max_network_residual_pu``, ~1e-7 in practice).
 
-The critical clearing time is first bracketed by the given D list (last
-stable / first unstable value; stability is checked to be monotonic in D)
-and then bisected on a 1-ms grid (integer milliseconds) until the bracket
-is [stable_D, unstable_D] with unstable_D - stable_D = 1 ms.
+ANDES inserts extra solver points 1e-4 s either side of every event time,
+so the fault lasts exactly D in the phasor model. Step-size check: the two
+ends of each final bracket are re-run with h/2 = 1/1200 s and must give the
+same stable / unstable classification (``half_step_check_runs``).
+
+Recorded per run
+----------------
+max over t of (max_i delta_i - min_i delta_i) over the three machines
+(``max_angle_diff_deg``, rotor angles unwrapped), its time, the first time
+the spread exceeds 180 deg, lost_synchronism = (max spread > 180 deg),
+pole_slip = (max spread > 360 deg), the spread at 5 s, the COI frequency
+60 sum(H_i w_i)/sum(H_i) at t = 5 s (``coi_freq_end_hz``), whether the
+solver reached 5 s, the network-residual check, step statistics and the
+wall-clock time. If the Newton iteration fails after the spread has passed
+180 deg (pole slipping) the run is kept as unstable with ``completed =
+false``; a failure before that aborts the script.
+
+Critical clearing time
+----------------------
+First bracketed by the given D list (last stable / first unstable value;
+stability is asserted to be monotonic in D over the list), then bisected on
+a 1-ms grid (integer milliseconds) to [stable_D, unstable_D] with
+unstable_D - stable_D = 1 ms: ``cct_s`` for the 180-deg criterion asked
+for, ``cct_pole_slip_s`` for the 360-deg one. Without reclosing both give
+the same bracket. With reclosing they differ: just above the 180-deg
+bracket the spread peaks slightly above 180 deg during the slow first swing
+(the lines come back at 1.0 + D + 0.5 s, near that peak) and then recovers
+without a slip, so the 180-deg criterion is conservative there and
+``cct_pole_slip_s`` is the first D at which a machine really slips.
 
 EMT comparison caveat
 ---------------------
 Here the fault removal and the trip of both line halves happen at the same
-instant t = 1.0 + D in all three phases. In the EMT model the breaker poles
+instant t = 1.0 + D in all three phases (and the reclosure, too, is
+simultaneous in all phases). In the EMT model the breaker poles
 open at their individual current zeros, up to half a cycle (8.3 ms at 60 Hz)
 after the trip command, and the fault current carries a DC offset; ANDES
 (phasor model, network at nominal frequency, no stator transients) cannot
@@ -91,7 +124,6 @@ the per-run and total wall times are recorded in the JSON.
 
 import copy
 import json
-import math
 import os
 import sys
 import tempfile
@@ -165,6 +197,7 @@ def load_records(rec, tmpdir, name, h=base.H_STEP):
         json.dump(rec, fh, indent=1)
     ss = base.load(path, tf=T_END)   # sets and asserts the base-case config
     ss.TDS.config.max_iter = TDS_MAX_ITER
+    ss.TDS.config.honest = 1
     ss.TDS.config.tstep = h
     assert ss.TDS.config.fixt == 1 and ss.TDS.config.shrinkt == 0
     assert ss.TDS.config.criteria == 0 and ss.TDS.config.check_conn == 1
@@ -373,9 +406,12 @@ def check_steps(t, events, completed, h):
             for tq in (te - 1e-4, te, te + 1e-4):
                 assert np.min(np.abs(t - tq)) < 1e-9, ('missing event point', tq)
     short = (~near) & (dt < h * (1 - 1e-6))
+    ks = np.nonzero(short)[0]
     return dict(n_steps=int(len(dt)),
                 n_steps_shorter_than_h_excl_event_substeps=int(short.sum()),
-                min_step_excl_event_substeps_s=float(dt[~near].min()))
+                min_step_excl_event_substeps_s=float(dt[~near].min()),
+                shorter_steps_between_s=([float(t[ks[0]]), float(t[ks[-1] + 1])]
+                                         if len(ks) else None))
 
 
 def simulate(duration, reclose, tmpdir, h=base.H_STEP):
@@ -400,6 +436,7 @@ def simulate(duration, reclose, tmpdir, h=base.H_STEP):
     k = int(np.argmax(spread))
     over = np.nonzero(spread > LOS_DEG)[0]
     lost = bool(spread[k] > LOS_DEG)
+    slip = bool(spread[k] > 2 * LOS_DEG)
     if not completed and not lost:
         raise RuntimeError(f'TDS stopped at t={t[-1]} before loss of synchronism (D={duration})')
     H = np.array([base.MACHINES[g][0] for g in (1, 2, 3)])
@@ -423,7 +460,8 @@ def simulate(duration, reclose, tmpdir, h=base.H_STEP):
                max_angle_diff_deg=float(spread[k]),
                t_max_angle_diff_s=float(t[k]),
                t_first_exceed_180deg_s=(float(t[over[0]]) if len(over) else None),
-               lost_synchronism=lost,
+               lost_synchronism=lost, pole_slip=slip,
+               angle_diff_at_end_deg=float(spread[-1]),
                coi_freq_end_hz=float(fcoi[-1]),
                t_end_s=float(t[-1]),
                completed=bool(completed),
@@ -444,39 +482,59 @@ def simulate(duration, reclose, tmpdir, h=base.H_STEP):
 
 
 def study(durations, reclose, tmpdir):
+    """Runs for the D list, then 1-ms bisection of the stability boundary.
+
+    Two criteria are bisected (runs are shared through a cache):
+    ``cct_s``: lost_synchronism (max rotor-angle spread > 180 deg, the
+    criterion asked for); ``cct_pole_slip_s``: pole_slip (spread > 360 deg,
+    i.e. a machine really slips a pole within 5 s). They coincide without
+    reclosing; with reclosing a spread slightly above 180 deg can recover
+    because the line comes back during the slow first swing.
+    """
     t0 = time.perf_counter()
-    runs = [simulate(d, reclose, tmpdir) for d in durations]
-    flags = [r['lost_synchronism'] for r in runs]
+    cache = {}
+
+    def run(d_ms, h=base.H_STEP):
+        key = (d_ms, h)
+        if key not in cache:
+            cache[key] = simulate(d_ms / 1000.0, reclose, tmpdir, h=h)
+        return cache[key]
+
+    list_ms = [int(round(d * 1000)) for d in durations]
+    assert all(abs(k / 1000 - d) < 1e-12 for k, d in zip(list_ms, durations))
+    runs = [run(k) for k in list_ms]
     out = dict(runs=runs, durations_list_s=list(durations))
-    if not (any(flags) and not all(flags)):
-        out['cct_s'] = None
-        out['note'] = 'no stable/unstable transition in the list'
-        out['wall_time_s'] = time.perf_counter() - t0
-        return out
-    first_bad = flags.index(True)
-    monotonic = all(flags[first_bad:]) and not any(flags[:first_bad])
-    assert monotonic, ('stability not monotonic in D', list(zip(durations, flags)))
-    lo_ms = int(round(durations[first_bad - 1] * 1000))
-    hi_ms = int(round(durations[first_bad] * 1000))
-    assert abs(lo_ms / 1000 - durations[first_bad - 1]) < 1e-9
-    assert abs(hi_ms / 1000 - durations[first_bad]) < 1e-9
-    bis = []
-    while hi_ms - lo_ms > 1:
-        mid = (lo_ms + hi_ms) // 2
-        r = simulate(mid / 1000.0, reclose, tmpdir)
-        bis.append(r)
-        if r['lost_synchronism']:
-            hi_ms = mid
-        else:
-            lo_ms = mid
-    # step-size check: the two bracket ends again with h/2
-    half = [simulate(d_ms / 1000.0, reclose, tmpdir, h=base.H_STEP / 2)
-            for d_ms in (lo_ms, hi_ms)]
-    assert [r['lost_synchronism'] for r in half] == [False, True], \
-        'bracket changes with h/2'
-    out.update(bisection_runs=bis, cct_s=[lo_ms / 1000.0, hi_ms / 1000.0],
-               cct_resolution_s=0.001, half_step_check_runs=half,
-               wall_time_s=time.perf_counter() - t0)
+
+    def bracket(flag):
+        flags = [r[flag] for r in runs]
+        if not (any(flags) and not all(flags)):
+            return None, 'no stable/unstable transition in the list'
+        first_bad = flags.index(True)
+        assert all(flags[first_bad:]) and not any(flags[:first_bad]), \
+            ('stability not monotonic in D', flag, list(zip(durations, flags)))
+        lo, hi = list_ms[first_bad - 1], list_ms[first_bad]
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            if run(mid)[flag]:
+                hi = mid
+            else:
+                lo = mid
+        # step-size check: the two bracket ends again with h/2
+        half = [run(k, base.H_STEP / 2)[flag] for k in (lo, hi)]
+        assert half == [False, True], ('bracket changes with h/2', flag, lo, hi)
+        return [lo / 1000.0, hi / 1000.0], None
+
+    for flag, key in (('lost_synchronism', 'cct_s'), ('pole_slip', 'cct_pole_slip_s')):
+        br, note = bracket(flag)
+        out[key] = br
+        if note:
+            out[key + '_note'] = note
+    in_list = set((k, base.H_STEP) for k in list_ms)
+    extra = sorted((k for k in cache if k not in in_list), key=lambda k: (k[1] < base.H_STEP, k))
+    out['bisection_runs'] = [cache[k] for k in extra if k[1] == base.H_STEP]
+    out['half_step_check_runs'] = [cache[k] for k in extra if k[1] != base.H_STEP]
+    out['cct_resolution_s'] = 0.001
+    out['wall_time_s'] = time.perf_counter() - t0
     return out
 
 
@@ -505,10 +563,10 @@ def main():
         print('power flow change vs unsplit:', dpf, flush=True)
         print('no reclosing:', flush=True)
         nr = study(D_NO_RECLOSE, False, tmpdir)
-        print('  CCT bracket', nr['cct_s'], flush=True)
+        print('  CCT bracket', nr['cct_s'], 'pole-slip bracket', nr['cct_pole_slip_s'], flush=True)
         print(f'reclosing both halves {RECLOSE_DELAY} s after clearing:', flush=True)
         rc = study(D_RECLOSE, True, tmpdir)
-        print('  CCT bracket', rc['cct_s'], flush=True)
+        print('  CCT bracket', rc['cct_s'], 'pole-slip bracket', rc['cct_pole_slip_s'], flush=True)
     out = dict(
         description=('ANDES phasor-domain reference: critical clearing time of a '
                      'three-phase-to-ground fault at the middle of line 5-7 (new bus 10) '
@@ -531,12 +589,14 @@ def main():
                                'bracket may shift by a few ms')),
         integration=dict(method='trapezoid', h_s=base.H_STEP, fixed_step=True, tf_s=T_END,
                          newton_tol=base.CONFIG['TDS']['tol'],
-                         newton_max_iter=TDS_MAX_ITER, criteria=0,
+                         newton_max_iter=TDS_MAX_ITER, honest_newton=1, criteria=0,
+                         newton_start_after_events='exact linear network solution (TDS.callpert)',
                          event_substeps_s=1e-4,
                          half_step_check=('both bracket ends re-run with h/2 = 1/1200 s; '
                                           'same classification asserted')),
         stability_criterion=('lost_synchronism = max over t in [0, 5] s of the largest '
-                             'rotor-angle difference between any two machines > 180 deg'),
+                             'rotor-angle difference between any two machines > 180 deg '
+                             '(cct_s); pole_slip = the same > 360 deg (cct_pole_slip_s)'),
         coi_definition='60 * sum(H_i w_i) / sum(H_i), all three machines, at t = 5 s',
         powerflow_split_case=pf,
         powerflow_change_vs_unsplit=dpf,
