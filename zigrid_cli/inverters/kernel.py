@@ -29,6 +29,7 @@ import numpy as np
 from zigrid_cli._numba import jit_inline
 from zigrid_cli.inverters import layout as L
 from zigrid_cli.inverters.controls import droop, dynamic_vsg, vsm
+from zigrid_cli.network.frames import alpha_beta
 
 #: Q parameters, Y states, F/FP derivatives now/before, YP predicted, W scratch,
 #: B algebraic values, br the bridge branch of each phase, node the bus nodes,
@@ -36,7 +37,6 @@ from zigrid_cli.inverters.controls import droop, dynamic_vsg, vsm
 Inverters = namedtuple("Inverters", "Q Y F FP YP W B br node hp")
 
 SQ3_2 = np.sqrt(3.0) / 2.0
-INV_SQ3 = 1.0 / np.sqrt(3.0)
 
 
 @jit_inline
@@ -90,16 +90,9 @@ def inverters_correct(h, wb, Q, Y, F, FP, YP, W, B, ibr, inode, hp, i, v):
     for m in range(Q.shape[0]):
         if B[m, L.ON] == 0.0:
             continue
-        ia = -i[ibr[m, 0]]
-        ib = -i[ibr[m, 1]]
-        ic = -i[ibr[m, 2]]
-        isr = (2.0 * ia - ib - ic) / 3.0
-        isi = (ib - ic) * INV_SQ3
-        va = v[inode[m, 0]]
-        vb = v[inode[m, 1]]
-        vc = v[inode[m, 2]]
-        vsr = (2.0 * va - vb - vc) / 3.0
-        vsi = (vb - vc) * INV_SQ3
+        # output current: minus the bridge branch current (bus -> ground)
+        isr, isi = alpha_beta(-i[ibr[m, 0]], -i[ibr[m, 1]], -i[ibr[m, 2]])
+        vsr, vsi = alpha_beta(v[inode[m, 0]], v[inode[m, 1]], v[inode[m, 2]])
         sr = Q[m, L.SR]
         B[m, L.P] = (vsr * isr + vsi * isi) / sr
         B[m, L.Q] = (vsi * isr - vsr * isi) / sr

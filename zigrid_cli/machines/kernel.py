@@ -46,6 +46,7 @@ from collections import namedtuple
 import numpy as np
 
 from zigrid_cli._numba import jit, jit_inline
+from zigrid_cli.network.frames import alpha_beta
 from zigrid_cli.machines.layout import (
     CD, CQ, D, DELTA, ED1, EFD, EQ1, EXC_ON, GDT, GOV_ON, GPOWER, GT23, GVMAX, GVMIN, GX1, GX2, I2H, ID, IGR, IGT1,
     IGT3, IN_SERVICE, IQ, IQ_PREV, ITA, ITD10, ITD20, ITE, ITF, ITQ10, ITQ20, ITR, KA, KD1, KD2, KE, KFTF, KQ1,
@@ -59,7 +60,6 @@ from zigrid_cli.machines.layout import (
 Units = namedtuple("Units", "P X F FP XP W A br node hp")
 
 SQ3_2 = np.sqrt(3.0) / 2.0
-INV_SQ3 = 1.0 / np.sqrt(3.0)
 
 
 @jit_inline
@@ -186,16 +186,8 @@ def units_correct(h, wb, P, X, F, FP, XP, W, A, ubr, unode, hp, i, v):
         if A[m, IN_SERVICE] == 0.0:
             continue
         # generator currents leave the machine: minus the branch current (bus -> ground)
-        ia = -i[ubr[m, 0]]
-        ib = -i[ubr[m, 1]]
-        ic = -i[ubr[m, 2]]
-        isr = (2.0 * ia - ib - ic) / 3.0
-        isi = (ib - ic) * INV_SQ3
-        va = v[unode[m, 0]]
-        vb = v[unode[m, 1]]
-        vc = v[unode[m, 2]]
-        vsr = (2.0 * va - vb - vc) / 3.0
-        vsi = (vb - vc) * INV_SQ3
+        isr, isi = alpha_beta(-i[ubr[m, 0]], -i[ubr[m, 1]], -i[ubr[m, 2]])
+        vsr, vsi = alpha_beta(v[unode[m, 0]], v[unode[m, 1]], v[unode[m, 2]])
         c = A[m, THETA_C]
         s_ = A[m, THETA_S]
         i_d = isr * c + isi * s_

@@ -107,29 +107,33 @@ class UnitTripEvent:
 
 
 @dataclass(frozen=True)
-class LineOpenEvent:
+class _LineSwitching:
     at: float
     line: str
+    _closing = False
 
     def needs(self, grid, req: NetworkNeeds) -> None:
         req.line_breakers.add(self.line)
 
     def actions(self, grid) -> list[Action]:
         devs = _line_devices(grid, self.line)
-        return [(self.at, f"line {self.line} open", lambda sim: [sim.open(d) for d in devs] and None)]
+        verb = "close" if self._closing else "open"
+
+        def act(sim) -> None:
+            for d in devs:
+                sim.close(d) if self._closing else sim.open(d)
+
+        return [(self.at, f"line {self.line} {verb}", act)]
 
 
-@dataclass(frozen=True)
-class LineCloseEvent:
-    at: float
-    line: str
+class LineOpenEvent(_LineSwitching):
+    """Both breakers of the line ordered open (each pole at its current zero)."""
 
-    def needs(self, grid, req: NetworkNeeds) -> None:
-        req.line_breakers.add(self.line)
 
-    def actions(self, grid) -> list[Action]:
-        devs = _line_devices(grid, self.line)
-        return [(self.at, f"line {self.line} close", lambda sim: [sim.close(d) for d in devs] and None)]
+class LineCloseEvent(_LineSwitching):
+    """Both breakers of the line closed."""
+
+    _closing = True
 
 
 Event = FaultEvent | LoadStepEvent | UnitTripEvent | LineOpenEvent | LineCloseEvent

@@ -92,11 +92,10 @@ stability is asserted to be monotonic in D over the list), then bisected on
 a 1-ms grid (integer milliseconds) to [stable_D, unstable_D] with
 unstable_D - stable_D = 1 ms: ``cct_s`` for the 180-deg criterion asked
 for, ``cct_pole_slip_s`` for the 360-deg one. Without reclosing both give
-the same bracket. With reclosing they differ: just above the 180-deg
-bracket the spread peaks slightly above 180 deg during the slow first swing
-(the lines come back at 1.0 + D + 0.5 s, near that peak) and then recovers
-without a slip, so the 180-deg criterion is conservative there and
-``cct_pole_slip_s`` is the first D at which a machine really slips.
+the same bracket ([0.150, 0.151] s). With reclosing they differ by 1 ms:
+180 deg gives [0.159, 0.160] s, 360 deg [0.160, 0.161] s -- at D = 0.160 s
+the spread peaks at 182.5 deg during the slow first swing (the lines come
+back at 1.66 s, near that peak) and then recovers without a slip.
 
 EMT comparison caveat
 ---------------------
@@ -118,8 +117,9 @@ How to re-run
 Writes ``andes_cct.json`` beside this file (keys sorted, floats at full
 precision). The temporary ANDES case files go to a temporary directory and
 are deleted. ANDES 2.0.0 was used (version recorded in the JSON). Runtime
-(2 cores): a few seconds per 5-s simulation, about 1.5 minutes in total;
-the per-run and total wall times are recorded in the JSON.
+(2 cores): about 10-14 s per 5-s simulation at h = 1/600 s (20-25 s at
+h/2), 31 simulations, about 6.5 minutes in total; the per-run and total
+wall times are recorded in the JSON.
 """
 
 import copy
