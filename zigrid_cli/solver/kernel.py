@@ -3,10 +3,11 @@
 One step from ``t_k = k dt`` to ``t_{k+1}``, for every primitive branch and in this
 order (Dommel's method, see :mod:`zigrid_cli.network.companion`)::
 
-    1. sources     e = Re(E exp(j w t_{k+1}));  rhs = rhs_hist + w g e  (EMFs at the new time)
+    1. sources     e = Re(E exp(j w t_{k+1}));  rhs += w g e        (EMFs at the new time;
+                   the units write theirs: machines, inverters)
     2. solve       v = G^-1 rhs, block by block                 (precomputed inverses)
-    3. update      u = w_f v_f + w_t v_t - e,   i = g u + h
-    4. history     h' = a i + b u for the next step, rhs_hist = -sum w h'   (same pass as 3)
+    3. update      u = w_f v_f + w_t v_t - e,   i = g u + h;  the units correct their states
+    4. history     h' = a i + b u for the next step, rhs = -sum w h'   (same pass as 3)
     5. switches    a pole ordered open whose current crossed zero -> stop the block
     6. record      every ``rec.every`` steps: node voltages, chosen branch currents
 
@@ -93,10 +94,9 @@ def _history(a, b, f, t, wf, wt, i, u, h, rh):
 
 
 @jit_inline
-def _sources(t_new, omega, eb, ec, es, e, f, t, wf, wt, g, rhs, rh):
-    """rhs = history part + the sinusoidal EMFs' injections w g e at t_new."""
-    for n in range(rhs.size):
-        rhs[n] = rh[n]
+def _sources(t_new, omega, eb, ec, es, e, f, t, wf, wt, g, rhs):
+    """Add the sinusoidal EMFs' injections w g e at t_new to rhs (which holds the
+    history part, written by the previous update)."""
     cw = np.cos(omega * t_new)
     sw = np.sin(omega * t_new)
     for j in range(eb.size):
@@ -110,8 +110,9 @@ def _sources(t_new, omega, eb, ec, es, e, f, t, wf, wt, g, rhs, rh):
 @jit_inline
 def _update(a, b, cls, f, t, wf, wt, g, e, i, u, h, v, rh):
     """u, i from the solved v; the next step's history h' = a i + b u and its
-    injection ``rh`` in the same pass. One loop per branch class, each with only
-    the operations its class needs."""
+    injection ``rh`` in the same pass (``rh`` is the next step's right-hand side:
+    the solve is done with it). One loop per branch class, each with only the
+    operations its class needs."""
     c0, c1, c2 = cls[0], cls[1], cls[2]
     for n in range(rh.size):
         rh[n] = 0.0
@@ -169,9 +170,9 @@ def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec
     every, rt, rv, ri, rbranches, rux, rua, rix, ria, row = rec
     # Coefficients may have changed since the last call (a switching): history afresh.
     if cda > 0:
-        _history(a_be, b_be, f, t, wf, wt, i, u, h, rh)
+        _history(a_be, b_be, f, t, wf, wt, i, u, h, rhs)
     else:
-        _history(a_tr, b_tr, f, t, wf, wt, i, u, h, rh)
+        _history(a_tr, b_tr, f, t, wf, wt, i, u, h, rhs)
     n_nodes = v.size - 1
     for s in range(n_steps):
         t_end = t0 + (s + 1) * dt
@@ -180,30 +181,30 @@ def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec
             # rather than as a loop over sub-steps: the loop form costs 30 % more.
             hs = 0.5 * dt
             tm = t0 + (s + 0.5) * dt
-            _sources(tm, omega, eb, ec, es, e, f, t, wf, wt, g, rhs, rh)
+            _sources(tm, omega, eb, ec, es, e, f, t, wf, wt, g, rhs)
             units_predict(tm, hs, omega, P, X, F, FP, XP, W, A, ubr, hp, e, f, g, rhs)
             inverters_predict(tm, hs, omega, IQ, IY, IF, IFP, IYP, IW, IB, ibr, ihp, e, f, g, rhs)
             _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf)
-            _update(a_be, b_be, cls, f, t, wf, wt, g, e, i, u, h, v, rh)
+            _update(a_be, b_be, cls, f, t, wf, wt, g, e, i, u, h, v, rhs)
             units_correct(hs, omega, P, X, F, FP, XP, W, A, ubr, unode, hp, i, v)
             inverters_correct(hs, omega, IQ, IY, IF, IFP, IYP, IW, IB, ibr, inode, ihp, i, v)
             cda -= 1
-            _sources(t_end, omega, eb, ec, es, e, f, t, wf, wt, g, rhs, rh)
+            _sources(t_end, omega, eb, ec, es, e, f, t, wf, wt, g, rhs)
             units_predict(t_end, hs, omega, P, X, F, FP, XP, W, A, ubr, hp, e, f, g, rhs)
             inverters_predict(t_end, hs, omega, IQ, IY, IF, IFP, IYP, IW, IB, ibr, ihp, e, f, g, rhs)
             _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf)
             if cda > 0:
-                _update(a_be, b_be, cls, f, t, wf, wt, g, e, i, u, h, v, rh)
+                _update(a_be, b_be, cls, f, t, wf, wt, g, e, i, u, h, v, rhs)
             else:
-                _update(a_tr, b_tr, cls, f, t, wf, wt, g, e, i, u, h, v, rh)
+                _update(a_tr, b_tr, cls, f, t, wf, wt, g, e, i, u, h, v, rhs)
             units_correct(hs, omega, P, X, F, FP, XP, W, A, ubr, unode, hp, i, v)
             inverters_correct(hs, omega, IQ, IY, IF, IFP, IYP, IW, IB, ibr, inode, ihp, i, v)
         else:
-            _sources(t_end, omega, eb, ec, es, e, f, t, wf, wt, g, rhs, rh)
+            _sources(t_end, omega, eb, ec, es, e, f, t, wf, wt, g, rhs)
             units_predict(t_end, dt, omega, P, X, F, FP, XP, W, A, ubr, hp, e, f, g, rhs)
             inverters_predict(t_end, dt, omega, IQ, IY, IF, IFP, IYP, IW, IB, ibr, ihp, e, f, g, rhs)
             _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf)
-            _update(a_tr, b_tr, cls, f, t, wf, wt, g, e, i, u, h, v, rh)
+            _update(a_tr, b_tr, cls, f, t, wf, wt, g, e, i, u, h, v, rhs)
             units_correct(dt, omega, P, X, F, FP, XP, W, A, ubr, unode, hp, i, v)
             inverters_correct(dt, omega, IQ, IY, IF, IFP, IYP, IW, IB, ibr, inode, ihp, i, v)
 
