@@ -44,9 +44,9 @@ Emfs = namedtuple("Emfs", "branch ec es")
 #: Switch poles. branch: the branch index; pending: 1 while an open-at-current-zero
 #: order waits; i_last: current at the previous step; fired: set when a pole must open.
 Switches = namedtuple("Switches", "branch pending i_last fired")
-#: Block inverses (see network.factor.Factor); rhs, rhs_hist (the history part of
-#: rhs) and v have n + 1 entries (ground last); buf: work.
-Solve = namedtuple("Solve", "size inv_ptr inv set_ptr node_ptr nodes rhs rhs_hist v buf")
+#: Block inverses (see network.factor.Factor); rhs and v have n + 1 entries
+#: (ground last); buf: work.
+Solve = namedtuple("Solve", "size inv_ptr inv set_ptr node_ptr nodes rhs v buf")
 #: Recorder: every-th step, rows of node voltages, chosen branch currents, the
 #: states (ux) and algebraic values (ua) of the synchronous units and those (ix,
 #: ia) of the inverter units.
@@ -166,7 +166,7 @@ def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec
     P, X, F, FP, XP, W, A, ubr, unode, hp = un
     IQ, IY, IF, IFP, IYP, IW, IB, ibr, inode, ihp = iv
     sbr, pending, i_last, fired_flag = sw
-    size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, rh, v, buf = sol
+    size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf = sol
     every, rt, rv, ri, rbranches, rux, rua, rix, ria, row = rec
     # Coefficients may have changed since the last call (a switching): history afresh.
     if cda > 0:

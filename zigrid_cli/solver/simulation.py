@@ -178,7 +178,7 @@ class Simulation:
         n1 = self.net.n_nodes + 1
         self.sol = K.Solve(
             fac.size, fac.inv_ptr, fac.inv, fac.set_ptr, fac.node_ptr, fac.nodes,
-            np.zeros(n1), np.zeros(n1), self.v, np.zeros(work),
+            np.zeros(n1), self.v, np.zeros(work),
         )
 
     def _set_poles(self, poles: np.ndarray, closed: int) -> None:
