@@ -47,7 +47,7 @@ def test_sweep_records_a_failing_case_and_resumes(tmp_path):
     # a second run skips what is done, re-runs what is missing
     (out / "sw-3sg-h10" / "metrics.json").unlink()
     r = zigrid("sweep", sw, "--out", out, "--workers", "1")
-    assert "sw-3sg-h24: skipped (done)" in r.stderr and "sw-3sg-h10: completed" in r.stderr
+    assert "sw-3sg-h24: skipped (done)" in r.stderr and "sw-3sg-h10: completed (" in r.stderr
     r = zigrid("sweep", sw, "--out", out, "--workers", "1", "--force")
     assert "skipped" not in r.stderr
 
@@ -70,7 +70,7 @@ def test_interrupted_sweep_resumes(tmp_path):
     assert done.get("sw-3sg-h10") in (None, "interrupted")
     r = zigrid("sweep", sw, "--out", out, "--workers", "1")
     assert r.returncode == 0
-    assert "sw-3sg-h24: skipped (done)" in r.stderr and "sw-3sg-h10: completed" in r.stderr
+    assert "sw-3sg-h24: skipped (done)" in r.stderr and "sw-3sg-h10: completed (" in r.stderr
 
 
 def test_compare_passes_unchanged_and_fails_a_worse_nadir(tmp_path):

@@ -106,8 +106,8 @@ def run_sweep(path: Path, out_dir: Path, workers: int | None, force: bool, sched
     def record(row: dict) -> None:
         rows[row["case"]] = row
         write_summary(out_dir / "summary.parquet", [rows[n] for n in order if n in rows])
-        tag = "skipped (done)" if row.get("skipped") else row["status"]
-        log(f"{row['case']}: {tag}" + (f" - {row['error']}" if row["error"] else ""))
+        tag = "skipped (done)" if row.get("skipped") else f"{row['status']} ({row['wall_s']:.1f} s)"
+        log(f"[{len(rows)}/{len(order)}] {row['case']}: {tag}" + (f" - {row['error']}" if row["error"] else ""))
 
     args = [(n, lab, doc, str(base_path), str(out_dir), force) for n, lab, doc in all_cases]
     try:
