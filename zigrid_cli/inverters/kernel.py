@@ -29,14 +29,13 @@ import numpy as np
 from zigrid_cli._numba import jit_inline
 from zigrid_cli.inverters import layout as L
 from zigrid_cli.inverters.controls import droop, dynamic_vsg, vsm
-from zigrid_cli.network.frames import alpha_beta
+from zigrid_cli.network.frames import alpha_beta, set_emf_abc
 
 #: Q parameters, Y states, F/FP derivatives now/before, YP predicted, W scratch,
 #: B algebraic values, br the bridge branch of each phase, node the bus nodes,
 #: hp[0] the previous step.
 Inverters = namedtuple("Inverters", "Q Y F FP YP W B br node hp")
 
-SQ3_2 = np.sqrt(3.0) / 2.0
 
 
 @jit_inline
@@ -73,15 +72,7 @@ def inverters_predict(t_new, h, wb, Q, Y, F, FP, YP, W, B, ibr, hp, e, f, g, rhs
         s_ = np.sin(th)
         B[m, L.COS_T] = c
         B[m, L.SIN_T] = s_
-        k0 = ibr[m, 0]
-        k1 = ibr[m, 1]
-        k2 = ibr[m, 2]
-        e[k0] = vset * c
-        e[k1] = vset * (-0.5 * c + SQ3_2 * s_)
-        e[k2] = vset * (-0.5 * c - SQ3_2 * s_)
-        rhs[f[k0]] += g[k0] * e[k0]
-        rhs[f[k1]] += g[k1] * e[k1]
-        rhs[f[k2]] += g[k2] * e[k2]
+        set_emf_abc(vset * c, vset * s_, ibr[m, 0], ibr[m, 1], ibr[m, 2], e, f, g, rhs)
 
 
 @jit_inline

@@ -46,7 +46,7 @@ from collections import namedtuple
 import numpy as np
 
 from zigrid_cli._numba import jit, jit_inline
-from zigrid_cli.network.frames import alpha_beta
+from zigrid_cli.network.frames import alpha_beta, set_emf_abc
 from zigrid_cli.machines.layout import (
     CD, CQ, D, DELTA, ED1, EFD, EQ1, EXC_ON, GDT, GOV_ON, GPOWER, GT23, GVMAX, GVMIN, GX1, GX2, I2H, ID, IGR, IGT1,
     IGT3, IN_SERVICE, IQ, IQ_PREV, ITA, ITD10, ITD20, ITE, ITF, ITQ10, ITQ20, ITR, KA, KD1, KD2, KE, KFTF, KQ1,
@@ -59,7 +59,6 @@ from zigrid_cli.machines.layout import (
 #: each phase (computational index), node its bus node; hp[0] the previous step size.
 Units = namedtuple("Units", "P X F FP XP W A br node hp")
 
-SQ3_2 = np.sqrt(3.0) / 2.0
 
 
 @jit_inline
@@ -166,17 +165,7 @@ def units_predict(t_new, h, wb, P, X, F, FP, XP, W, A, ubr, hp, e, f, g, rhs):
         s_ = np.sin(th)
         A[m, THETA_C] = c
         A[m, THETA_S] = s_
-        esr = ed * c - eq * s_
-        esi = ed * s_ + eq * c
-        k0 = ubr[m, 0]
-        k1 = ubr[m, 1]
-        k2 = ubr[m, 2]
-        e[k0] = esr
-        e[k1] = -0.5 * esr + SQ3_2 * esi
-        e[k2] = -0.5 * esr - SQ3_2 * esi
-        rhs[f[k0]] += g[k0] * e[k0]
-        rhs[f[k1]] += g[k1] * e[k1]
-        rhs[f[k2]] += g[k2] * e[k2]
+        set_emf_abc(ed * c - eq * s_, ed * s_ + eq * c, ubr[m, 0], ubr[m, 1], ubr[m, 2], e, f, g, rhs)
 
 
 @jit_inline

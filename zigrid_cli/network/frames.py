@@ -12,8 +12,21 @@ import numpy as np
 from zigrid_cli._numba import jit_inline
 
 INV_SQ3 = 1.0 / np.sqrt(3.0)
+SQ3_2 = np.sqrt(3.0) / 2.0
 
 
 @jit_inline
 def alpha_beta(xa, xb, xc):
     return (2.0 * xa - xb - xc) / 3.0, (xb - xc) * INV_SQ3
+
+
+@jit_inline
+def set_emf_abc(xr, xi, k0, k1, k2, e, f, g, rhs):
+    """Write the phase EMFs of the space vector ``xr + j xi`` (zero sequence zero)
+    into branches k0, k1, k2 (shunts to ground) and add their injections g e."""
+    e[k0] = xr
+    e[k1] = -0.5 * xr + SQ3_2 * xi
+    e[k2] = -0.5 * xr - SQ3_2 * xi
+    rhs[f[k0]] += g[k0] * e[k0]
+    rhs[f[k1]] += g[k1] * e[k1]
+    rhs[f[k2]] += g[k2] * e[k2]
