@@ -60,6 +60,20 @@ def ieee9_sources_case(dt: float, t_sim: float):
     return Simulation(net, dt, t_max=t_sim, record_every=max(1, int(round(1e-3 / dt))))
 
 
+def ieee9_ibr_case(dt: float, t_sim: float):
+    from zigrid_cli.grid import load_grid
+    from zigrid_cli.grid.units import load_unit_params
+    from zigrid_cli.powerflow import solve_power_flow
+    from zigrid_cli.solver import Simulation
+    from zigrid_cli.solver.grid_network import build_study_network
+
+    g = load_grid("ieee9")
+    pf = solve_power_flow(g)
+    st = build_study_network(g, pf, load_unit_params(g), {"G1": "ibr", "G2": "ibr", "G3": "ibr"})
+    return Simulation(st.net, dt, t_max=t_sim, record_every=max(1, int(round(1e-3 / dt))),
+                      inverters=st.inverters)
+
+
 def ieee9_sg_case(dt: float, t_sim: float):
     from zigrid_cli.grid import load_grid
     from zigrid_cli.grid.units import load_unit_params
@@ -182,12 +196,17 @@ def main() -> None:
             "description": "IEEE 9-bus, 3 GENROU + IEEE T1 + TGOV1, no event",
             "dt_50us": timed_run(50e-6, case=ieee9_sg_case),
         },
+        "ieee9_3ibr": {
+            "description": "IEEE 9-bus, 3 grid-forming inverters (averaged, dynamic_vsg, direct inner control), no event",
+            "dt_20us": timed_run(20e-6, case=ieee9_ibr_case),
+        },
         "calibration_ns": calibration_ns(),
         "cli_run_1s_sg_wall_s": cli_run_overhead_s(),
         "targets": {
             "ieee9_sources dt_50us wall_s for 10 s": 0.1,
             "ieee9_sources dt_2us wall_s for 10 s": 5.0,
             "ieee9_3sg dt_50us wall_s for 10 s": 0.2,
+            "ieee9_3ibr dt_20us wall_s for 10 s": 0.5,
             "cached_start_s": 2.0,
             "cli_run_1s_sg_wall_s": 3.0,
         },
