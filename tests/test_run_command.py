@@ -38,7 +38,8 @@ def test_timeseries_columns_and_metadata(run_dir):
     assert expect <= cols
     meta = {k.decode(): v.decode() for k, v in t.schema.metadata.items()}
     units = json.loads(meta["zigrid.units"])
-    assert units["bus5_v_kv"] == "kV" and units["G1_p_mw"] == "MW" and units["time_s"] == "s"
+    assert units["bus5_v_kv"].startswith("kV") and units["G1_p_mw"] == "MW" and units["time_s"] == "s"
+    assert "rating" in units["G1_i_pu"]
     assert yaml.safe_load(meta["zigrid.scenario"])["name"] == "t-loadstep"
     d = t.to_pydict()
     time = np.array(d["time_s"])

@@ -9,6 +9,7 @@ import subprocess
 import time
 
 import pyarrow.parquet as pq
+import numpy as np
 import yaml
 
 from tests.scenario_helpers import LOADSTEP, ZIGRID, write, zigrid
@@ -36,7 +37,7 @@ def test_sweep_records_a_failing_case_and_resumes(tmp_path):
     sw = sweep_files(tmp_path)
     out = tmp_path / "out"
     r = zigrid("sweep", sw, "--out", out, "--workers", "2")
-    assert r.returncode == 0, r.stderr
+    assert r.returncode == 1, r.stderr  # the sweep finished, and says that a case did not
     rows = {x["case"]: x for x in summary(out / "summary.parquet")}
     assert set(rows) == {"sw-3sg-h24", "sw-3sg-h10", "sw-bad-h24", "sw-bad-h10"}
     assert rows["sw-3sg-h24"]["status"] == "completed" and rows["sw-3sg-h10"]["status"] == "completed"
@@ -106,6 +107,19 @@ def test_compare_sweeps_missing_case_and_update(tmp_path):
     assert zigrid("sweep", sw, "--out", out2, "--workers", "1").returncode == 0
     r = zigrid("compare", out2, base)
     assert r.returncode == 1 and "MISSING" in r.stdout
-    # a case that survived and no longer does counts as a regression too
-    rows = json.loads(json.dumps(summary(out / "summary.parquet")))
+    # per-unit metrics are in the summary too
+    rows = summary(out / "summary.parquet")
     assert all(r["survived"] for r in rows)
+    assert all(np.isfinite(r["G1_freq_nadir_hz"]) and np.isfinite(r["bus5_v_final_pu"]) for r in rows)
+
+
+def test_compare_refuses_unrelated_runs_and_unknown_metrics(tmp_path):
+    a = copy.deepcopy(LOADSTEP)
+    b = copy.deepcopy(LOADSTEP)
+    b["name"] = "other"
+    assert zigrid("run", write(tmp_path, a, "a.yaml"), "--out", tmp_path / "a", "-q", "--no-plots").returncode == 0
+    assert zigrid("run", write(tmp_path, b, "b.yaml"), "--out", tmp_path / "b", "-q", "--no-plots").returncode == 0
+    r = zigrid("compare", tmp_path / "b", tmp_path / "a")
+    assert r.returncode == 2 and "compares scenario 'other'" in r.stderr
+    r = zigrid("compare", tmp_path / "a", tmp_path / "a", "--metric", "nadir")
+    assert r.returncode == 2 and "--metric nadir: unknown metric" in r.stderr

@@ -64,7 +64,7 @@ def run_scenario(rs: ResolvedScenario, out_dir: Path, *, quiet: bool = True, plo
     every_out = max(1, int(round(1.0 / sim_cfg.output_rate_hz / dt)))
     rec_every = 1 if sim_cfg.waveforms else every_out
     prog = Progress(sim_cfg.t_end, sc.name, quiet)
-    unit_branches = [f"{u.name}.{p}" for u in rs.grid.units if rs.kinds.get(u.name) == "sg" for p in "abc"] if sim_cfg.waveforms else []
+    unit_branches = [f"{u.name}.{p}" for u in rs.grid.units if rs.kinds.get(u.name) in ("sg", "ibr") for p in "abc"] if sim_cfg.waveforms else []
     t0 = time.perf_counter()
     res = run_study(rs.grid, rs.params, rs.kinds, rs.events, t_end=sim_cfg.t_end, dt=dt, record_every=rec_every,
                     record_branches=unit_branches, progress=prog)
@@ -83,6 +83,7 @@ def run_scenario(rs: ResolvedScenario, out_dir: Path, *, quiet: bool = True, plo
 
     resolved = rs.resolved_dict()
     metrics["scenario_hash"] = resolved["hash"]
+    metrics["scenario"] = sc.name
     resolved_text = yaml.safe_dump(resolved, sort_keys=False)
     meta = {"zigrid.units": json.dumps({c: TS.column_unit(c) for c in cols}), "zigrid.scenario": resolved_text,
             "zigrid.version": resolved["zigrid_version"]}

@@ -48,6 +48,8 @@ def run(
     for w in rs.warnings:
         _warn(w)
     out_dir = out or Path("results") / rs.name
+    if out_dir.exists() and not out_dir.is_dir():
+        raise InputError("exists and is not a folder", file=out_dir, field="--out")
     outcome = run_scenario(rs, out_dir, quiet=quiet, plot=not no_plots)
     m = outcome.metrics
     s = m["system"]
@@ -103,6 +105,8 @@ def sweep_cmd(
     ok = sum(r["status"] == "completed" for r in rows)
     typer.echo(f"{sw.name}: {len(rows)} cases, {ok} completed, {len(rows) - ok} not; "
                f"{time.perf_counter() - t0:.1f} s wall -> {out_dir / 'summary.parquet'}")
+    # a case that did not complete (invalid, failed, diverged) fails the sweep
+    raise typer.Exit(0 if ok == len(rows) else 1)
 
 
 @app.command("compare")
@@ -139,7 +143,11 @@ def plot_cmd(run_dir: Path = typer.Argument(..., help="a finished run's folder")
 
     if not (run_dir / "timeseries.parquet").exists():
         raise InputError("no timeseries.parquet here (not a run folder)", file=run_dir)
-    for p in redraw(run_dir):
+    try:
+        paths = redraw(run_dir)
+    except (OSError, ValueError, KeyError) as exc:  # pyarrow's errors derive from these
+        raise InputError(f"cannot read this run's timeseries.parquet: {exc}", file=run_dir / "timeseries.parquet") from None
+    for p in paths:
         typer.echo(str(p))
 
 

@@ -54,7 +54,7 @@ def load_cases(path: Path) -> dict[str, dict[str, float]]:
         raise InputError(f"not a readable metrics JSON: {exc}", file=src) from None
     if "system" not in m:
         raise InputError("not a zigrid metrics.json (no 'system' section)", file=src)
-    name = src.parent.name if src.name == "metrics.json" else src.stem
+    name = m.get("scenario") or (src.parent.name if src.name == "metrics.json" else src.stem)
     row = {f"system_{k}": (math.nan if v is None else float(v)) for k, v in m["system"].items()}
     row["survived"] = bool(m.get("survived", False))
     return {name: row}
@@ -72,8 +72,13 @@ class Line:
 def compare(new: Path, baseline: Path, tol_hz: float, metrics: tuple[str, ...]) -> tuple[list[Line], bool]:
     n, b = load_cases(new), load_cases(baseline)
     if len(n) == 1 and len(b) == 1 and set(n) != set(b):
-        # one run against one baseline: match them whatever their folder names
-        n = {next(iter(b)): next(iter(n.values()))}
+        raise InputError(f"compares scenario {next(iter(n))!r} with a baseline of {next(iter(b))!r}", file=new)
+    known = {k for rows in (n, b) for r in rows.values() for k in r}
+    for m in metrics:
+        if m not in known:
+            raise InputError(f"unknown metric (known: {', '.join(sorted(k for k in known if k != 'survived'))})", field=f"--metric {m}")
+    if "system_freq_nadir_hz" not in metrics:
+        metrics = ("system_freq_nadir_hz",) + tuple(metrics)  # the gate is always on
     lines: list[Line] = []
     bad = False
     for case, base in b.items():

@@ -27,7 +27,8 @@ from zigrid_cli.io.validation import validate
 from zigrid_cli.io.yaml_loader import LineMap, load_yaml
 from zigrid_cli.schema.sweep import Sweep, cases
 
-HEADLINE = ("freq_nadir_hz", "t_nadir_s", "rocof_max_hz_s", "freq_final_hz", "settling_time_s")
+HEADLINE = ("freq_nadir_hz", "t_nadir_s", "freq_zenith_hz", "rocof_max_hz_s", "freq_final_hz", "settling_time_s")
+UNIT_HEADLINE = ("freq_nadir_hz", "rocof_max_hz_s", "p_peak_mw", "q_peak_mvar", "i_peak_pu")
 
 
 def load_sweep(path: Path) -> tuple[Sweep, list[tuple[str, dict[str, str], dict]], Path, LineMap]:
@@ -36,7 +37,10 @@ def load_sweep(path: Path) -> tuple[Sweep, list[tuple[str, dict[str, str], dict]
         raise InputError("expected a mapping of sweep fields", file=path, line=1)
     sw = validate(Sweep, data, lines, path)
     base_path = (path.parent / sw.base).resolve()
-    base, base_lines = load_yaml(base_path)
+    try:
+        base, base_lines = load_yaml(base_path)
+    except InputError as exc:
+        raise InputError(f"base scenario {sw.base}: {exc.message}", file=path, line=lines.line_of(("base",)), field="base") from None
     if not isinstance(base, dict):
         raise InputError("expected a mapping of scenario fields", file=base_path, line=1)
     if isinstance(base.get("grid"), str) and base["grid"].endswith((".yaml", ".yml")) and not Path(base["grid"]).is_absolute():
@@ -51,8 +55,13 @@ def _row(name: str, labels: dict[str, str], status: str, wall: float, metrics: d
     for k in HEADLINE:
         v = sysm.get(k)
         row[f"system_{k}"] = float("nan") if v is None else float(v)
+    for u, m in ((metrics or {}).get("units") or {}).items():
+        for k in UNIT_HEADLINE:
+            v = m.get(k)
+            row[f"{u}_{k}"] = float("nan") if v is None else float(v)
     for b, m in ((metrics or {}).get("buses") or {}).items():
-        row[f"bus{b}_v_min_pu"] = float("nan") if m["v_min_pu"] is None else m["v_min_pu"]
+        for k in ("v_min_pu", "v_max_pu", "v_final_pu"):
+            row[f"bus{b}_{k}"] = float("nan") if m[k] is None else m[k]
     return row
 
 

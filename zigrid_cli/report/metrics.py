@@ -6,6 +6,7 @@ For the system (centre-of-inertia frequency) and each unit (its frequency):
 - ``rocof_max_hz_s``: largest |f(t) - f(t - 0.1 s)| / 0.1 s (a sliding 100 ms window)
 - ``freq_final_hz``: mean of the last 0.5 s
 - ``settling_time_s``: from the first event until |f - f_final| stays below 0.05 Hz
+  (null if it is still outside that band at the end)
 - per unit ``p_peak_mw``, ``q_peak_mvar``, ``i_peak_pu`` (largest magnitude, signed value)
 - per bus ``v_min_pu``, ``v_max_pu``, ``v_final_pu`` (positive-sequence RMS; final: last 0.5 s)
 """
@@ -36,7 +37,10 @@ def frequency_metrics(t: np.ndarray, f: np.ndarray, t_first_event: float) -> dic
     rocof = float(np.max(np.abs(f[lag:] - f[:-lag])) / (lag * dt)) if f.size > lag else 0.0
     final = float(np.mean(f[t >= t[-1] - FINAL_WINDOW_S]))
     out = np.flatnonzero((np.abs(f - final) >= SETTLE_BAND_HZ) & (t >= t_first_event))
-    settling = float(t[out[-1]] - t_first_event) if out.size else 0.0
+    if out.size and out[-1] == t.size - 1:
+        settling = None  # still outside the band at the end: it never settled
+    else:
+        settling = float(t[out[-1]] - t_first_event) if out.size else 0.0
     return {
         "freq_nadir_hz": _num(f[k]),
         "t_nadir_s": _num(t[k]),

@@ -15,7 +15,8 @@ from zigrid_cli.report.pll import pll_frequency_hz
 from zigrid_cli.solver.measure import positive_sequence
 from zigrid_cli.solver.verdict import coi
 
-UNITS = {"_freq_hz": "Hz", "_p_mw": "MW", "_q_mvar": "Mvar", "_i_pu": "pu", "_v_pu": "pu", "_v_kv": "kV", "time_s": "s"}
+UNITS = {"_freq_hz": "Hz", "_p_mw": "MW", "_q_mvar": "Mvar", "_i_pu": "pu of the unit's rating",
+         "_v_pu": "pu of the bus nominal voltage", "_v_kv": "kV (line-to-line RMS)", "time_s": "s"}
 
 
 def column_unit(name: str) -> str:

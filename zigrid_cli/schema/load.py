@@ -85,6 +85,9 @@ def load_scenario(
             if v is not None:
                 sim[k] = v
     sc = validate(S.Scenario, data, lines, path)
+    if sc.simulation.inverter_model == "switching":
+        raise InputError("the switching inverter model is not implemented yet (use averaged)", file=path,
+                         line=lines.line_of(("simulation", "inverter_model")), field="simulation.inverter_model")
 
     def fail(loc: tuple, msg: str) -> None:
         raise InputError(msg, file=path, line=lines.line_of(loc), field=format_path(loc))
@@ -131,8 +134,12 @@ def load_scenario(
     for i, ev in enumerate(sc.events):
         loc = ("events", i)
         end = ev.at + (ev.duration if isinstance(ev, S.FaultEvent) else 0.0)
-        if file_t_end is not None and t_end is None and end > sc.simulation.t_end + 1e-12:
+        if isinstance(ev, S.FaultEvent) and ev.reclose_after is not None:
+            end += ev.reclose_after
+        if t_end is None and end > sc.simulation.t_end + 1e-12:
             fail(loc + ("at",), f"{ev.type} at {ev.at:g} s ends at {end:g} s, after t_end = {sc.simulation.t_end:g} s")
+        if t_end is not None and ev.at <= sc.simulation.t_end < end - 1e-12:
+            warnings.append(f"events[{i}] ({ev.type} at {ev.at:g} s) ends at {end:g} s, after t_end = {sc.simulation.t_end:g} s: cut short")
         if ev.at > sc.simulation.t_end + 1e-12:
             warnings.append(f"events[{i}] ({ev.type} at {ev.at:g} s) is after t_end = {sc.simulation.t_end:g} s: skipped")
             continue

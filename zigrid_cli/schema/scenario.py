@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal, Union
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from zigrid_cli.components.fault import parse_phases
 
@@ -25,6 +25,12 @@ class UnitChoice(_Strict):
         default_factory=dict,
         description="overrides of the unit's parameter set in configs/units/ (flat names or nested blocks)",
     )
+
+    @field_validator("kind", mode="before")
+    @classmethod
+    def _yaml_off(cls, v: Any) -> Any:
+        # YAML 1.1 reads a bare `off` as the boolean false
+        return "off" if v is False else v
 
     @model_validator(mode="after")
     def _control_only_for_ibr(self) -> "UnitChoice":
@@ -95,7 +101,10 @@ class Simulation(_Strict):
     t_end: float = Field(default=10.0, gt=0, le=3600, json_schema_extra={"unit": "s"})
     dt: float = Field(default=50e-6, gt=0, le=1e-3, description="network step", json_schema_extra={"unit": "s"})
     inverter_model: Literal["averaged", "switching"] = "averaged"
-    output_rate_hz: float = Field(default=1000.0, gt=0, le=1e6, json_schema_extra={"unit": "Hz"})
+    output_rate_hz: float = Field(
+        default=1000.0, ge=500, le=1e6, json_schema_extra={"unit": "Hz"},
+        description="rate of timeseries.parquet; the bus PLLs run on these samples, so at least 500 Hz",
+    )
     waveforms: bool = Field(default=False, description="also write waveforms.parquet (every step)")
 
     @model_validator(mode="after")

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import copy
 import itertools
-from typing import Any
+from typing import Annotated, Any
 
 from pydantic import Field
 
@@ -30,7 +30,9 @@ class Sweep(_Strict):
     name: str = Field(pattern=NAME)
     description: str = ""
     base: str = Field(description="path of the base scenario, relative to the sweep file")
-    axes: dict[str, dict[str, dict[str, Any]]] = Field(min_length=1, description="axis -> value name -> patch")
+    axes: dict[str, Annotated[dict[str, dict[str, Any]], Field(min_length=1)]] = Field(
+        min_length=1, description="axis -> value name -> patch (at least one value per axis)"
+    )
 
 
 def merge(base: Any, patch: Any) -> Any:
