@@ -1,6 +1,7 @@
 """The columns of ``timeseries.parquet`` (DESIGN.md section 1), from a finished run.
 
 Units in the names; per unit on the system base unless the name says otherwise;
+bus voltages are positive-sequence RMS over a one-cycle window (``measure.positive_sequence_rms``);
 a unit's current ``<U>_i_pu`` is on its own rating. A tripped unit has P, Q and I
 zero and frequency NaN (its rotor is no longer simulated) from the trip on.
 """
@@ -12,7 +13,7 @@ import numpy as np
 from zigrid_cli.inverters import layout as IL
 from zigrid_cli.machines import layout as L
 from zigrid_cli.report.pll import pll_frequency_hz
-from zigrid_cli.solver.measure import positive_sequence
+from zigrid_cli.solver.measure import positive_sequence_rms
 from zigrid_cli.solver.verdict import coi
 
 UNITS = {"_freq_hz": "Hz", "_p_mw": "MW", "_q_mvar": "Mvar", "_i_pu": "pu of the unit's rating",
@@ -55,7 +56,7 @@ def build(result, every: int = 1) -> dict[str, np.ndarray]:
     ts = float(np.median(np.diff(t))) if t.size > 1 else sim.dt
     for bus in grid.buses:
         abc = sim.bus_v(bus.id)[rows]
-        vm = np.abs(positive_sequence(abc, t, sim.omega))
+        vm = positive_sequence_rms(abc, t, sim.omega)
         cols[f"bus{bus.id}_v_pu"] = vm
         cols[f"bus{bus.id}_v_kv"] = vm * bus.v_base_kv
         cols[f"bus{bus.id}_freq_hz"] = pll_frequency_hz(abc, ts, grid.frequency_hz)
