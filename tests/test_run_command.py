@@ -142,3 +142,20 @@ def test_waveforms_when_asked(tmp_path):
     assert abs(np.max(np.abs(ia)) - np.sqrt(2) * i_rms) < 0.01 * np.sqrt(2) * i_rms
     # and the decimated time series is still there
     assert (tmp_path / "w" / "timeseries.parquet").exists()
+
+
+def test_islands_get_their_own_metrics(tmp_path):
+    doc = copy.deepcopy(LOADSTEP)
+    doc["name"] = "t-island"
+    doc["events"] = [{"type": "line_open", "line": "5-7", "at": 0.5}, {"type": "line_open", "line": "6-9", "at": 0.5}]
+    doc["simulation"]["t_end"] = 3.0
+    p = write(tmp_path, doc)
+    r = zigrid("run", p, "--out", tmp_path / "isl", "-q", "--no-plots")
+    assert r.returncode == 0, r.stderr
+    m = json.loads((tmp_path / "isl" / "metrics.json").read_text())
+    isl = {tuple(x["units"]): x for x in m["islands"]}
+    assert set(isl) == {("G1",), ("G2", "G3")}
+    # G1 alone with buses 5 and 6 sinks; the other island rises; each island's nadir
+    # is its own, not the mixture the system figure is
+    assert isl[("G1",)]["freq_nadir_hz"] == pytest.approx(m["units"]["G1"]["freq_nadir_hz"], abs=1e-9)
+    assert isl[("G2", "G3")]["freq_zenith_hz"] > 60.5 and isl[("G1",)]["freq_nadir_hz"] < 59.5

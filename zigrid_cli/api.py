@@ -77,6 +77,15 @@ def run_scenario(rs: ResolvedScenario, out_dir: Path, *, quiet: bool = True, plo
     buses = [b.id for b in rs.grid.buses]
     t_first = min((a[0] for a in res.applied), default=0.0)
     metrics = M.compute(cols, unit_names, buses, t_first, status, res.verdict.survived, res.verdict.reason)
+    if res.verdict.islands:
+        # the system frequency averages over islands that run apart: each island too
+        from zigrid_cli.solver.verdict import coi, islands
+
+        metrics["islands"] = []
+        for members, names in zip(islands(sim), res.verdict.islands):
+            f_i, _ = coi(sim, rs.grid, members)
+            sl = slice(0, sim.n_rows, every_out // rec_every if sim_cfg.waveforms else 1)
+            metrics["islands"].append({"units": names, **M.frequency_metrics(cols["time_s"], f_i[sl], t_first)})
     metrics["run"] = {"wall_s": wall, "simulated_s": float(cols["time_s"][-1]), "dt_s": dt,
                       "real_time_factor": float(cols["time_s"][-1]) / wall if wall > 0 else None}
     metrics["warnings"] = rs.warnings

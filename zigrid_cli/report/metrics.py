@@ -9,6 +9,8 @@ For the system (centre-of-inertia frequency) and each unit (its frequency):
   (null if it is still outside that band at the end)
 - per unit ``p_peak_mw``, ``q_peak_mvar``, ``i_peak_pu`` (largest magnitude, signed value)
 - per bus ``v_min_pu``, ``v_max_pu``, ``v_final_pu`` (positive-sequence RMS; final: last 0.5 s)
+- when the grid has split, ``islands``: each island's units and its own frequency
+  metrics (the ``system`` figures then average over islands that run apart)
 """
 
 from __future__ import annotations
