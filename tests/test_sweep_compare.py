@@ -41,7 +41,9 @@ def test_sweep_records_a_failing_case_and_resumes(tmp_path):
     rows = {x["case"]: x for x in summary(out / "summary.parquet")}
     assert set(rows) == {"sw-3sg-h24", "sw-3sg-h10", "sw-bad-h24", "sw-bad-h10"}
     assert rows["sw-3sg-h24"]["status"] == "completed" and rows["sw-3sg-h10"]["status"] == "completed"
-    assert rows["sw-bad-h24"]["status"] == "invalid" and "units.G1.params.inertia: unknown parameter" in rows["sw-bad-h24"]["error"]
+    err = rows["sw-bad-h24"]["error"]
+    assert rows["sw-bad-h24"]["status"] == "invalid" and "units.G1.params.inertia: unknown parameter" in err
+    assert err.startswith(f"{sw} (base base.yaml with mix=bad, h=h24)"), err
     # less inertia on G1: a deeper nadir (the variation really reached the case)
     assert rows["sw-3sg-h10"]["system_freq_nadir_hz"] < rows["sw-3sg-h24"]["system_freq_nadir_hz"] - 0.05
     assert (out / "sw-3sg-h10" / "metrics.json").exists() and (out / "plots" / "system_freq_nadir_hz.png").exists()

@@ -65,7 +65,8 @@ def _row(name: str, labels: dict[str, str], status: str, wall: float, metrics: d
     return row
 
 
-def run_case(name: str, labels: dict[str, str], doc: dict, base_path: str, out_dir: str, force: bool) -> dict[str, Any]:
+def run_case(name: str, labels: dict[str, str], doc: dict, base_path: str, out_dir: str, force: bool,
+             sweep_path: str = "") -> dict[str, Any]:
     """One case, in a worker process: never raises, returns its summary row."""
     from zigrid_cli.api import run_scenario
     from zigrid_cli.schema.load import load_scenario
@@ -83,8 +84,13 @@ def run_case(name: str, labels: dict[str, str], doc: dict, base_path: str, out_d
         outcome = run_scenario(rs, out, quiet=True)
         m = outcome.metrics
         return {**_row(name, labels, m["status"], outcome.wall_s, m), "skipped": False}
+    except InputError as exc:
+        # the case is the base with the axes' patches: name both, and the field
+        where = ", ".join(f"{k}={v}" for k, v in labels.items())
+        msg = f"{sweep_path or base_path} (base {Path(base_path).name} with {where}): {exc.field + ': ' if exc.field else ''}{exc.message}"
+        return {**_row(name, labels, "invalid", time.perf_counter() - t0, None, msg), "skipped": False}
     except ZigridError as exc:
-        return {**_row(name, labels, "invalid" if isinstance(exc, InputError) else "failed", time.perf_counter() - t0, None, str(exc)), "skipped": False}
+        return {**_row(name, labels, "failed", time.perf_counter() - t0, None, str(exc)), "skipped": False}
     except Exception as exc:  # a bug in one case must not stop the sweep
         tb = traceback.format_exception_only(type(exc), exc)[-1].strip()
         return {**_row(name, labels, "failed", time.perf_counter() - t0, None, tb), "skipped": False}
@@ -118,7 +124,7 @@ def run_sweep(path: Path, out_dir: Path, workers: int | None, force: bool, sched
         tag = "skipped (done)" if row.get("skipped") else f"{row['status']} ({row['wall_s']:.1f} s)"
         log(f"[{len(rows)}/{len(order)}] {row['case']}: {tag}" + (f" - {row['error']}" if row["error"] else ""))
 
-    args = [(n, lab, doc, str(base_path), str(out_dir), force) for n, lab, doc in all_cases]
+    args = [(n, lab, doc, str(base_path), str(out_dir), force, str(path)) for n, lab, doc in all_cases]
     try:
         _dispatch(args, workers, scheduler, record)
     except KeyboardInterrupt:
