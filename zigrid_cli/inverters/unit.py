@@ -48,7 +48,7 @@ class IbrParams(BaseModel):
     q_max_mvar: float = Field(gt=0, description="reactive-power capacity (reported, not enforced by 'direct')")
     filter: FilterParams = Field(default_factory=FilterParams)
     tau_m_s: float = Field(default=0.005, gt=0, description="measurement filter of P, Q, V")
-    c_p: float = Field(default=0.5, ge=0, description="voltage PI: proportional gain, pu/pu")
+    c_p: float = Field(default=0.2, ge=0, description="voltage PI: proportional gain, pu/pu (0.5 lets a 1.4 kHz network resonance grow with 3 IBR)")
     c_i: float = Field(default=20.0, ge=0, description="voltage PI: integral gain, 1/s")
     control: ControlParams = Field(default_factory=DynamicVsgParams)
 
@@ -127,4 +127,5 @@ def init_inverters(units: list[IbrUnit], iv: Inverters, i_out: list[complex], v:
         B[m, L.P], B[m, L.Q], B[m, L.V] = s.real, s.imag, abs(v[m])
         B[m, L.VSET], B[m, L.THSET] = abs(u.emf), cmath.phase(u.emf)
         B[m, L.FREQ_PU] = 1.0
+        B[m, L.ALPHA] = Q[m, L.ALPHA_MIN] if Q[m, L.CONTROL] == L.CONTROL_DYNAMIC_VSG else 0.0
         B[m, L.I_PU] = abs(i_out[m]) / u.sr

@@ -34,9 +34,9 @@ class DynamicVsgParams(BaseModel):
     tau_omega: float = Field(default=1.0, gt=0, description="VSG time constant, s")
     alpha_min: float = Field(default=0.0, ge=0, description="lower bound of alpha (0: isochronous inside the limits)")
     alpha_max: float = Field(default=0.02, gt=0, description="upper bound of alpha: 2H = tau/alpha >= 50 s")
-    c_alpha: float = Field(default=0.1, ge=0, description="alpha per pu of gamma")
-    c_theta: float = Field(default=0.5, ge=0, description="angle shift per pu of gamma, rad")
-    c_omega: float = Field(default=0.05, ge=0, description="frequency shift per pu of gamma, pu")
+    c_alpha: float = Field(default=1.0, ge=0, description="alpha per pu of gamma")
+    c_theta: float = Field(default=3.0, ge=0, description="angle shift per pu of gamma, rad")
+    c_omega: float = Field(default=0.3, ge=0, description="frequency shift per pu of gamma, pu")
     tau_gamma: float = Field(default=0.1, gt=0, description="penalty filter time constant, s")
 
     def pack(self, row: np.ndarray) -> None:
