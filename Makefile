@@ -5,7 +5,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: all setup test demo bench ci-compare clean
+.PHONY: all setup test demo bench ci-compare report tuning clean
 
 all: test
 
@@ -31,6 +31,13 @@ demo: $(STAMP)
 ci-compare: $(STAMP)
 	$(VENV)/bin/zigrid sweep scenarios/ci/sweep.yaml --out results/ci --force --quiet
 	$(VENV)/bin/zigrid compare results/ci scenarios/ci/baseline.parquet --tol-hz 0.01
+
+report: $(STAMP)
+	$(VENV)/bin/zigrid sweep scenarios/paper/matrix.yaml --out results/matrix --workers 2 --quiet
+	$(PY) scripts/paper_report.py results/matrix
+
+tuning: $(STAMP)
+	$(PY) scripts/vsg_tuning.py
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench.py

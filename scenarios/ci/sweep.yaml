@@ -1,8 +1,13 @@
-# The CI regression gate: short all-SG cases; `zigrid compare` checks their
-# nadirs against baseline.parquet (made by `zigrid compare ... --update`).
+# The CI regression gate: short cases of the all-SG and the inverter mixes;
+# `zigrid compare` checks their nadirs and verdicts against baseline.parquet
+# (made by `zigrid compare results/ci scenarios/ci/baseline.parquet --update`).
 name: ci
 base: ../paper/sg3-loadstep.yaml
 axes:
+  mix:
+    3sg: {units: {G1: {kind: sg}, G2: {kind: sg}, G3: {kind: sg}}}
+    1ibr2sg: {units: {G1: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}, G2: {kind: sg}, G3: {kind: sg}}}
+    3ibr: {units: {G1: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}, G2: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}, G3: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}}}
   event:
     loadstep:
       simulation: {t_end: 6.0}

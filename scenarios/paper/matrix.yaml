@@ -1,14 +1,16 @@
 # The study matrix of the paper (sec. IV; DESIGN.md sec. 5): four unit mixes times
-# five events. The inverters run the paper's dynamic VSG with the averaged converter
-# and direct inner control (the controls' tuning is still to be settled: issue 5).
+# five events. The inverters run the paper's dynamic VSG (DESIGN.md defaults) with
+# the averaged converter and inner control 'direct' (the paper's). The single files
+# <mix>-<event>.yaml hold the same cells (scripts/make_paper_scenarios.py).
+# docs/paper-reproduction.md is made from this sweep: `make report`.
 name: matrix
 base: sg3-loadstep.yaml
 axes:
   mix:
     3sg: {units: {G1: {kind: sg}, G2: {kind: sg}, G3: {kind: sg}}}
-    1ibr2sg: {units: {G1: {kind: ibr, control: dynamic_vsg}, G2: {kind: sg}, G3: {kind: sg}}}
-    2ibr1sg: {units: {G1: {kind: ibr, control: dynamic_vsg}, G2: {kind: ibr, control: dynamic_vsg}, G3: {kind: sg}}}
-    3ibr: {units: {G1: {kind: ibr, control: dynamic_vsg}, G2: {kind: ibr, control: dynamic_vsg}, G3: {kind: ibr, control: dynamic_vsg}}}
+    1ibr2sg: {units: {G1: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}, G2: {kind: sg}, G3: {kind: sg}}}
+    2ibr1sg: {units: {G1: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}, G2: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}, G3: {kind: sg}}}
+    3ibr: {units: {G1: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}, G2: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}, G3: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}}}
   event:
     loadstep:
       events:

@@ -15,6 +15,13 @@ Virtual inertia 2H = τ_ω/α and damping D = 1/α while α > 0. With α_min = 0
 default, the paper's equations literally) the unit inside its limits is an
 isochronous voltage source. ``|γ|`` in α is DESIGN.md's resolution of the
 paper's α = c_α γ (whose sign would push the power the wrong way at P_min).
+
+Defaults and why (eigenvalues in docs/vsg-tuning.md, from ``analysis/vsg_smib.py``):
+τ_ω = 1 s and α ∈ [0, 0.02] give 2H = τ_ω/α ≥ 50 s and D = 1/α ≥ 50 pu while a
+limit is active; c_θ = 3 damps the loop that holds a limit (ζ ≥ 0.5, strong to
+weak grid); c_ω = 0.3 keeps the settled excess over P_max, about
+|ω_grid| / (c_ω + c_α (P_max − P_ref)), within 1 % for grids up to ~0.25 Hz off;
+c_α = 1 lets α reach α_max at a 2 % excess.
 """
 
 from __future__ import annotations

@@ -1,0 +1,45 @@
+"""Write the single-scenario files of the study matrix (scenarios/paper/) from the
+all-SG files and the mixes of matrix.yaml: one file per mix and event, so that
+`zigrid run scenarios/paper/<mix>-<event>.yaml` runs any cell of the matrix alone.
+
+    python scripts/make_paper_scenarios.py      # rewrites scenarios/paper/{1ibr2sg,2ibr1sg,3ibr}-*.yaml
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import yaml
+
+PAPER = Path(__file__).resolve().parents[1] / "scenarios" / "paper"
+EVENTS = ("loadstep", "fault15ms", "fault300ms", "trip-g1", "islanding")
+MIXES = {
+    "1ibr2sg": ("G1",),
+    "2ibr1sg": ("G1", "G2"),
+    "3ibr": ("G1", "G2", "G3"),
+}
+HEADER = """# Paper, sec. IV: {mix_text}; event as in sg3-{event}.yaml.
+# Written by scripts/make_paper_scenarios.py (edit that script, not this file).
+# Inverters: the paper's dynamic VSG (DESIGN.md defaults), averaged converter,
+# inner control 'direct' (the paper's: V_set and theta_set to the modulator).
+"""
+
+
+def main() -> None:
+    for event in EVENTS:
+        src = PAPER / f"sg3-{event}.yaml"
+        base = yaml.safe_load(src.read_text())
+        for mix, ibrs in MIXES.items():
+            sc = dict(base)
+            sc["name"] = f"{mix}-{event}"
+            sc["units"] = {
+                g: ({"kind": "ibr", "control": "dynamic_vsg", "params": {"inner": "direct"}} if g in ibrs else {"kind": "sg"})
+                for g in ("G1", "G2", "G3")
+            }
+            text = "IBR at " + ", ".join(ibrs) + (", SG at the others" if len(ibrs) < 3 else ", no SG")
+            out = PAPER / f"{mix}-{event}.yaml"
+            out.write_text(HEADER.format(mix_text=text, event=event) + yaml.safe_dump(sc, sort_keys=False, default_flow_style=None))
+
+
+if __name__ == "__main__":
+    main()

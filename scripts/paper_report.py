@@ -1,0 +1,197 @@
+"""Write docs/paper-reproduction.md (and its figures) from a sweep of
+scenarios/paper/matrix.yaml: each finding of DESIGN.md sec. 5 beside what zigrid
+gives, marked reproduced / differs. Every number in the page is read from the
+sweep's files here; the page is not edited by hand.
+
+    zigrid sweep scenarios/paper/matrix.yaml --out results/matrix --workers 2
+    python scripts/paper_report.py results/matrix       # or: make report
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pyarrow.parquet as pq  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+DOCS = ROOT / "docs"
+FIG = DOCS / "figures"
+MIXES = {"3sg": "3 SG", "1ibr2sg": "1 IBR + 2 SG", "2ibr1sg": "2 IBR + 1 SG", "3ibr": "3 IBR"}
+EVENTS = {"loadstep": "+90 MW load step", "fault15ms": "15 ms fault, line 5-7", "fault300ms": "300 ms fault, line 5-7",
+          "trip-g1": "unit 1 trip", "islanding": "islanding (5-7 and 6-9 open)"}
+UNITS = ("G1", "G2", "G3")
+RATING = {"G1": 150.0, "G2": 250.0, "G3": 100.0}  # inverter capacities (MW), for the swing criterion
+
+
+class Case:
+    def __init__(self, root: Path, mix: str, event: str):
+        self.dir = root / f"matrix-{mix}-{event}"
+        self.m = json.loads((self.dir / "metrics.json").read_text())
+        t = pq.read_table(self.dir / "timeseries.parquet")
+        self.d = {k: t.column(k).to_numpy() for k in t.column_names}
+        self.t = self.d["time_s"]
+
+    @property
+    def survived(self) -> bool:
+        return bool(self.m["survived"])
+
+    def sysm(self, key: str):
+        return self.m["system"][key]
+
+    def units_present(self):
+        return [u for u in UNITS if f"{u}_p_mw" in self.d]
+
+    def peak(self, q: str) -> float:
+        """Largest |P| (MW) or |Q| (Mvar) over the units after the first event."""
+        m = self.t >= 1.0
+        return max(float(np.nanmax(np.abs(self.d[f"{u}_{q}"][m]))) for u in self.units_present())
+
+    def swing_last(self, seconds: float = 2.0) -> float:
+        """Largest peak-to-peak unit power over the last seconds, in % of the unit's rating."""
+        m = self.t >= self.t[-1] - seconds
+        return max(100 * float(np.ptp(self.d[f"{u}_p_mw"][m])) / RATING[u] for u in self.units_present())
+
+    def bus_v(self, bus: int, what: str) -> float:
+        return float(self.m["buses"][str(bus)][what]) if "buses" in self.m and str(bus) in self.m["buses"] else float("nan")
+
+    def max_dev(self) -> float:
+        f = self.d["system_freq_hz"][self.t >= 1.0]
+        return float(np.nanmax(np.abs(f - 60.0)))
+
+
+def fmt(x, nd=2):
+    return "—" if x is None or (isinstance(x, float) and not np.isfinite(x)) else f"{x:.{nd}f}"
+
+
+def figures(cases: dict) -> list[str]:
+    FIG.mkdir(parents=True, exist_ok=True)
+    names = []
+    for ev, title in EVENTS.items():
+        fig, ax = plt.subplots(figsize=(7, 3.2))
+        for mix, label in MIXES.items():
+            c = cases[(mix, ev)]
+            ax.plot(c.t, c.d["system_freq_hz"], label=label, lw=1)
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel("COI frequency (Hz)")
+        ax.set_title(title)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+        lo = min(np.nanmin(cases[(m, ev)].d["system_freq_hz"]) for m in MIXES)
+        hi = max(np.nanmax(cases[(m, ev)].d["system_freq_hz"]) for m in MIXES)
+        ax.set_ylim(max(lo, 55.0) - 0.1, min(hi, 65.0) + 0.1)
+        name = f"freq-{ev}.png"
+        fig.tight_layout()
+        fig.savefig(FIG / name, dpi=110, metadata={"Software": None})
+        plt.close(fig)
+        names.append(name)
+    return names
+
+
+def main(root: Path) -> None:
+    cases = {(m, e): Case(root, m, e) for m in MIXES for e in EVENTS}
+    c = lambda m, e: cases[(m, e)]  # noqa: E731
+    rows = []
+
+    def row(finding, paper, ours, ok, why=""):
+        rows.append(f"| {finding} | {paper} | {ours} | {'reproduced' if ok else '**differs**'} | {why} |")
+
+    # load step
+    fin = {m: c(m, "loadstep").sysm("freq_final_hz") for m in MIXES}
+    dev = {m: 60.0 - fin[m] for m in MIXES}
+    order = [dev[m] for m in MIXES]
+    row("load step, 3 SG", "frequency drops and does not recover",
+        f"nadir {fmt(c('3sg', 'loadstep').sysm('freq_nadir_hz'))} Hz, {fmt(fin['3sg'])} Hz at 10 s", dev["3sg"] > 0.2)
+    row("load step, more IBR", "recovery faster as the IBR share grows",
+        "final deviation " + " → ".join(f"{fmt(dev[m], 3)}" for m in MIXES) + " Hz (3 SG → 3 IBR)",
+        all(a >= b - 1e-3 for a, b in zip(order, order[1:])),
+        "isochronous inverters (α_min = 0) bring the frequency back to 60 Hz")
+    # 15 ms fault
+    all_ok = all(c(m, "fault15ms").survived for m in MIXES)
+    row("15 ms fault, all mixes", "stable", ", ".join(f"{MIXES[m]}: {'survives' if c(m, 'fault15ms').survived else 'lost'}" for m in MIXES), all_ok)
+    st = c("3sg", "fault15ms").sysm("settling_time_s")
+    row("15 ms fault, 3 SG settling", "speeds settle in about 9 s", f"{fmt(st, 1)} s (±0.05 Hz band)", st is not None and 4.5 <= st <= 13.5,
+        "" if st is not None and 4.5 <= st <= 13.5 else "settling band and SG models differ from RSCAD's")
+    d3 = c("3ibr", "fault15ms").max_dev()
+    row("15 ms fault, 3 IBR frequency", "barely disturbed", f"largest deviation from 60 Hz {fmt(d3, 3)} Hz (criterion < 0.2 Hz)", d3 < 0.2)
+    p3, q3 = c("3sg", "fault15ms").peak("p_mw"), c("3sg", "fault15ms").peak("q_mvar")
+    row("15 ms fault, 3 SG peaks", "≈ 400 MW / 800 Mvar", f"{fmt(p3, 0)} MW / {fmt(q3, 0)} Mvar", 250 <= p3 <= 600 and 400 <= q3 <= 1200)
+    pi, qi = c("3ibr", "fault15ms").peak("p_mw"), c("3ibr", "fault15ms").peak("q_mvar")
+    row("15 ms fault, 3 IBR peaks", "within 250 MW / 80 Mvar", f"{fmt(pi, 0)} MW / {fmt(qi, 0)} Mvar", pi <= 250 and qi <= 80,
+        "" if pi <= 250 and qi <= 80 else "inner control 'direct' has no current limit: the bridge EMF stays at its set point "
+        "through the fault (the paper's converter limits its current; our cascaded, limited inner control is not validated yet)")
+    # 300 ms fault
+    row("300 ms fault, 3 SG", "loses stability", "survives" if c("3sg", "fault300ms").survived else "loses synchronism", not c("3sg", "fault300ms").survived)
+    s3 = c("3ibr", "fault300ms")
+    vmax = max(s3.bus_v(b, "v_max_pu") for b in range(1, 10))
+    row("300 ms fault, 3 IBR", "survives (brief overvoltage)", f"{'survives' if s3.survived else 'lost'}, bus voltage peak {fmt(vmax)} pu",
+        s3.survived and vmax > 1.05, "" if vmax > 1.05 else "no overvoltage above 1.05 pu after clearing")
+    # unit 1 trip
+    tn = c("3sg", "trip-g1")
+    row("unit 1 trip, 3 SG", "falls to ≈ 57.5 Hz, keeps oscillating",
+        f"nadir {fmt(tn.sysm('freq_nadir_hz'))} Hz, final {fmt(tn.sysm('freq_final_hz'))} Hz", tn.sysm("freq_nadir_hz") < 58.0,
+        "our TGOV1/GENROU with Sauer-Pai data arrest the fall at a higher nadir and damp it; the RSCAD models are not published")
+    ti = c("3ibr", "trip-g1")
+    sw = ti.swing_last()
+    row("unit 1 trip, 3 IBR", "dips to ≈ 59.5 Hz and recovers",
+        f"nadir {fmt(ti.sysm('freq_nadir_hz'))} Hz, final {fmt(ti.sysm('freq_final_hz'))} Hz; {'survives' if ti.survived else 'lost'}; "
+        f"largest unit power swing over the last 2 s {fmt(sw, 1)} % of the inverter capacity",
+        ti.survived and ti.sysm("freq_final_hz") > 59.9 and sw < 10,
+        "isochronous units (α_min = 0): the dip is shallower than the paper's")
+    # islanding
+    il = c("3ibr", "islanding")
+    v8, v5, v6 = il.bus_v(8, "v_final_pu"), il.bus_v(5, "v_final_pu"), il.bus_v(6, "v_final_pu")
+    row("islanding, 3 IBR", "bus 8 island holds voltage; buses 5, 6 sag to ≈ 0.52 pu; survives",
+        f"bus 8 {fmt(v8)} pu, bus 5 {fmt(v5)} pu, bus 6 {fmt(v6)} pu; {'survives' if il.survived else 'lost'}",
+        il.survived and v8 > 0.9 and 0.3 < min(v5, v6) < 0.75,
+        "" if il.survived and 0.3 < min(v5, v6) < 0.75 else
+        "G1 alone in the 5-6 island has more load than P_max and, with inner control 'direct', holds its voltage: the "
+        "load cannot fall, γ settles at the excess and the unit's frequency moves by c_ω γ (DESIGN.md's single-unit "
+        "island); the paper's converter sags the voltage instead, which sheds constant-impedance load")
+
+    full = ["| mix | event | verdict | nadir (Hz) | final (Hz) | settling (s) | peak P (MW) | peak Q (Mvar) | P swing, last 2 s (% of inverter capacity) |",
+            "|---|---|---|---|---|---|---|---|---|"]
+    for m in MIXES:
+        for e in EVENTS:
+            k = c(m, e)
+            full.append(f"| {MIXES[m]} | {e} | {'survives' if k.survived else 'lost: ' + str(k.m.get('reason') or '')} | "
+                        f"{fmt(k.sysm('freq_nadir_hz'))} | {fmt(k.sysm('freq_final_hz'))} | {fmt(k.sysm('settling_time_s'), 1)} | "
+                        f"{fmt(k.peak('p_mw'), 0)} | {fmt(k.peak('q_mvar'), 0)} | {fmt(k.swing_last(), 1)} |")
+    figs = figures(cases)
+    n_ok = sum("| reproduced |" in r for r in rows)
+    text = f"""# Paper reproduction: the study matrix
+
+Generated by `scripts/paper_report.py` from a sweep of `scenarios/paper/matrix.yaml`
+(`make report`); do not edit by hand. Inverters: the paper's dynamic VSG with the
+DESIGN.md defaults (τ_ω 1 s, α ∈ [0, 0.02], c_α 1, c_θ 3 rad, c_ω 0.3, τ_γ 0.1 s;
+see `docs/vsg-tuning.md`), averaged converter, inner control `direct` (the
+paper's). Synchronous units: GENROU, IEEE T1, TGOV1 (Sauer-Pai data).
+Frequencies are centre-of-inertia values; "final" is the mean of the last 0.5 s.
+
+{n_ok} of {len(rows)} findings reproduced.
+
+| finding | paper | zigrid | | why it differs |
+|---|---|---|---|---|
+""" + "\n".join(rows) + """
+
+The verdict (survived / lost) is zigrid's: loss of synchronism (> 180° from the
+island's centre of inertia), frequency outside 57–63 Hz, voltage below 0.5 pu,
+divergence. It has no criterion for a sustained power oscillation; the last
+column of the table below gives the largest unit power swing over the last 2 s
+for that reason.
+
+## Every case
+
+""" + "\n".join(full) + "\n\n## Figures\n\n" + "\n".join(f"![{f}](figures/{f})" for f in figs) + "\n"
+    (DOCS / "paper-reproduction.md").write_text(text)
+    print(f"wrote {DOCS / 'paper-reproduction.md'}: {n_ok}/{len(rows)} reproduced")
+
+
+if __name__ == "__main__":
+    main(Path(sys.argv[1]) if len(sys.argv) > 1 else ROOT / "results" / "matrix")
