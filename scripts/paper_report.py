@@ -125,7 +125,7 @@ def main(root: Path) -> None:
     pi, qi = c("3ibr", "fault15ms").peak("p_mw"), c("3ibr", "fault15ms").peak("q_mvar")
     row("15 ms fault, 3 IBR peaks", "within 250 MW / 80 Mvar", f"{fmt(pi, 0)} MW / {fmt(qi, 0)} Mvar", pi <= 250 and qi <= 80,
         "" if pi <= 250 and qi <= 80 else "inner control 'direct' has no current limit: the bridge EMF stays at its set point "
-        "through the fault (the paper's converter limits its current; our cascaded, limited inner control is not validated yet)")
+        "through the fault (the paper's converter limits its current; a cascaded, current-limited inner control is not available yet)")
     # 300 ms fault
     row("300 ms fault, 3 SG", "loses stability", "survives" if c("3sg", "fault300ms").survived else "loses synchronism", not c("3sg", "fault300ms").survived)
     s3 = c("3ibr", "fault300ms")

@@ -16,10 +16,6 @@ the bus voltage (amplitude-invariant space vectors), filtered with τ_m::
 Voltage control (PI, DESIGN.md): V_set = c_P (V_ref,eff − V_f) + ξ,  dξ/dt = c_I (V_ref,eff − V_f),
 with the optional Q-V droop V_ref,eff = V_ref − k_q (Q_f − Q_ref) (k_q = 0: none).
 
-Inner control ``cascaded`` (``inner/cascaded.py``): V_set ∠ θ_set is the reference of
-the filter voltage; dq voltage and current PI loops with a current limit give the
-bridge voltage.
-
 States are integrated like the synchronous units' (AB2 predict, trapezoidal
 correct, evaluate; see machines/kernel.py); the outer law's derivatives come from
 its module in ``controls/``.
@@ -34,7 +30,6 @@ import numpy as np
 from zigrid_cli._numba import jit_inline
 from zigrid_cli.inverters import layout as L
 from zigrid_cli.inverters.controls import droop, dynamic_vsg, vsm
-from zigrid_cli.inverters.inner import cascaded
 from zigrid_cli.network.frames import alpha_beta, set_emf_abc
 
 #: Q parameters, Y states, F/FP derivatives now/before, YP predicted, W scratch,
@@ -59,8 +54,6 @@ def _derivs(Q, m, Y, wb, out, B):
     out[m, L.VF] = (B[m, L.V] - Y[m, L.VF]) / tm
     vset, err = _vset(Q, m, Y)
     out[m, L.XI] = Q[m, L.CI] * err
-    if Q[m, L.INNER] == L.INNER_CASCADED:
-        cascaded.derivs(Q, m, Y, B, vset, out)
     c = Q[m, L.CONTROL]
     if c == L.CONTROL_DYNAMIC_VSG:
         return dynamic_vsg.derivs(Q, m, Y, wb, out, B)
@@ -87,11 +80,7 @@ def inverters_predict(t_new, h, wb, Q, Y, F, FP, YP, W, B, ibr, hp, e, f, g, rhs
         s_ = np.sin(th)
         B[m, L.COS_T] = c
         B[m, L.SIN_T] = s_
-        if Q[m, L.INNER] == L.INNER_CASCADED:
-            ed, eq = cascaded.bridge_voltage(Q, m, YP, B, vset)
-            set_emf_abc(ed * c - eq * s_, ed * s_ + eq * c, ibr[m, 0], ibr[m, 1], ibr[m, 2], e, f, g, rhs)
-        else:
-            set_emf_abc(vset * c, vset * s_, ibr[m, 0], ibr[m, 1], ibr[m, 2], e, f, g, rhs)
+        set_emf_abc(vset * c, vset * s_, ibr[m, 0], ibr[m, 1], ibr[m, 2], e, f, g, rhs)
 
 
 @jit_inline
@@ -108,15 +97,6 @@ def inverters_correct(h, wb, Q, Y, F, FP, YP, W, B, ibr, inode, hp, i, v):
         B[m, L.Q] = (vsi * isr - vsr * isi) / sr
         B[m, L.V] = np.sqrt(vsr * vsr + vsi * vsi)
         B[m, L.I_PU] = np.sqrt(isr * isr + isi * isi) / sr
-        if Q[m, L.INNER] == L.INNER_CASCADED:
-            c, s_ = B[m, L.COS_T], B[m, L.SIN_T]  # the frame of this step (set by the predictor)
-            B[m, L.VD], B[m, L.VQ] = vsr * c + vsi * s_, vsi * c - vsr * s_
-            B[m, L.ID], B[m, L.IQ] = (isr * c + isi * s_) / sr, (isi * c - isr * s_) / sr
-            k = Q[m, L.BF] / (wb * h)
-            icr, ici = k * (vsr - B[m, L.VA0]), k * (vsi - B[m, L.VB0])
-            B[m, L.VA0], B[m, L.VB0] = vsr, vsi
-            B[m, L.IOD] = B[m, L.ID] - (icr * c + ici * s_)
-            B[m, L.IOQ] = B[m, L.IQ] - (ici * c - icr * s_)
         _derivs(Q, m, YP, wb, W, B)
         for s in range(Y.shape[1]):
             Y[m, s] += 0.5 * h * (F[m, s] + W[m, s])

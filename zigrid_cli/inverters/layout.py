@@ -19,33 +19,22 @@ from __future__ import annotations
     CP, CI,  # voltage PI
     TAU_M,  # measurement filter of P, Q, V
     PREF, VREF,
-    INNER,  # INNER_* code
-    KPV, KIV, KPI, KII, IMAX, KAW,  # cascaded inner control
-    XF, BF,  # filter reactance and capacitor susceptance, pu on the rating
     KQ, QREF,  # Q-V droop: V_ref,eff = V_ref - k_q (Q_f - Q_ref)
     N_PAR,
-) = range(32)
+) = range(23)
 
 # States Y[m, :]
 (
     W, THETA, GAMMA, XI, PF, QF, VF,
-    ZVD, ZVQ, ZID, ZIQ,  # cascaded: voltage and current PI integrators (dq)
     N_STATE,
-) = range(12)
+) = range(8)
 
 # Algebraic values B[m, :]
 (
     P, Q, V, ALPHA, VSET, THSET, FREQ_PU, I_PU, COS_T, SIN_T, ON,
-    VD, VQ, ID, IQ,  # terminal voltage and bridge current in the control's dq frame (cascaded), rating pu
-    IRD, IRQ, LIMITED,  # current reference after the limiter; 1 while it limits
-    IOD, IOQ,  # output current (bridge minus capacitor), dq, rating pu
-    VA0, VB0,  # terminal voltage (alpha, beta) of the step before, for the capacitor current
     N_ALG,
-) = range(23)
+) = range(12)
 
 CONTROL_DYNAMIC_VSG = 0
 CONTROL_VSM = 1
 CONTROL_DROOP = 2
-
-INNER_DIRECT = 0
-INNER_CASCADED = 1

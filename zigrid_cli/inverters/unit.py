@@ -28,8 +28,6 @@ from zigrid_cli.inverters import layout as L
 from zigrid_cli.inverters.controls.droop import DroopParams
 from zigrid_cli.inverters.controls.dynamic_vsg import DynamicVsgParams
 from zigrid_cli.inverters.controls.vsm import VsmParams
-from zigrid_cli.inverters.inner import INNER
-from zigrid_cli.inverters.inner.cascaded import CascadedParams
 from zigrid_cli.inverters.kernel import Inverters
 from zigrid_cli.network.builder import PHASES, NetworkBuilder
 
@@ -54,8 +52,8 @@ class IbrParams(BaseModel):
     c_i: float = Field(default=20.0, ge=0, description="voltage PI: integral gain, 1/s")
     k_q: float = Field(default=0.0, ge=0, description="Q-V droop, pu voltage per pu reactive power (0: none)")
     inner: Literal["direct", "cascaded"] = Field(
-        default="direct", description="inner control: 'direct' (the paper's) or 'cascaded' (dq loops, current limit)")
-    cascaded: CascadedParams = Field(default_factory=CascadedParams)
+        default="direct", description="inner control: 'direct' (the paper's: V_set and θ_set to the modulator); "
+                                      "'cascaded' (dq loops with a current limit) is not available yet")
     control: ControlParams = Field(default_factory=DynamicVsgParams)
 
     @model_validator(mode="after")
@@ -108,11 +106,8 @@ def pack_inverters(units: list[IbrUnit], comp_of: np.ndarray, s_base_mva: float,
         Q[m, L.PMIN] = p.p_min_mw / p.p_max_mw
         Q[m, L.CP], Q[m, L.CI], Q[m, L.TAU_M] = p.c_p, p.c_i, p.tau_m_s
         Q[m, L.KQ] = p.k_q
-        Q[m, L.INNER] = INNER[p.inner]
-        cp = p.cascaded
-        Q[m, L.KPV], Q[m, L.KIV], Q[m, L.KPI], Q[m, L.KII] = cp.kp_v, cp.ki_v, cp.kp_i, cp.ki_i
-        Q[m, L.IMAX], Q[m, L.KAW] = cp.i_max_pu, cp.k_aw
-        Q[m, L.XF], Q[m, L.BF] = p.filter.x_pu, p.filter.b_pu
+        if p.inner != "direct":
+            raise SimulationError(f"unit {u.name}: inner control {p.inner!r} is not available yet (use 'direct')")
     br = np.array([[comp_of[k] for k in u.branches] for u in units], dtype=np.int64).reshape(n, 3)
     node = np.array([list(u.nodes) for u in units], dtype=np.int64).reshape(n, 3)
     B = np.zeros((n, L.N_ALG))
@@ -121,17 +116,15 @@ def pack_inverters(units: list[IbrUnit], comp_of: np.ndarray, s_base_mva: float,
     return Inverters(Q, z(), z(), z(), z(), z(), B, br, node, np.array([dt]))
 
 
-def init_inverters(units: list[IbrUnit], iv: Inverters, i_out: list[complex], v: list[complex], wb: float, dt: float) -> None:
+def init_inverters(units: list[IbrUnit], iv: Inverters, i_out: list[complex], v: list[complex]) -> None:
     for m, u in enumerate(units):
         Q, Y, B = iv.Q, iv.Y, iv.B
         s = v[m] * i_out[m].conjugate() / u.sr
         if not Q[m, L.PMIN] - 1e-9 <= s.real <= Q[m, L.PMAX] + 1e-9:
             raise SimulationError(f"unit {u.name}: the power flow asks {s.real * u.params.p_max_mw:.1f} MW, "
                                   f"outside its limits [{u.params.p_min_mw:g}, {u.params.p_max_mw:g}] MW")
-        # direct: the set point is the bridge EMF; cascaded: it is the filter voltage
-        ref = v[m] if Q[m, L.INNER] == L.INNER_CASCADED else u.emf
-        Y[m, L.THETA] = cmath.phase(ref)
-        Y[m, L.XI] = abs(ref)
+        Y[m, L.THETA] = cmath.phase(u.emf)  # direct inner control: the set point is the bridge EMF
+        Y[m, L.XI] = abs(u.emf)
         Y[m, L.VF] = abs(v[m])
         Y[m, L.PF] = s.real
         Y[m, L.QF] = s.imag
@@ -140,22 +133,7 @@ def init_inverters(units: list[IbrUnit], iv: Inverters, i_out: list[complex], v:
         Q[m, L.PREF] = s.real
         Q[m, L.QREF] = s.imag
         B[m, L.P], B[m, L.Q], B[m, L.V] = s.real, s.imag, abs(v[m])
-        B[m, L.VSET], B[m, L.THSET] = abs(ref), cmath.phase(ref)
-        if Q[m, L.INNER] == L.INNER_CASCADED:
-            rot = cmath.exp(-1j * cmath.phase(ref))
-            vdq, idq, edq = v[m] * rot, i_out[m] * rot / u.sr, u.emf * rot
-            B[m, L.VD], B[m, L.VQ], B[m, L.ID], B[m, L.IQ] = vdq.real, vdq.imag, idq.real, idq.imag
-            B[m, L.IRD], B[m, L.IRQ] = idq.real, idq.imag
-            zi = edq - vdq - 1j * Q[m, L.XF] * idq  # the PI holds what the feed-forward misses (R_f i)
-            Y[m, L.ZID], Y[m, L.ZIQ] = zi.real, zi.imag
-            # the capacitor current as the kernel estimates it (backward difference over dt)
-            v0 = v[m] * cmath.exp(-1j * wb * dt)
-            B[m, L.VA0], B[m, L.VB0] = v0.real, v0.imag
-            icap = Q[m, L.BF] / (wb * dt) * (v[m] - v0) * rot
-            io = idq - icap
-            B[m, L.IOD], B[m, L.IOQ] = io.real, io.imag
-            zv = idq - io - 1j * Q[m, L.BF] * vdq  # i* = i in steady state
-            Y[m, L.ZVD], Y[m, L.ZVQ] = zv.real, zv.imag
+        B[m, L.VSET], B[m, L.THSET] = abs(u.emf), cmath.phase(u.emf)
         B[m, L.FREQ_PU] = 1.0
         B[m, L.ALPHA] = Q[m, L.ALPHA_MIN] if Q[m, L.CONTROL] == L.CONTROL_DYNAMIC_VSG else 0.0
         B[m, L.I_PU] = abs(i_out[m]) / u.sr

@@ -122,7 +122,7 @@ class Simulation:
             self.v[:n] = ss.v.real
             init_units(self.units, self.un, [-ss.i[u.branches[0]] for u in self.units], [ss.v[u.nodes[0]] for u in self.units])
             init_inverters(self.inverters, self.iv, [-ss.i[u.branches[0]] for u in self.inverters],
-                           [ss.v[u.nodes[0]] for u in self.inverters], self.omega, self.dt)
+                           [ss.v[u.nodes[0]] for u in self.inverters])
         elif start == "zero":
             if self.units or self.inverters:
                 raise SimulationError("a de-energised start is for networks without units")
