@@ -182,9 +182,9 @@ Frequencies are centre-of-inertia values; "final" is the mean of the last 0.5 s.
 
 The verdict (survived / lost) is zigrid's: loss of synchronism (> 180° from the
 island's centre of inertia), frequency outside 57–63 Hz, voltage below 0.5 pu,
-divergence. It has no criterion for a sustained power oscillation; the last
-column of the table below gives the largest unit power swing over the last 2 s
-for that reason.
+a sustained power oscillation (a unit still swinging by > 10 % of its rating over
+the last 2 s, not decaying), divergence. The last column of the table below gives
+the largest unit power swing over the last 2 s.
 
 ## Every case
 

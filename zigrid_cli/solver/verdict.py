@@ -11,6 +11,12 @@
 - Frequency: the mean of the last 0.5 s of any island's COI frequency outside 57-63 Hz.
 - Voltage collapse: a bus whose positive-sequence RMS voltage averaged over the
   last 0.5 s is below 0.5 pu (the paper counts an island at 0.52 pu as surviving).
+- Sustained power oscillation: a unit in service at the end whose active power,
+  with its linear trend removed, still swings by more than 10 % of its rating over
+  the last 2 s and by at least 80 % of what it swung in the 2 s before (for a
+  1 Hz mode: a damping ratio below about 2 %). Runs shorter than 4 s are not
+  judged on this. Isochronous inverters never trip the angle criterion; this one
+  catches a unit hunting around its limit.
 - Divergence (a node voltage beyond 10 pu or not finite) is a failure of its own.
 """
 
@@ -28,6 +34,40 @@ from zigrid_cli.solver.measure import positive_sequence
 F_MIN_HZ, F_MAX_HZ = 57.0, 63.0
 V_COLLAPSE_PU = 0.5
 WINDOW_S = 0.5
+OSC_WINDOW_S = 2.0
+OSC_SWING_PU = 0.10
+OSC_RATIO = 0.8
+
+
+def _detrended_swing(t: np.ndarray, x: np.ndarray) -> float:
+    if t.size < 3:
+        return 0.0
+    a, b = np.polyfit(t - t[0], x, 1)
+    return float(np.ptp(x - (a * (t - t[0]) + b)))
+
+
+def sustained_oscillation(t: np.ndarray, p_pu: np.ndarray) -> tuple[bool, float]:
+    """(sustained?, swing over the last window): the criterion above on one unit's
+    active power in pu of its rating."""
+    if t.size == 0 or t[-1] - t[0] < 2 * OSC_WINDOW_S:
+        return False, 0.0
+    w2 = t >= t[-1] - OSC_WINDOW_S
+    w1 = (t >= t[-1] - 2 * OSC_WINDOW_S) & ~w2
+    s2, s1 = _detrended_swing(t[w2], p_pu[w2]), _detrended_swing(t[w1], p_pu[w1])
+    return (s2 > OSC_SWING_PU and s2 >= OSC_RATIO * s1), s2
+
+
+def unit_power_pu(sim, grid: Grid) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    """(name, active power in pu of the unit's rating, in-service flag) per unit."""
+    n = sim.n_rows
+    out = []
+    for m, u in enumerate(sim.units):
+        a = sim.rec.ua[:n, m]
+        out.append((u.name, a[:, L.PE] * grid.s_base_mva / u.rating_mva, a[:, L.IN_SERVICE] > 0))
+    for m, u in enumerate(sim.inverters):
+        a = sim.rec.ia[:n, m]
+        out.append((u.name, a[:, IL.P], a[:, IL.ON] > 0))
+    return out
 
 
 @dataclass
@@ -145,6 +185,14 @@ def judge(sim, grid: Grid) -> Verdict:
             v.reasons.append(f"final frequency {ff:.2f} Hz outside {F_MIN_HZ:g}-{F_MAX_HZ:g} Hz (island of {who})")
     if len(parts) > 1:
         v.islands = [[names[m] for m in members] for members in parts]
+    for name, p, on in unit_power_pu(sim, grid):
+        if not on[-1]:
+            continue
+        osc, swing = sustained_oscillation(t, p)
+        if osc:
+            v.survived = False
+            v.reasons.append(f"sustained power oscillation: {name} swings {100 * swing:.0f} % of its rating "
+                             f"over the last {OSC_WINDOW_S:g} s, not decaying")
     for bus in grid.buses:
         vm = np.abs(positive_sequence(sim.bus_v(bus.id), t, sim.omega))
         if np.mean(vm[last]) < V_COLLAPSE_PU:
