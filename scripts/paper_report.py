@@ -27,7 +27,9 @@ MIXES = {"3sg": "3 SG", "1ibr2sg": "1 IBR + 2 SG", "2ibr1sg": "2 IBR + 1 SG", "3
 EVENTS = {"loadstep": "+90 MW load step", "fault15ms": "15 ms fault, line 5-7", "fault300ms": "300 ms fault, line 5-7",
           "trip-g1": "unit 1 trip", "islanding": "islanding (5-7 and 6-9 open)"}
 UNITS = ("G1", "G2", "G3")
-RATING = {"G1": 150.0, "G2": 250.0, "G3": 100.0}  # inverter capacities (MW), for the swing criterion
+IBR_MW = {"G1": 150.0, "G2": 250.0, "G3": 100.0}  # inverter capacities (configs/units/ieee9.yaml)
+SG_MVA = {"G1": 247.5, "G2": 192.0, "G3": 128.0}  # machine ratings
+T_EVENT = 1.0  # every matrix event is at 1 s (scenarios/paper/)
 
 
 class Case:
@@ -48,26 +50,47 @@ class Case:
     def units_present(self):
         return [u for u in UNITS if f"{u}_p_mw" in self.d]
 
+    def rating(self, u: str) -> float:
+        """The unit's rating in this case: MW capacity of an inverter, MVA of a machine."""
+        return IBR_MW[u] if f"{u}_alpha" in self.d else SG_MVA[u]
+
     def peak(self, q: str) -> float:
         """Largest |P| (MW) or |Q| (Mvar) over the units after the first event."""
-        m = self.t >= 1.0
+        m = self.t >= T_EVENT
         return max(float(np.nanmax(np.abs(self.d[f"{u}_{q}"][m]))) for u in self.units_present())
 
     def swing_last(self, seconds: float = 2.0) -> float:
         """Largest peak-to-peak unit power over the last seconds, in % of the unit's rating."""
         m = self.t >= self.t[-1] - seconds
-        return max(100 * float(np.ptp(self.d[f"{u}_p_mw"][m])) / RATING[u] for u in self.units_present())
+        return max(100 * float(np.ptp(self.d[f"{u}_p_mw"][m])) / self.rating(u) for u in self.units_present())
+
+    def unit_settling(self):
+        """The latest settling time over the units (their own frequencies; None if one never settles)."""
+        vals = [self.m["units"][u]["settling_time_s"] for u in self.units_present() if u in self.m["units"]]
+        return None if any(v is None for v in vals) else max(vals)
+
+    def overvoltage_after(self, t_clear: float) -> float:
+        """Largest rise of a bus voltage after t_clear above its own pre-event value (pu)."""
+        pre = self.t < T_EVENT
+        post = self.t >= t_clear
+        return max(float(np.nanmax(self.d[f"bus{b}_v_pu"][post]) - np.nanmean(self.d[f"bus{b}_v_pu"][pre])) for b in range(1, 10))
 
     def bus_v(self, bus: int, what: str) -> float:
         return float(self.m["buses"][str(bus)][what]) if "buses" in self.m and str(bus) in self.m["buses"] else float("nan")
 
     def max_dev(self) -> float:
-        f = self.d["system_freq_hz"][self.t >= 1.0]
+        f = self.d["system_freq_hz"][self.t >= T_EVENT]
         return float(np.nanmax(np.abs(f - 60.0)))
 
 
 def fmt(x, nd=2):
-    return "—" if x is None or (isinstance(x, float) and not np.isfinite(x)) else f"{x:.{nd}f}"
+    if x is None or (isinstance(x, float) and not np.isfinite(x)):
+        return "—"
+    return f"{x + 0.0:.{nd}f}".replace("-0." + "0" * nd, "0." + "0" * nd)
+
+
+def cell(text: str) -> str:
+    return str(text).replace("|", "/").replace("\n", " ")
 
 
 def figures(cases: dict) -> list[str]:
@@ -105,23 +128,41 @@ def main(root: Path) -> None:
     # load step
     fin = {m: c(m, "loadstep").sysm("freq_final_hz") for m in MIXES}
     dev = {m: 60.0 - fin[m] for m in MIXES}
-    order = [dev[m] for m in MIXES]
+    sett = {m: c(m, "loadstep").sysm("settling_time_s") for m in MIXES}
     row("load step, 3 SG", "frequency drops and does not recover",
         f"nadir {fmt(c('3sg', 'loadstep').sysm('freq_nadir_hz'))} Hz, {fmt(fin['3sg'])} Hz at 10 s", dev["3sg"] > 0.2)
+    srt = [sett[m] if sett[m] is not None else 99.0 for m in MIXES]
     row("load step, more IBR", "recovery faster as the IBR share grows",
-        "final deviation " + " → ".join(f"{fmt(dev[m], 3)}" for m in MIXES) + " Hz (3 SG → 3 IBR)",
-        all(a >= b - 1e-3 for a, b in zip(order, order[1:])),
+        "settling " + " → ".join(fmt(sett[m], 1) for m in MIXES) + " s, final deviation "
+        + " → ".join(fmt(dev[m], 3) for m in MIXES) + " Hz (3 SG → 3 IBR)",
+        all(a >= b for a, b in zip(srt, srt[1:])) and dev["3ibr"] < dev["3sg"],
         "isochronous inverters (α_min = 0) bring the frequency back to 60 Hz")
     # 15 ms fault
     all_ok = all(c(m, "fault15ms").survived for m in MIXES)
     row("15 ms fault, all mixes", "stable", ", ".join(f"{MIXES[m]}: {'survives' if c(m, 'fault15ms').survived else 'lost'}" for m in MIXES), all_ok)
-    st = c("3sg", "fault15ms").sysm("settling_time_s")
-    row("15 ms fault, 3 SG settling", "speeds settle in about 9 s", f"{fmt(st, 1)} s (±0.05 Hz band)", st is not None and 4.5 <= st <= 13.5,
-        "" if st is not None and 4.5 <= st <= 13.5 else "settling band and SG models differ from RSCAD's")
-    d3 = c("3ibr", "fault15ms").max_dev()
-    row("15 ms fault, 3 IBR frequency", "barely disturbed", f"largest deviation from 60 Hz {fmt(d3, 3)} Hz (criterion < 0.2 Hz)", d3 < 0.2)
-    p3, q3 = c("3sg", "fault15ms").peak("p_mw"), c("3sg", "fault15ms").peak("q_mvar")
-    row("15 ms fault, 3 SG peaks", "≈ 400 MW / 800 Mvar", f"{fmt(p3, 0)} MW / {fmt(q3, 0)} Mvar", 250 <= p3 <= 600 and 400 <= q3 <= 1200)
+    f15 = c("3sg", "fault15ms")
+    st = f15.unit_settling()
+    ok = st is not None and 6.75 <= st <= 11.25
+    row("15 ms fault, 3 SG settling", "speeds settle in about 9 s",
+        f"unit speeds within ±0.05 Hz of their final value after {fmt(st, 1)} s (criterion 9 s ± 25 %); "
+        f"unit power still swings {fmt(f15.swing_last(), 1)} % of rating over the last 2 s", ok,
+        "" if ok else "our machines' speeds settle sooner; the SG, exciter and governor models of the paper's RSCAD case are not published")
+    d3, ds = c("3ibr", "fault15ms").max_dev(), f15.max_dev()
+    ok = d3 < 0.5 * ds
+    row("15 ms fault, 3 IBR frequency", "barely disturbed (better than 3 SG)",
+        f"largest COI deviation from 60 Hz {fmt(d3, 3)} Hz against {fmt(ds, 3)} Hz with 3 SG (criterion: under half)", ok,
+        "" if ok else "with no current limit the units' power surges past P_max during the fault, γ rises and their "
+        "frequency f_n(1 + ω − c_ω γ) dips by c_ω γ for a few cycles")
+    d1 = c("1ibr2sg", "fault15ms")
+    row("15 ms fault, trend over mixes", "frequency better held as the IBR share grows",
+        "COI nadir " + " → ".join(fmt(c(m, "fault15ms").sysm("freq_nadir_hz")) for m in MIXES) + " Hz (3 SG → 3 IBR)",
+        all(c(m, "fault15ms").sysm("freq_nadir_hz") >= f15.sysm("freq_nadir_hz") for m in MIXES),
+        "" if d1.sysm("freq_nadir_hz") >= f15.sysm("freq_nadir_hz") else
+        "1 IBR + 2 SG dips deeper than 3 SG: the isochronous G1 holds its angle while the two machines swing against it")
+    p3, q3 = f15.peak("p_mw"), f15.peak("q_mvar")
+    ok = 300 <= p3 <= 500 and 600 <= q3 <= 1000
+    row("15 ms fault, 3 SG peaks", "≈ 400 MW / 800 Mvar", f"{fmt(p3, 0)} MW / {fmt(q3, 0)} Mvar (criterion ±25 %)", ok,
+        "" if ok else "the reactive peak is lower: our IEEE T1 exciters (Sauer-Pai data) and subtransient data are not the paper's")
     pi, qi = c("3ibr", "fault15ms").peak("p_mw"), c("3ibr", "fault15ms").peak("q_mvar")
     row("15 ms fault, 3 IBR peaks", "within 250 MW / 80 Mvar", f"{fmt(pi, 0)} MW / {fmt(qi, 0)} Mvar", pi <= 250 and qi <= 80,
         "" if pi <= 250 and qi <= 80 else "inner control 'direct' has no current limit: the bridge EMF stays at its set point "
@@ -129,9 +170,17 @@ def main(root: Path) -> None:
     # 300 ms fault
     row("300 ms fault, 3 SG", "loses stability", "survives" if c("3sg", "fault300ms").survived else "loses synchronism", not c("3sg", "fault300ms").survived)
     s3 = c("3ibr", "fault300ms")
-    vmax = max(s3.bus_v(b, "v_max_pu") for b in range(1, 10))
-    row("300 ms fault, 3 IBR", "survives (brief overvoltage)", f"{'survives' if s3.survived else 'lost'}, bus voltage peak {fmt(vmax)} pu",
-        s3.survived and vmax > 1.05, "" if vmax > 1.05 else "no overvoltage above 1.05 pu after clearing")
+    rise = s3.overvoltage_after(T_EVENT + 0.3)
+    row("300 ms fault, 3 IBR", "survives (brief overvoltage)",
+        f"{'survives' if s3.survived else 'lost'}; after clearing a bus voltage rises {fmt(rise)} pu above its pre-fault value",
+        s3.survived and rise > 0.05, "" if rise > 0.05 else "no overvoltage of more than 0.05 pu after clearing")
+    extra = []
+    for m in ("1ibr2sg", "2ibr1sg"):
+        k = c(m, "fault300ms")
+        if not k.survived:
+            extra.append(f"- 300 ms fault, {MIXES[m]}: lost ({cell(k.m.get('reason'))}). With α_min = 0 an inverter "
+                         "inside its limits has nothing pulling it into step with the machines (the zero eigenvalue "
+                         "of docs/vsg-tuning.md); the paper reports this event for 3 SG and 3 IBR only.")
     # unit 1 trip
     tn = c("3sg", "trip-g1")
     row("unit 1 trip, 3 SG", "falls to ≈ 57.5 Hz, keeps oscillating",
@@ -139,28 +188,30 @@ def main(root: Path) -> None:
         "our TGOV1/GENROU with Sauer-Pai data arrest the fall at a higher nadir and damp it; the RSCAD models are not published")
     ti = c("3ibr", "trip-g1")
     sw = ti.swing_last()
+    nad = ti.sysm("freq_nadir_hz")
+    ok = ti.survived and ti.sysm("freq_final_hz") > 59.9 and sw < 10 and 59.25 <= nad <= 59.75
     row("unit 1 trip, 3 IBR", "dips to ≈ 59.5 Hz and recovers",
-        f"nadir {fmt(ti.sysm('freq_nadir_hz'))} Hz, final {fmt(ti.sysm('freq_final_hz'))} Hz; {'survives' if ti.survived else 'lost'}; "
-        f"largest unit power swing over the last 2 s {fmt(sw, 1)} % of the inverter capacity",
-        ti.survived and ti.sysm("freq_final_hz") > 59.9 and sw < 10,
-        "isochronous units (α_min = 0): the dip is shallower than the paper's")
+        f"nadir {fmt(nad)} Hz, final {fmt(ti.sysm('freq_final_hz'))} Hz; {'survives' if ti.survived else 'lost'}; "
+        f"largest unit power swing over the last 2 s {fmt(sw, 1)} % of rating (criterion: nadir 59.5 ± 0.25 Hz)", ok,
+        "" if ok else "recovers as the paper's, but the dip is shallower: isochronous units (α_min = 0) take the lost "
+        "power at once through their fixed angles; only a unit pushed past its limit lets its frequency move")
     # islanding
     il = c("3ibr", "islanding")
     v8, v5, v6 = il.bus_v(8, "v_final_pu"), il.bus_v(5, "v_final_pu"), il.bus_v(6, "v_final_pu")
     row("islanding, 3 IBR", "bus 8 island holds voltage; buses 5, 6 sag to ≈ 0.52 pu; survives",
         f"bus 8 {fmt(v8)} pu, bus 5 {fmt(v5)} pu, bus 6 {fmt(v6)} pu; {'survives' if il.survived else 'lost'}",
         il.survived and v8 > 0.9 and 0.3 < min(v5, v6) < 0.75,
-        "" if il.survived and 0.3 < min(v5, v6) < 0.75 else
+        "" if il.survived and v8 > 0.9 and 0.3 < min(v5, v6) < 0.75 else
         "G1 alone in the 5-6 island has more load than P_max and, with inner control 'direct', holds its voltage: the "
         "load cannot fall, γ settles at the excess and the unit's frequency moves by c_ω γ (DESIGN.md's single-unit "
         "island); the paper's converter sags the voltage instead, which sheds constant-impedance load")
 
-    full = ["| mix | event | verdict | nadir (Hz) | final (Hz) | settling (s) | peak P (MW) | peak Q (Mvar) | P swing, last 2 s (% of inverter capacity) |",
+    full = ["| mix | event | verdict | nadir (Hz) | final (Hz) | settling (s) | peak P (MW) | peak Q (Mvar) | P swing, last 2 s (% of rating) |",
             "|---|---|---|---|---|---|---|---|---|"]
     for m in MIXES:
         for e in EVENTS:
             k = c(m, e)
-            full.append(f"| {MIXES[m]} | {e} | {'survives' if k.survived else 'lost: ' + str(k.m.get('reason') or '')} | "
+            full.append(f"| {MIXES[m]} | {e} | {'survives' if k.survived else 'lost: ' + cell(k.m.get('reason') or '')} | "
                         f"{fmt(k.sysm('freq_nadir_hz'))} | {fmt(k.sysm('freq_final_hz'))} | {fmt(k.sysm('settling_time_s'), 1)} | "
                         f"{fmt(k.peak('p_mw'), 0)} | {fmt(k.peak('q_mvar'), 0)} | {fmt(k.swing_last(), 1)} |")
     figs = figures(cases)
@@ -185,6 +236,10 @@ island's centre of inertia), frequency outside 57–63 Hz, voltage below 0.5 pu,
 a sustained power oscillation (a unit still swinging by > 10 % of its rating over
 the last 2 s, not decaying), divergence. The last column of the table below gives
 the largest unit power swing over the last 2 s.
+
+## Beyond the paper's findings
+
+""" + ("\n".join(extra) if extra else "Nothing.") + """
 
 ## Every case
 

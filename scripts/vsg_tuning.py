@@ -26,10 +26,36 @@ OUT = Path(__file__).resolve().parents[1] / "docs" / "vsg-tuning.md"
 
 
 def zeta(ev):
+    """(ζ, eigenvalue) of the least-damped mode, zero eigenvalues left out."""
     ev = ev[np.abs(ev) > 1e-6]
     z = -ev.real / np.abs(ev)
     k = int(np.argmin(z))
     return float(z[k]), complex(ev[k])
+
+
+def slowest(ev):
+    """The eigenvalue nearest zero (a zero one included), and how many are zero."""
+    k = int(np.argmin(np.abs(ev)))
+    return complex(ev[k]), int(np.sum(np.abs(ev) < 1e-6))
+
+
+def fmt_ev(e: complex) -> str:
+    return f"{e.real:.2f}" if abs(e.imag) < 1e-9 else f"{e.real:.2f} ± j{abs(e.imag):.2f}"
+
+
+def ninebus_limit_event():
+    """3-IBR 9-bus, +90 MW: unit 3's peak power, final power and α peak (the figures of item 8)."""
+    from zigrid_cli.grid import load_grid
+    from zigrid_cli.grid.units import load_unit_params
+    from zigrid_cli.inverters import layout as L
+    from zigrid_cli.solver.events import LoadStepEvent
+    from zigrid_cli.solver.study import run_study
+
+    g = load_grid("ieee9")
+    ev = [LoadStepEvent(1.0, b, 0.3, 0.0001, f"ls{b}") for b in (5, 6, 8)]
+    r = run_study(g, load_unit_params(g), {"G1": "ibr", "G2": "ibr", "G3": "ibr"}, ev, t_end=10.0, dt=50e-6, output_dt=5e-3)
+    p = r.sim.inverter_alg("G3", L.P)
+    return float(p.max()), float(p[-1]) * 100.0, float(r.sim.inverter_alg("G3", L.ALPHA).max())
 
 
 def main() -> None:
@@ -40,17 +66,26 @@ def main() -> None:
                        z_inf=1e-3j, tau_omega=d.tau_omega, alpha_min=d.alpha_min, alpha_max=d.alpha_max, c_alpha=d.c_alpha,
                        c_theta=d.c_theta, c_omega=d.c_omega, tau_gamma=d.tau_gamma)
         s0, x0 = base.equilibrium_inside(0.9, 1.02)
+        ev = s0.eigenvalues(x0)
+        z, e = zeta(ev)
+        e0, n0 = slowest(ev)
+        lines.append(f"| {grid} | inside, α = α_min = 0 (the default) | 0.9000 | {fmt_ev(e)} | {z:.3f} | "
+                     f"{fmt_ev(e0)} ({n0} zero: the free angle) |")
         for a in (0.005, 0.01, 0.02):
-            z, e = zeta(s0.with_(alpha_min=a, alpha_max=max(a, d.alpha_max)).eigenvalues(x0))
-            lines.append(f"| {grid} | inside, α = {a} (2H = {d.tau_omega / a:.0f} s, D = {1 / a:.0f} pu) | — | "
-                         f"{e.real:.2f} ± j{abs(e.imag):.2f} | {z:.3f} | — |")
+            ev = s0.with_(alpha_min=a, alpha_max=max(a, d.alpha_max)).eigenvalues(x0)
+            z, e = zeta(ev)
+            lines.append(f"| {grid} | inside, α = {a} (H = {d.tau_omega / (2 * a):.0f} s, D = {1 / a:.0f} pu) | 0.9000 | "
+                         f"{fmt_ev(e)} | {z:.3f} | {fmt_ev(slowest(ev)[0])} |")
         for wg in (-0.1 / 60, -0.3 / 60):
             s = s0.with_(y_load=0.6, w_inf=wg)
             sol = solve_ivp(lambda t, x: s.rhs_frame(x), (0, 4), x0, method="LSODA", max_step=0.005, rtol=1e-8, atol=1e-10)
             xe = s.equilibrium(sol.y[:, -1])
-            z, e = zeta(s.eigenvalues(xe))
+            ev = s.eigenvalues(xe)
+            z, e = zeta(ev)
+            stable = "" if np.all(ev.real < -1e-9) else " UNSTABLE"
             lines.append(f"| {grid} | on P_max, grid {wg * 60:+.1f} Hz | {xe[0]:.4f} (γ {xe[6]:.4f}, α {s.alpha(xe[6]):.4f}) | "
-                         f"{e.real:.2f} ± j{abs(e.imag):.2f} | {z:.3f} | {'stable' if np.all(s.eigenvalues(xe).real < 1e-9) else 'UNSTABLE'} |")
+                         f"{fmt_ev(e)} | {z:.3f} | {fmt_ev(slowest(ev)[0])}{stable} |")
+    p_peak, p_end_mw, a_peak = ninebus_limit_event()
     OUT.parent.mkdir(exist_ok=True)
     OUT.write_text(f"""# Dynamic VSG: how the defaults were chosen
 
@@ -60,8 +95,8 @@ Defaults: τ_ω = {d.tau_omega} s, α ∈ [{d.alpha_min}, {d.alpha_max}], c_α =
 c_ω = {d.c_omega} pu/pu, τ_γ = {d.tau_gamma} s; voltage PI c_P = 0.2, c_I = 20 /s; measurement filter 5 ms.
 
 1. **τ_ω and the α range** are fixed by the inertia and damping the issue asks
-   for while a limit is active: 2H = τ_ω/α from 100 to 25 s and D = 1/α from 200
-   to 50 pu give τ_ω = 2H/D = 1 s and α from 0.005 to 0.02.
+   for while a limit is active: H = τ_ω/(2α) from 100 to 25 s and D = 1/α from
+   200 to 50 pu give τ_ω = 2H/D = 1 s and α from 0.005 to 0.02.
 2. **The electromechanical mode inside the limits** (only when α_min > 0) has
    σ ≈ −1/(2τ_ω) and ζ ≈ 1/(2√(τ_ω α K ω_b)): 0.07–0.25 below. The c's cannot
    change it (γ = 0 there); this is the price DESIGN.md names for α_min > 0.
@@ -69,24 +104,35 @@ c_ω = {d.c_omega} pu/pu, τ_γ = {d.tau_gamma} s; voltage PI c_P = 0.2, c_I = 2
    acts as an integral gain on the excess power (θ drifts at ω_b c_ω γ) and c_θ
    as a proportional one that lowers the effective synchronising coefficient
    K/(1 + K c_θ). c_θ = 3 makes that loop well damped (ζ ≥ 0.5) from a strong to
-   a weak grid; τ_γ = 0.1 s filters the measured power.
+   a weak grid; τ_γ = 0.1 s filters the measured power. Its slowest eigenvalue,
+   a real one near −1.4 /s (τ ≈ 0.7 s), sets how fast the output settles on the
+   limit. Inside the limits with α_min = 0 the angle is free (a zero eigenvalue:
+   the paper's det A ≠ 0 does not hold there).
 4. **The settling point on a limit** in a grid that runs at ω_g off 60 Hz (a
    deficit or surplus) follows from the stationary-point equations:
    γ (c_ω + c_α |P_ref − P_lim − γ|) = |ω_g|, so the excess over P_max is about
-   |ω_g| / (c_ω + c_α (P_max − P_ref)). c_ω = 0.3 keeps it within 1 % of the
-   rating for deviations up to about 0.25 Hz (table: 0.3 Hz gives 1.2 %).
-5. **c_α = 1** lets α reach α_max at a 2 % excess, so the inertia and damping
-   sweep their whole range during a limit event.
-6. **c_P = 0.2**: with c_P = 0.5 a 1.4 kHz network resonance grows in the 3-IBR
-   9-bus system (EMT; the phasor model below does not have it); 0.2 is stable.
+   |ω_g| / (c_ω + c_α (P_max − P_ref)): it depends on the unit's headroom. For a
+   unit dispatched 0.1 pu below its limit, c_ω = 0.3 keeps it within 1 % of the
+   rating for deviations up to about 0.25 Hz (table: 0.3 Hz gives 1.2 %); for a
+   unit at its limit, up to 0.18 Hz. The output settles at P_lim + γ, slightly
+   beyond the limit (also at P_min), not exactly on it.
+5. **c_α = 1** makes α = |γ|: α reaches α_max at a 2 % excess. In the 9-bus
+   limit event below it peaks at {a_peak:.4f} ({100 * a_peak / d.alpha_max:.0f} % of α_max): the inertia
+   and damping do not sweep the whole range there.
+6. **c_P = 0.2**: with c_P = 0.5 a 1.4 kHz oscillation grows in the 3-IBR 9-bus
+   EMT system, with Δt = 50 and 20 µs alike; with c_P ≤ 0.2 it does not. Its
+   mechanism is not analysed (the loop gain of the filtered voltage at 1.4 kHz is
+   small, so the measurement path alone does not explain it); the phasor model
+   below cannot have it.
 7. On a bus that stays at 60 Hz there is no attracting point on P_max: the
    equilibria are every P ≤ P_max with γ = 0 (α_min = 0), and the unit stops
    wherever its angle drift ends — below P_max, sometimes below P_ref (9-bus,
-   3 IBR, +90 MW: unit 3 peaks at 107 % and ends at 79 MW). The paper's
+   3 IBR, +90 MW, computed here: unit 3 peaks at {100 * p_peak:.1f} % and ends at {p_end_mw:.1f} MW, its P_ref
+   being 85 MW). The paper's
    convergence proof assumes a power deficit (ω_S < 0), where the tests
    (`tests/inverters/test_power_limits.py`) show the output settling at the limit.
 
-| grid | operating point | P (pu of rating) | least-damped eigenvalue (1/s) | ζ | |
+| grid | operating point | P (pu of rating) | least-damped eigenvalue (1/s) | ζ | slowest eigenvalue (1/s) |
 |---|---|---|---|---|---|
 """ + "\n".join(lines) + "\n")
     print(f"wrote {OUT}")

@@ -18,9 +18,9 @@ axes:
         - {type: load_step, bus: 6, at: 1.0, p_mw: 30, q_mvar: 0.01}
         - {type: load_step, bus: 8, at: 1.0, p_mw: 30, q_mvar: 0.01}
     fault15ms:
-      events: [{type: fault, line: "5-7", at: 1.0, duration: 0.015, resistance_ohm: 0.01, location: 0.5, reclose_after: 0.5}]
+      events: [{type: fault, line: "5-7", at: 1.0, duration: 0.015, phases: abcg, resistance_ohm: 0.01, location: 0.5, reclose_after: 0.5}]
     fault300ms:
-      events: [{type: fault, line: "5-7", at: 1.0, duration: 0.300, resistance_ohm: 0.01, location: 0.5, reclose_after: 0.5}]
+      events: [{type: fault, line: "5-7", at: 1.0, duration: 0.300, phases: abcg, resistance_ohm: 0.01, location: 0.5, reclose_after: 0.5}]
     trip-g1:
       events: [{type: unit_trip, unit: G1, at: 1.0}]
       simulation: {t_end: 20.0}

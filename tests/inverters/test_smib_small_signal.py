@@ -12,7 +12,10 @@ Reference: ``zigrid_cli.analysis.vsg_smib``, the control's equations with an
 algebraic (phasor) network, linearised by finite differences at the post-step
 equilibrium — the paper's matrix A with the network and the voltage loop in it.
 The EMT has the network's electromagnetic dynamics, which the linearisation
-leaves out; their effect on a 0.3–0.9 Hz mode is well below 5 %.
+leaves out; their effect on a 0.3–0.9 Hz mode is well below 5 %. The decay rate is
+close to −1/(2τ_ω) whatever the network; the frequency is the sharper check. The
+parameters that act only on a limit (c_θ, c_ω, τ_γ) are not exercised here (that
+needs a bus off its rated frequency); test_power_limits.py checks where they settle.
 """
 
 from __future__ import annotations
@@ -44,11 +47,13 @@ XINF = 1e-3
 STEP_T, STEP_MW = 0.2, 5.0
 
 
+def ibr_params(alpha: float) -> IbrParams:
+    return IbrParams(p_max_mw=100.0, q_max_mvar=100.0, control=DynamicVsgParams(alpha_min=alpha, alpha_max=max(alpha, 0.02)))
+
+
 def emt_response(alpha: float) -> tuple[np.ndarray, np.ndarray]:
-    ctrl = DynamicVsgParams(alpha_min=alpha, alpha_max=max(alpha, 0.02))
     params = {
-        "G1": UnitParams(rating_mva=100.0, source=SourceParams(x_pu=0.1),
-                         ibr=IbrParams(p_max_mw=100.0, q_max_mvar=100.0, control=ctrl)),
+        "G1": UnitParams(rating_mva=100.0, source=SourceParams(x_pu=0.1), ibr=ibr_params(alpha)),
         "INF": UnitParams(rating_mva=1e4, source=SourceParams(x_pu=XINF)),
     }
     ev = [LoadStepEvent(STEP_T, 2, STEP_MW / 100.0, 0.0, "step")]
@@ -58,12 +63,19 @@ def emt_response(alpha: float) -> tuple[np.ndarray, np.ndarray]:
 
 
 def linear_mode(alpha: float) -> complex:
+    """The least-damped eigenvalue, with every parameter taken from the same parameter
+    objects the EMT run uses (so the two cannot silently describe different units)."""
     pf = solve_power_flow(GRID)
     v2 = abs(pf.bus_v(2))
     y_load = complex(0.20 + STEP_MW / 100.0, -0.05) / v2**2  # constant admittance at the power-flow voltage
-    sys = SmibVsg(sr=1.0, z_f=complex(0.005, 0.10), b_f=0.05, z_tr=0.0625j, z_line=complex(0.01, 0.085),
-                  b_line=0.176, z_inf=1j * XINF, y_load=y_load, e_inf=pf.bus_v(3) + 1j * XINF * (pf.unit_s["INF"] / pf.bus_v(3)).conjugate(),
-                  alpha_min=alpha, alpha_max=max(alpha, 0.02))
+    ib = ibr_params(alpha)
+    c, fl = ib.control, ib.filter
+    sr = ib.p_max_mw / GRID.s_base_mva
+    sys = SmibVsg(sr=sr, z_f=complex(fl.r_pu, fl.x_pu) / sr, b_f=fl.b_pu * sr, z_tr=0.0625j, z_line=complex(0.01, 0.085),
+                  b_line=0.176, z_inf=1j * XINF, y_load=y_load,
+                  e_inf=pf.bus_v(3) + 1j * XINF * (pf.unit_s["INF"] / pf.bus_v(3)).conjugate(),
+                  tau_m=ib.tau_m_s, c_p=ib.c_p, c_i=ib.c_i, tau_omega=c.tau_omega, alpha_min=c.alpha_min,
+                  alpha_max=c.alpha_max, c_alpha=c.c_alpha, c_theta=c.c_theta, c_omega=c.c_omega, tau_gamma=c.tau_gamma)
     p0 = pf.unit_s["G1"].real
     sys, x0 = sys.equilibrium_inside(p0, abs(pf.bus_v(1)))
     ev = sys.eigenvalues(x0)
@@ -85,12 +97,10 @@ def fit_mode(t: np.ndarray, w: np.ndarray) -> tuple[float, float]:
     return p[2], abs(p[3])
 
 
-@pytest.mark.parametrize("alpha", [0.005, 0.02])  # 2H = 200 / 50 s, D = 200 / 50 pu: the ends of the range
+@pytest.mark.parametrize("alpha", [0.005, 0.02])  # H = 100 / 25 s, D = 200 / 50 pu: the ends of the range
 def test_decay_and_frequency_match_the_eigenvalues(alpha):
     lam = linear_mode(alpha)
-    print("eigenvalue", lam)
     t, w = emt_response(alpha)
     sigma, wd = fit_mode(t, w)
-    print("fit", sigma, wd)
     assert abs(sigma - lam.real) < 0.05 * abs(lam.real), (sigma, lam)
     assert abs(wd - lam.imag) < 0.05 * lam.imag, (wd, lam)
