@@ -1,6 +1,7 @@
 # The study matrix of the paper (sec. IV; DESIGN.md sec. 5): four unit mixes times
 # five events. The inverters run the paper's dynamic VSG (DESIGN.md defaults) with
-# the averaged converter and inner control 'direct' (the paper's). The single files
+# the averaged converter and inner control 'direct' (the paper's); the extra mix
+# 3ibr-cascaded runs the same with the cascaded, current-limited inner control. The single files
 # <mix>-<event>.yaml hold the same cells (scripts/make_paper_scenarios.py).
 # docs/paper-reproduction.md is made from this sweep: `make report`.
 name: matrix
@@ -11,6 +12,8 @@ axes:
     1ibr2sg: {units: {G1: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}, G2: {kind: sg}, G3: {kind: sg}}}
     2ibr1sg: {units: {G1: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}, G2: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}, G3: {kind: sg}}}
     3ibr: {units: {G1: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}, G2: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}, G3: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}}}
+    # not a mix of the paper: its 3 IBR with the current-limited inner control instead
+    3ibr-cascaded: {units: {G1: {kind: ibr, control: dynamic_vsg, params: {inner: cascaded}}, G2: {kind: ibr, control: dynamic_vsg, params: {inner: cascaded}}, G3: {kind: ibr, control: dynamic_vsg, params: {inner: cascaded}}}}
   event:
     loadstep:
       events:

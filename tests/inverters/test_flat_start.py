@@ -1,6 +1,7 @@
 """Every unit mix starts flat (DESIGN.md sec. 5 mixes; issue 5's flat-start check):
 frequencies within 1e-4 Hz of 60 Hz and bus voltages within 1e-4 pu of the power
-flow over 2 s, with each control law on the inverters."""
+flow over 2 s, with each control law on the inverters, and with each inner control
+(``direct``, ``cascaded``) under the paper's dynamic VSG."""
 
 from __future__ import annotations
 
@@ -18,12 +19,16 @@ from zigrid_cli.solver.study import run_study
 MIXES = {"1ibr2sg": ("G1",), "2ibr1sg": ("G1", "G2"), "3ibr": ("G1", "G2", "G3")}
 
 
-@pytest.mark.parametrize("control", list(CONTROLS))
+CASES = [(c, "direct") for c in CONTROLS] + [("dynamic_vsg", "cascaded")]
+
+
+@pytest.mark.parametrize("control,inner", CASES)
 @pytest.mark.parametrize("mix", list(MIXES))
-def test_mix_starts_flat(ieee9, ieee9_params, mix, control):
+def test_mix_starts_flat(ieee9, ieee9_params, mix, control, inner):
     params = copy.deepcopy(ieee9_params)
     for name in MIXES[mix]:
         params[name].ibr.control = CONTROLS[control]()
+        params[name].ibr.inner = inner
     kinds = {n: "ibr" for n in MIXES[mix]}
     r = run_study(ieee9, params, kinds, [], t_end=2.0, dt=50e-6, output_dt=5e-3)
     sim, t = r.sim, r.sim.t()

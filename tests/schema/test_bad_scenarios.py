@@ -54,7 +54,6 @@ CASES = [
     ("unknown-control", doc_with(units__G1={"kind": "ibr", "control": "magic"}), "units.G1.control", "unknown control 'magic'"),
     ("bad-ibr-param", doc_with(units__G1={"kind": "ibr", "params": {"tau_omega": -1}}), "units.G1.params.control.tau_omega", "greater than 0"),
     ("control-on-sg", doc_with(units__G1={"kind": "sg", "control": "droop"}), "units.G1", "control applies to kind ibr only"),
-    ("cascaded-not-yet", doc_with(units__G1={"kind": "ibr", "params": {"inner": "cascaded"}}), "units.G1.params.inner", "not available yet"),
     ("unknown-inner", doc_with(units__G1={"kind": "ibr", "params": {"inner": "fast"}}), "units.G1.params.inner", "Input should be"),
     ("all-off", doc_with(units={"G1": {"kind": "off"}, "G2": {"kind": "off"}, "G3": {"kind": "off"}}), "units", "every unit is off"),
     ("unknown-param", doc_with(units__G1={"kind": "sg", "params": {"inertia": 5}}), "units.G1.params.inertia", "unknown parameter"),

@@ -20,20 +20,30 @@ from __future__ import annotations
     TAU_M,  # measurement filter of P, Q, V
     PREF, VREF,
     KQ, QREF,  # Q-V droop: V_ref,eff = V_ref - k_q (Q_f - Q_ref)
+    INNER,  # INNER_* code
+    KPV, KIV, KPI, KII, IMAX, KAW, KFF,  # cascaded inner control
+    XF, BF,  # filter reactance and capacitor susceptance, pu on the rating
     N_PAR,
-) = range(23)
+) = range(33)
 
 # States Y[m, :]
 (
     W, THETA, GAMMA, XI, PF, QF, VF,
+    ZVD, ZVQ, ZID, ZIQ,  # cascaded: voltage and current PI integrators (dq)
     N_STATE,
-) = range(8)
+) = range(12)
 
 # Algebraic values B[m, :]
 (
     P, Q, V, ALPHA, VSET, THSET, FREQ_PU, I_PU, COS_T, SIN_T, ON,
+    VD, VQ, ID, IQ,  # cascaded: terminal voltage, bridge current in the control's dq frame (rating pu)
+    IOD, IOQ,  # cascaded: output current (bridge minus capacitor), dq
+    IRD, IRQ, LIMITED,  # cascaded: current reference after the limiter; 1 while it limits
     N_ALG,
-) = range(12)
+) = range(21)
+
+INNER_DIRECT = 0
+INNER_CASCADED = 1
 
 CONTROL_DYNAMIC_VSG = 0
 CONTROL_VSM = 1

@@ -9,8 +9,10 @@ system base: X_sys = X S_base/S_r, B_sys = B S_r/S_base.
 
 Initialisation from the steady state of the discretised network: with the bridge
 EMF phasor E the network was solved with, the unit's output current I (bridge
-current) and bus voltage V from that solution: θ = angle(E), ξ = |E|,
-V_ref = V_f = |V|, P_ref = P_f = Re(V I*)/S_r, ω = γ = 0 — every derivative zero.
+current) and bus voltage V from that solution: θ = angle(E), ξ = |E| (inner control
+``direct``; ``cascaded``: θ = angle(V), ξ = |V|, its loops' integrators from the same
+solution), V_ref = V_f = |V|, P_ref = P_f = Re(V I*)/S_r, ω = γ = 0 — every
+derivative zero.
 """
 
 from __future__ import annotations
@@ -28,6 +30,8 @@ from zigrid_cli.inverters import layout as L
 from zigrid_cli.inverters.controls.droop import DroopParams
 from zigrid_cli.inverters.controls.dynamic_vsg import DynamicVsgParams
 from zigrid_cli.inverters.controls.vsm import VsmParams
+from zigrid_cli.inverters.inner import INNER
+from zigrid_cli.inverters.inner.cascaded import CascadedParams
 from zigrid_cli.inverters.kernel import Inverters
 from zigrid_cli.network.builder import PHASES, NetworkBuilder
 
@@ -52,8 +56,9 @@ class IbrParams(BaseModel):
     c_i: float = Field(default=20.0, ge=0, description="voltage PI: integral gain, 1/s")
     k_q: float = Field(default=0.0, ge=0, description="Q-V droop, pu voltage per pu reactive power (0: none)")
     inner: Literal["direct", "cascaded"] = Field(
-        default="direct", description="inner control: 'direct' (the paper's: V_set and θ_set to the modulator); "
-                                      "'cascaded' (dq loops with a current limit) is not available yet")
+        default="direct", description="inner control: 'direct' (the paper's: V_set and θ_set to the modulator) "
+                                      "or 'cascaded' (dq voltage and current loops, current limit)")
+    cascaded: CascadedParams = Field(default_factory=CascadedParams)
     control: ControlParams = Field(default_factory=DynamicVsgParams)
 
     @model_validator(mode="after")
@@ -72,6 +77,7 @@ class IbrUnit:
     nodes: tuple[int, int, int]
     emf: complex
     sr: float  # rating / system base
+    caps: tuple[int, ...] = ()  # the filter capacitor's branches (phases a, b, c), if any
 
     @staticmethod
     def build(nb: NetworkBuilder, name: str, bus: int, params: IbrParams, s_base_mva: float, v: complex, s: complex) -> "IbrUnit":
@@ -85,14 +91,14 @@ class IbrUnit:
         i_out = (s / v).conjugate()
         emf = v + complex(r, x) * (i_out + 1j * b * v)  # the bridge also feeds the filter capacitor
         a = cmath.exp(-2j * math.pi / 3)
-        ks = []
+        ks, caps = [], []
         for p, ph in enumerate(PHASES):
             if b > 0:
-                nb.capacitor(nodes[p], -1, b / wb, name=f"{name}.cf.{ph}", group=name)
+                caps.append(nb.capacitor(nodes[p], -1, b / wb, name=f"{name}.cf.{ph}", group=name))
             k = nb.series_rl(nodes[p], -1, r, x / wb, name=f"{name}.{ph}", group=name, emf=emf * a**p, driven=True)
             nb.make_switch(k, True, f"UNIT {name}")
             ks.append(k)
-        return IbrUnit(name, bus, params, tuple(ks), nodes, emf, sr)  # type: ignore[arg-type]
+        return IbrUnit(name, bus, params, tuple(ks), nodes, emf, sr, tuple(caps))  # type: ignore[arg-type]
 
 
 def pack_inverters(units: list[IbrUnit], comp_of: np.ndarray, s_base_mva: float, dt: float) -> Inverters:
@@ -106,8 +112,11 @@ def pack_inverters(units: list[IbrUnit], comp_of: np.ndarray, s_base_mva: float,
         Q[m, L.PMIN] = p.p_min_mw / p.p_max_mw
         Q[m, L.CP], Q[m, L.CI], Q[m, L.TAU_M] = p.c_p, p.c_i, p.tau_m_s
         Q[m, L.KQ] = p.k_q
-        if p.inner != "direct":
-            raise SimulationError(f"unit {u.name}: inner control {p.inner!r} is not available yet (use 'direct')")
+        Q[m, L.INNER] = INNER[p.inner]
+        cp = p.cascaded
+        Q[m, L.KPV], Q[m, L.KIV], Q[m, L.KPI], Q[m, L.KII] = cp.kp_v, cp.ki_v, cp.kp_i, cp.ki_i
+        Q[m, L.IMAX], Q[m, L.KAW], Q[m, L.KFF] = cp.i_max_pu, cp.k_aw, cp.k_ff
+        Q[m, L.XF], Q[m, L.BF] = p.filter.x_pu, p.filter.b_pu
     br = np.array([[comp_of[k] for k in u.branches] for u in units], dtype=np.int64).reshape(n, 3)
     node = np.array([list(u.nodes) for u in units], dtype=np.int64).reshape(n, 3)
     B = np.zeros((n, L.N_ALG))
@@ -116,15 +125,20 @@ def pack_inverters(units: list[IbrUnit], comp_of: np.ndarray, s_base_mva: float,
     return Inverters(Q, z(), z(), z(), z(), z(), B, br, node, np.array([dt]))
 
 
-def init_inverters(units: list[IbrUnit], iv: Inverters, i_out: list[complex], v: list[complex]) -> None:
+def init_inverters(units: list[IbrUnit], iv: Inverters, i_out: list[complex], v: list[complex],
+                   i_cap: list[complex]) -> None:
+    """``i_out``: bridge currents, ``v``: bus voltages, ``i_cap``: filter capacitor
+    currents (phase-a phasors of the discrete steady state, system base)."""
     for m, u in enumerate(units):
         Q, Y, B = iv.Q, iv.Y, iv.B
         s = v[m] * i_out[m].conjugate() / u.sr
         if not Q[m, L.PMIN] - 1e-9 <= s.real <= Q[m, L.PMAX] + 1e-9:
             raise SimulationError(f"unit {u.name}: the power flow asks {s.real * u.params.p_max_mw:.1f} MW, "
                                   f"outside its limits [{u.params.p_min_mw:g}, {u.params.p_max_mw:g}] MW")
-        Y[m, L.THETA] = cmath.phase(u.emf)  # direct inner control: the set point is the bridge EMF
-        Y[m, L.XI] = abs(u.emf)
+        cas = Q[m, L.INNER] == L.INNER_CASCADED
+        ref = v[m] if cas else u.emf  # the set point: the filter voltage (cascaded) or the bridge EMF (direct)
+        Y[m, L.THETA] = cmath.phase(ref)
+        Y[m, L.XI] = abs(ref)
         Y[m, L.VF] = abs(v[m])
         Y[m, L.PF] = s.real
         Y[m, L.QF] = s.imag
@@ -133,7 +147,18 @@ def init_inverters(units: list[IbrUnit], iv: Inverters, i_out: list[complex], v:
         Q[m, L.PREF] = s.real
         Q[m, L.QREF] = s.imag
         B[m, L.P], B[m, L.Q], B[m, L.V] = s.real, s.imag, abs(v[m])
-        B[m, L.VSET], B[m, L.THSET] = abs(u.emf), cmath.phase(u.emf)
+        B[m, L.VSET], B[m, L.THSET] = abs(ref), cmath.phase(ref)
+        if cas:
+            rot = cmath.exp(-1j * cmath.phase(ref))
+            vdq, idq, edq = v[m] * rot, i_out[m] * rot / u.sr, u.emf * rot
+            io = idq - i_cap[m] * rot / u.sr
+            B[m, L.VD], B[m, L.VQ], B[m, L.ID], B[m, L.IQ] = vdq.real, vdq.imag, idq.real, idq.imag
+            B[m, L.IOD], B[m, L.IOQ] = io.real, io.imag
+            B[m, L.IRD], B[m, L.IRQ] = idq.real, idq.imag
+            zi = edq - vdq - 1j * Q[m, L.XF] * idq  # what the feed-forward and decoupling miss (R_f i)
+            zv = idq - Q[m, L.KFF] * io - 1j * Q[m, L.BF] * vdq  # so that i* = i
+            Y[m, L.ZID], Y[m, L.ZIQ] = zi.real, zi.imag
+            Y[m, L.ZVD], Y[m, L.ZVQ] = zv.real, zv.imag
         B[m, L.FREQ_PU] = 1.0
         B[m, L.ALPHA] = Q[m, L.ALPHA_MIN] if Q[m, L.CONTROL] == L.CONTROL_DYNAMIC_VSG else 0.0
         B[m, L.I_PU] = abs(i_out[m]) / u.sr

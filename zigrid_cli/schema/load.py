@@ -118,8 +118,6 @@ def load_scenario(
         if choice.params:
             apply = _apply_ibr_params if choice.kind == "ibr" else _apply_params
             params[name] = apply(params[name], choice.params, lambda loc, m, n=name: fail(("units", n, "params") + loc, m))
-            if choice.kind == "ibr" and params[name].ibr.inner == "cascaded":
-                fail(("units", name, "params", "inner"), "the cascaded inner control is not available yet (use inner: direct)")
     for n in names:
         kinds.setdefault(n, "sg")
     if all(kinds[n] == "off" for n in names):
@@ -209,7 +207,7 @@ def _apply_ibr_params(base: UnitParams, overrides: dict[str, Any], fail) -> Unit
     """Inverter overrides: a field of the unit (p_max_mw, c_p, ...), of its filter or of
     its control law, by flat name or as a nested block."""
     ibr = base.ibr.model_dump()
-    blocks = {"filter": ibr["filter"], "control": ibr["control"]}
+    blocks = {"filter": ibr["filter"], "cascaded": ibr["cascaded"], "control": ibr["control"]}
     for key, value in overrides.items():
         if key in ibr and not isinstance(ibr[key], dict):
             ibr[key] = value

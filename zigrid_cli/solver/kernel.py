@@ -153,13 +153,17 @@ def _update(a, b, cls, f, t, wf, wt, g, e, i, u, h, v, rh):
 
 
 @jit
-def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec):
+def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec, casc):
     """Take up to ``n_steps`` steps of ``dt`` from time ``t0`` (step count ``k0``, for
     the output decimation).
 
     Returns ``(steps_taken, status, cda_left)``; status is STATUS_DONE,
     STATUS_SWITCH (a pole must open: refactorise, then call again) or
     STATUS_DIVERGED (a node voltage beyond ``vmax`` or not finite).
+
+    ``casc``: None, or the filter capacitors' branches of the inverters (n x 3) when
+    one runs the cascaded inner control (a direct argument, so that numba prunes
+    the cascaded code from the specialisation for None; see inverters/kernel.py).
     """
     f, t, wf, wt, g, a_tr, b_tr, a_be, b_be, e, i, u, h, cls = br
     eb, ec, es = emf
@@ -183,30 +187,30 @@ def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec
             tm = t0 + (s + 0.5) * dt
             _sources(tm, omega, eb, ec, es, e, f, t, wf, wt, g, rhs)
             units_predict(tm, hs, omega, P, X, F, FP, XP, W, A, ubr, hp, e, f, g, rhs)
-            inverters_predict(tm, hs, omega, IQ, IY, IF, IFP, IYP, IW, IB, ibr, ihp, e, f, g, rhs)
+            inverters_predict(tm, hs, omega, IQ, IY, IF, IFP, IYP, IW, IB, ibr, ihp, e, f, g, rhs, casc)
             _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf)
             _update(a_be, b_be, cls, f, t, wf, wt, g, e, i, u, h, v, rhs)
             units_correct(hs, omega, P, X, F, FP, XP, W, A, ubr, unode, hp, i, v)
-            inverters_correct(hs, omega, IQ, IY, IF, IFP, IYP, IW, IB, ibr, inode, ihp, i, v)
+            inverters_correct(hs, omega, IQ, IY, IF, IFP, IYP, IW, IB, ibr, inode, ihp, i, v, casc)
             cda -= 1
             _sources(t_end, omega, eb, ec, es, e, f, t, wf, wt, g, rhs)
             units_predict(t_end, hs, omega, P, X, F, FP, XP, W, A, ubr, hp, e, f, g, rhs)
-            inverters_predict(t_end, hs, omega, IQ, IY, IF, IFP, IYP, IW, IB, ibr, ihp, e, f, g, rhs)
+            inverters_predict(t_end, hs, omega, IQ, IY, IF, IFP, IYP, IW, IB, ibr, ihp, e, f, g, rhs, casc)
             _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf)
             if cda > 0:
                 _update(a_be, b_be, cls, f, t, wf, wt, g, e, i, u, h, v, rhs)
             else:
                 _update(a_tr, b_tr, cls, f, t, wf, wt, g, e, i, u, h, v, rhs)
             units_correct(hs, omega, P, X, F, FP, XP, W, A, ubr, unode, hp, i, v)
-            inverters_correct(hs, omega, IQ, IY, IF, IFP, IYP, IW, IB, ibr, inode, ihp, i, v)
+            inverters_correct(hs, omega, IQ, IY, IF, IFP, IYP, IW, IB, ibr, inode, ihp, i, v, casc)
         else:
             _sources(t_end, omega, eb, ec, es, e, f, t, wf, wt, g, rhs)
             units_predict(t_end, dt, omega, P, X, F, FP, XP, W, A, ubr, hp, e, f, g, rhs)
-            inverters_predict(t_end, dt, omega, IQ, IY, IF, IFP, IYP, IW, IB, ibr, ihp, e, f, g, rhs)
+            inverters_predict(t_end, dt, omega, IQ, IY, IF, IFP, IYP, IW, IB, ibr, ihp, e, f, g, rhs, casc)
             _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf)
             _update(a_tr, b_tr, cls, f, t, wf, wt, g, e, i, u, h, v, rhs)
             units_correct(dt, omega, P, X, F, FP, XP, W, A, ubr, unode, hp, i, v)
-            inverters_correct(dt, omega, IQ, IY, IF, IFP, IYP, IW, IB, ibr, inode, ihp, i, v)
+            inverters_correct(dt, omega, IQ, IY, IF, IFP, IYP, IW, IB, ibr, inode, ihp, i, v, casc)
 
         fired = False
         for p in range(sbr.size):

@@ -90,7 +90,10 @@ class Simulation:
         self._watch: list[tuple[tuple[str, ...], Callable[[], None]]] = []
         n = net.n_nodes
         idx = np.array([net.branch(b) for b in record_branches], dtype=np.int64)
-        self.plan = plan_merge(net, self._nominal(self.dt), set(idx.tolist()), ground=n)
+        # a cascaded inverter measures its filter capacitor's own current: keep it unmerged
+        cascaded = [u for u in self.inverters if u.params.inner == "cascaded"]
+        apart = set(idx.tolist()) | {k for u in cascaded for k in u.caps}
+        self.plan = plan_merge(net, self._nominal(self.dt), apart, ground=n)
         cmap = self.plan.comp_of
         coef = self._coef(self.dt)
         ccoef = self.plan.coefficients(coef)
@@ -110,6 +113,10 @@ class Simulation:
         self.sw = K.Switches(cmap[net.switch_branch], np.zeros(ns, np.int64), np.zeros(ns), np.zeros(ns, np.int64))
         self.un = pack_units(self.units, cmap, s_base_mva, self.dt)
         self.iv = pack_inverters(self.inverters, cmap, s_base_mva, self.dt)
+        self.casc = None  # None: numba compiles the time loop without the cascaded inner control
+        if cascaded:
+            self.casc = np.array([[cmap[k] for k in u.caps] if u.caps else [-1, -1, -1] for u in self.inverters],
+                                 dtype=np.int64).reshape(len(self.inverters), 3)
         self._unit_of_device = {f"UNIT {u.name}": m for m, u in enumerate(self.units)}
         self._ibr_of_device = {f"UNIT {u.name}": m for m, u in enumerate(self.inverters)}
         self.v = np.zeros(n + 1)  # the last entry is ground
@@ -122,7 +129,8 @@ class Simulation:
             self.v[:n] = ss.v.real
             init_units(self.units, self.un, [-ss.i[u.branches[0]] for u in self.units], [ss.v[u.nodes[0]] for u in self.units])
             init_inverters(self.inverters, self.iv, [-ss.i[u.branches[0]] for u in self.inverters],
-                           [ss.v[u.nodes[0]] for u in self.inverters])
+                           [ss.v[u.nodes[0]] for u in self.inverters],
+                           [complex(ss.i[u.caps[0]]) if u.caps else 0j for u in self.inverters])
         elif start == "zero":
             if self.units or self.inverters:
                 raise SimulationError("a de-energised start is for networks without units")
@@ -253,7 +261,7 @@ class Simulation:
             t0 = self.t_base + self.k * self.dt if h == self.dt else self.time
             done, status, self.cda = K.advance(
                 t0, self.k_total, min(left, BLOCK_STEPS), h, self.omega, self.cda, self.vmax,
-                self.br, self.emf, self.un, self.iv, self.sw, self.sol, self.rec,
+                self.br, self.emf, self.un, self.iv, self.sw, self.sol, self.rec, self.casc,
             )
             left -= done
             self.k_total += done

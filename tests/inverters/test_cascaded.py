@@ -1,0 +1,85 @@
+"""Cascaded inner control (``inverters/inner/cascaded.py``).
+
+- Its loops against their discrete-time linear model
+  (``zigrid_cli.analysis.inner_loops``, written separately from the kernel): for the
+  default gains the model's poles are all stable and a small disturbance dies out
+  in the EMT; for full output-current feed-forward with a weak voltage PI
+  (k_ff = 1, k_pv = 0.1) the model has a growing mode and the EMT grows too, at a
+  rate of the same order. System: test_smib_small_signal.py's one inverter against
+  a stiff bus (the model lumps its transformer, line and source; it has no loads).
+- Issue 5: during the 300 ms fault on line 5-7 with three inverters the unit
+  current never exceeds I_max by more than 5 %, and the grid survives.
+"""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import pytest
+
+from tests.inverters.test_smib_small_signal import GRID, XINF
+from zigrid_cli.analysis.inner_loops import poles, worst_pole
+from zigrid_cli.grid.units import SourceParams, UnitParams
+from zigrid_cli.inverters import layout as L
+from zigrid_cli.inverters.inner.cascaded import CascadedParams
+from zigrid_cli.inverters.unit import IbrParams
+from zigrid_cli.solver.events import FaultEvent, LoadStepEvent
+from zigrid_cli.solver.study import run_study
+
+UNSTABLE = dict(kp_v=0.1, ki_v=10.0, k_ff=1.0)
+
+
+def gains(c: CascadedParams) -> dict:
+    return dict(kp_v=c.kp_v, ki_v=c.ki_v, kp_i=c.kp_i, ki_i=c.ki_i, k_ff=c.k_ff)
+
+
+def emt_envelope(c: CascadedParams, step_pu: float, from_end: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Peak |Δi_d| over successive 20 ms windows after a load step at 0.05 s, Δ from the
+    value at the end (a settling run) or at the start (a growing one)."""
+    ib = IbrParams(p_max_mw=100.0, q_max_mvar=100.0, inner="cascaded", cascaded=c)
+    params = {"G1": UnitParams(rating_mva=100.0, source=SourceParams(x_pu=0.1), ibr=ib),
+              "INF": UnitParams(rating_mva=1e4, source=SourceParams(x_pu=XINF))}
+    r = run_study(GRID, params, {"G1": "ibr", "INF": "source"}, [LoadStepEvent(0.05, 2, step_pu, 0.0, "s")],
+                  t_end=0.6, dt=50e-6, output_dt=50e-6)
+    t, idd = r.sim.t(), r.sim.inverter_alg("G1", L.ID)
+    dev = np.abs(idd - (idd[-1] if from_end else idd[0]))
+    mids = np.arange(0.06, 0.59, 0.02)
+    return mids, np.array([dev[(t >= a - 0.01) & (t < a + 0.01)].max() for a in mids])
+
+
+def test_default_gains_are_stable_in_the_model_and_the_emt():
+    c = CascadedParams()
+    assert worst_pole(**gains(c)).real < -2.0
+    mids, env = emt_envelope(c, 0.02, True)  # 2 MW
+    late = env[mids > 0.5]
+    assert late.max() < 0.05 * env[:5].max()
+
+
+def test_an_unstable_setting_grows_in_both():
+    c = CascadedParams(**UNSTABLE)
+    p = poles(**gains(c))
+    rate = p.real.max()
+    assert rate > 10.0
+    mids, env = emt_envelope(c, 1e-6, False)  # 100 W: small, so that it stays linear for a while
+    big = np.flatnonzero(env > 0.1)
+    n = big[0] if big.size else env.size  # the linear part, before the limiter and the outer loops take over
+    assert n >= 5, env
+    slope = np.polyfit(mids[:n], np.log(env[:n]), 1)[0]  # measured 49 /s against the model's 41 /s
+    assert 0.5 * rate < slope < 2.0 * rate, (slope, rate)
+
+
+def test_current_within_limit_during_300ms_fault(ieee9, ieee9_params):
+    params = copy.deepcopy(ieee9_params)
+    for n in ("G1", "G2", "G3"):
+        params[n].ibr.inner = "cascaded"
+    ev = [FaultEvent(at=1.0, duration=0.3, r_pu=0.01 / 529.0, line="5-7", location=0.5, reclose_after=0.5)]
+    r = run_study(ieee9, params, {"G1": "ibr", "G2": "ibr", "G3": "ibr"}, ev, t_end=4.0, dt=50e-6, output_dt=1e-4)
+    t = r.sim.t()
+    for n in ("G1", "G2", "G3"):
+        i = r.sim.inverter_alg(n, L.I_PU)
+        i_max = params[n].ibr.cascaded.i_max_pu
+        assert np.abs(i[t < 1.0] - i[0]).max() < 1e-6  # steady before the fault
+        assert i[(t > 1.0) & (t < 1.3)].max() > i_max  # the fault does push it to the limit ...
+        assert i.max() <= 1.05 * i_max, (n, i.max())  # ... which holds (measured: 1.03 I_max at most)
+    assert r.verdict.survived, r.verdict.reason

@@ -1,0 +1,91 @@
+"""Cascaded dq voltage and current control with a current limit (DESIGN.md sec. 3).
+
+Frame: d axis at φ = ω_b t + θ_set (the outer law's angle), so the filter-voltage
+reference is ``v* = V_set + j0``. Per unit on the unit's rating; ``v`` the filter
+(terminal) voltage, ``i`` the bridge current, ``i_o`` the output current (bridge
+minus filter capacitor, as an output-current sensor measures it), ``b_f``, ``x_f``
+the filter susceptance and reactance at rated frequency::
+
+    i*_u    = k_ff i_o + j b_f v* + k_pv (v* − v) + ζ_v      (feed-forward + PI)
+    i*      = i*_u · min(1, I_max / |i*_u|)                  (limit on the magnitude)
+    dζ_v/dt = k_iv (v* − v) + k_aw (i* − i*_u)               (back-calculation anti-windup)
+    e       = v + j x_f i + k_pi (i* − i) + ζ_i              (bridge voltage: feed-forward,
+    dζ_i/dt = k_ii (i* − i)                                   decoupling, PI)
+
+While the current is limited the outer voltage PI holds its integral (ξ).
+The measured v, i, i_o are those of the last solved step, a one-step delay as a
+sampled controller has.
+
+Gains (defaults) and why: current loop ≈ k_pi ω_b/x_f = 4000 rad/s; voltage loop
+k_pv = 1, k_iv = 20 /s; output-current feed-forward k_ff = 0.9. A discrete-time
+linear model of these loops with the filter, a grid impedance and the one-step
+delay (``zigrid_cli/analysis/inner_loops.py``) puts the slowest pole near −8 /s
+for grid reactances 0.5–4 times the test system's; full feed-forward (k_ff = 1)
+with k_pv = 0.1 has a pole at +41 /s (13.5 Hz), which the EMT shows as well.
+"""
+
+from __future__ import annotations
+
+import math
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from zigrid_cli._numba import jit_inline
+from zigrid_cli.inverters import layout as L
+
+
+class CascadedParams(BaseModel):
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    kp_v: float = Field(default=1.0, ge=0, description="voltage PI, pu current per pu voltage")
+    ki_v: float = Field(default=20.0, ge=0, description="voltage PI, 1/s")
+    kp_i: float = Field(default=1.06, ge=0, description="current PI, pu voltage per pu current")
+    ki_i: float = Field(default=20.0, ge=0, description="current PI, 1/s")
+    i_max_pu: float = Field(default=1.2, gt=0, description="current limit, pu of the rating")
+    k_aw: float = Field(default=200.0, ge=0, description="anti-windup back-calculation gain, 1/s")
+    k_ff: float = Field(default=0.9, ge=0, le=1, description="output-current feed-forward gain")
+
+
+@jit_inline
+def current_reference(Q, m, Y, B, vset):
+    """(i*_d, i*_q, i*_ud, i*_uq): the limited and the unlimited current reference."""
+    ed, eq = vset - B[m, L.VD], -B[m, L.VQ]
+    kf = Q[m, L.KFF]
+    ud = kf * B[m, L.IOD] + Q[m, L.KPV] * ed + Y[m, L.ZVD]
+    uq = kf * B[m, L.IOQ] + Q[m, L.BF] * vset + Q[m, L.KPV] * eq + Y[m, L.ZVQ]
+    mag = math.sqrt(ud * ud + uq * uq)
+    k = 1.0
+    if mag > Q[m, L.IMAX]:
+        k = Q[m, L.IMAX] / mag
+    return k * ud, k * uq, ud, uq
+
+
+@jit_inline
+def bridge_voltage(Q, m, Y, B, vset):
+    """Bridge voltage (d, q), pu; also records the limited reference."""
+    ird, irq, ud, uq = current_reference(Q, m, Y, B, vset)
+    B[m, L.IRD], B[m, L.IRQ] = ird, irq
+    B[m, L.LIMITED] = 1.0 if ird != ud or irq != uq else 0.0
+    x = Q[m, L.XF]
+    idd, iq = B[m, L.ID], B[m, L.IQ]
+    ed = B[m, L.VD] - x * iq + Q[m, L.KPI] * (ird - idd) + Y[m, L.ZID]
+    eq = B[m, L.VQ] + x * idd + Q[m, L.KPI] * (irq - iq) + Y[m, L.ZIQ]
+    return ed, eq
+
+
+@jit_inline
+def derivs(Q, m, Y, B, vset, out):
+    ird, irq, ud, uq = current_reference(Q, m, Y, B, vset)
+    out[m, L.ZVD] = Q[m, L.KIV] * (vset - B[m, L.VD]) + Q[m, L.KAW] * (ird - ud)
+    out[m, L.ZVQ] = Q[m, L.KIV] * (-B[m, L.VQ]) + Q[m, L.KAW] * (irq - uq)
+    out[m, L.ZID] = Q[m, L.KII] * (ird - B[m, L.ID])
+    out[m, L.ZIQ] = Q[m, L.KII] * (irq - B[m, L.IQ])
+
+
+@jit_inline
+def measure(m, B, vr, vi, ir, ii, cr, ci):
+    """Terminal voltage, bridge and capacitor currents (αβ, rating pu) into this step's frame."""
+    c, s = B[m, L.COS_T], B[m, L.SIN_T]  # the frame of this step (set by the predictor)
+    B[m, L.VD], B[m, L.VQ] = vr * c + vi * s, vi * c - vr * s
+    B[m, L.ID], B[m, L.IQ] = ir * c + ii * s, ii * c - ir * s
+    B[m, L.IOD] = B[m, L.ID] - (cr * c + ci * s)
+    B[m, L.IOQ] = B[m, L.IQ] - (ci * c - cr * s)
