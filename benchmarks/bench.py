@@ -60,7 +60,7 @@ def ieee9_sources_case(dt: float, t_sim: float):
     return Simulation(net, dt, t_max=t_sim, record_every=max(1, int(round(1e-3 / dt))))
 
 
-def ieee9_ibr_case(dt: float, t_sim: float):
+def ieee9_ibr_case(dt: float, t_sim: float, inner: str = "direct"):
     from zigrid_cli.grid import load_grid
     from zigrid_cli.grid.units import load_unit_params
     from zigrid_cli.powerflow import solve_power_flow
@@ -69,7 +69,10 @@ def ieee9_ibr_case(dt: float, t_sim: float):
 
     g = load_grid("ieee9")
     pf = solve_power_flow(g)
-    st = build_study_network(g, pf, load_unit_params(g), {"G1": "ibr", "G2": "ibr", "G3": "ibr"})
+    params = load_unit_params(g)
+    for n in ("G1", "G2", "G3"):
+        params[n].ibr.inner = inner
+    st = build_study_network(g, pf, params, {"G1": "ibr", "G2": "ibr", "G3": "ibr"})
     return Simulation(st.net, dt, t_max=t_sim, record_every=max(1, int(round(1e-3 / dt))),
                       inverters=st.inverters)
 
@@ -199,6 +202,10 @@ def main() -> None:
         "ieee9_3ibr": {
             "description": "IEEE 9-bus, 3 grid-forming inverters (averaged, dynamic_vsg, direct inner control), no event",
             "dt_20us": timed_run(20e-6, case=ieee9_ibr_case),
+        },
+        "ieee9_3ibr_cascaded": {
+            "description": "the same with the cascaded inner control (dq voltage and current loops, current limit)",
+            "dt_20us": timed_run(20e-6, case=lambda dt, t: ieee9_ibr_case(dt, t, "cascaded")),
         },
         "calibration_ns": calibration_ns(),
         "cli_run_1s_sg_wall_s": cli_run_overhead_s(),
