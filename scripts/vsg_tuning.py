@@ -120,8 +120,8 @@ c_ω = {d.c_omega} pu/pu, τ_γ = {d.tau_gamma} s; voltage PI c_P = 0.2, c_I = 2
    limit event below it peaks at {a_peak:.4f} ({100 * a_peak / d.alpha_max:.0f} % of α_max): the inertia
    and damping do not sweep the whole range there.
 6. **c_P = 0.2**: with c_P = 0.5 a 1.4 kHz oscillation grows in the 3-IBR 9-bus
-   EMT system, with Δt = 50 and 20 µs alike; with c_P ≤ 0.2 it does not. Its
-   mechanism is not analysed (the loop gain of the filtered voltage at 1.4 kHz is
+   EMT system, with Δt = 50 and 20 µs alike; with c_P ≤ 0.2 it does not
+   (`tests/inverters/test_voltage_pi.py`). Its mechanism is not analysed (the loop gain of the filtered voltage at 1.4 kHz is
    small, so the measurement path alone does not explain it); the phasor model
    below cannot have it.
 7. On a bus that stays at 60 Hz there is no attracting point on P_max: the
