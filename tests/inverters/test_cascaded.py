@@ -7,8 +7,16 @@
   (k_ff = 1, k_pv = 0.1) the model has a growing mode and the EMT grows too, at a
   rate of the same order. System: test_smib_small_signal.py's one inverter against
   a stiff bus (the model lumps its transformer, line and source; it has no loads).
-- Issue 5: during the 300 ms fault on line 5-7 with three inverters the unit
-  current never exceeds I_max by more than 5 %, and the grid survives.
+- Issue 5: during the 300 ms three-phase-to-ground fault on line 5-7 with three
+  inverters no phase current of a unit's bridge exceeds I_max by more than 5 %
+  (checked at every step), the grid survives, and the outer voltage PI does not
+  wind up: after clearing ξ stays within 0.1 pu of its pre-fault value and the
+  terminal voltage under 1.1 pu (without the hold after the limit releases, ξ
+  reaches 1.32 and the voltage 1.14 pu).
+- A single-phase-to-ground fault: the bridge has no zero-sequence path (its EMFs
+  follow the terminal's zero-sequence voltage), but the dq loops regulate the
+  positive sequence only, so the negative-sequence current takes the phase
+  currents to 1.09 I_max: a strict xfail.
 """
 
 from __future__ import annotations
@@ -66,20 +74,36 @@ def test_an_unstable_setting_grows_in_both():
     n = big[0] if big.size else env.size  # the linear part, before the limiter and the outer loops take over
     assert n >= 5, env
     slope = np.polyfit(mids[:n], np.log(env[:n]), 1)[0]  # measured 49 /s against the model's 41 /s
-    assert 0.5 * rate < slope < 2.0 * rate, (slope, rate)
+    assert 0.75 * rate < slope < 1.5 * rate, (slope, rate)
 
 
-def test_current_within_limit_during_300ms_fault(ieee9, ieee9_params):
+def fault_run(ieee9, ieee9_params, phases):
     params = copy.deepcopy(ieee9_params)
     for n in ("G1", "G2", "G3"):
         params[n].ibr.inner = "cascaded"
-    ev = [FaultEvent(at=1.0, duration=0.3, r_pu=0.01 / 529.0, line="5-7", location=0.5, reclose_after=0.5)]
-    r = run_study(ieee9, params, {"G1": "ibr", "G2": "ibr", "G3": "ibr"}, ev, t_end=4.0, dt=50e-6, output_dt=1e-4)
+    ev = [FaultEvent(at=1.0, duration=0.3, r_pu=0.01 / 529.0, line="5-7", location=0.5, phases=phases, reclose_after=0.5)]
+    r = run_study(ieee9, params, {"G1": "ibr", "G2": "ibr", "G3": "ibr"}, ev, t_end=4.0, dt=50e-6, output_dt=50e-6)
+    return params, r
+
+
+def test_current_within_limit_during_300ms_fault(ieee9, ieee9_params):
+    params, r = fault_run(ieee9, ieee9_params, "abcg")
     t = r.sim.t()
     for n in ("G1", "G2", "G3"):
-        i = r.sim.inverter_alg(n, L.I_PU)
+        i = r.sim.inverter_alg(n, L.I_PU)  # |i_αβ|
+        iph = r.sim.inverter_alg(n, L.I_PH)  # the largest phase current, every step
         i_max = params[n].ibr.cascaded.i_max_pu
         assert np.abs(i[t < 1.0] - i[0]).max() < 1e-6  # steady before the fault
         assert i[(t > 1.0) & (t < 1.3)].max() > i_max  # the fault does push it to the limit ...
-        assert i.max() <= 1.05 * i_max, (n, i.max())  # ... which holds (measured: 1.03 I_max at most)
+        assert iph.max() <= 1.05 * i_max, (n, iph.max())  # ... which holds (measured: 1.005 I_max at most)
+        xi, vf = r.sim.inverter_state(n, L.XI), r.sim.inverter_state(n, L.VF)
+        assert xi.max() - xi[0] < 0.1, (n, xi.max())  # no windup of the outer voltage PI (1.085 at most)
+        assert vf[t > 1.3].max() < 1.1, (n, vf[t > 1.3].max())  # 1.07 at most
     assert r.verdict.survived, r.verdict.reason
+
+
+@pytest.mark.xfail(strict=True, reason="the dq loops do not regulate the negative sequence: phase currents reach 1.09 I_max")
+def test_current_within_limit_single_phase_fault(ieee9, ieee9_params):
+    params, r = fault_run(ieee9, ieee9_params, "ag")
+    for n in ("G1", "G2", "G3"):
+        assert r.sim.inverter_alg(n, L.I_PH).max() <= 1.05 * params[n].ibr.cascaded.i_max_pu

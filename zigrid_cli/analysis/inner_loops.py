@@ -15,6 +15,13 @@ in the control's dq frame (rotating at ω_b), deviations from a steady state:
 
 (the limiter is inactive for small deviations). ``poles`` returns the continuous
 equivalents log(z)/h of the eigenvalues z of the one-step map.
+
+Left out, compared with the EMT: the line charging (a second LC resonance near
+800 Hz in the test system), loads, the outer loops, and the exact delay: here e
+is held over the step after the one it was computed in (about 1.5 steps), the
+kernel's trapezoidal network sees about 1. A model with the kernel's structure,
+written for the review of this module, put the poles within 0.2 % (default gains)
+and 5 % (the unstable setting of the tests) of these.
 """
 
 from __future__ import annotations
@@ -32,6 +39,8 @@ def _c(z: complex) -> np.ndarray:
 
 def poles(*, r: float = 0.005, x: float = 0.10, b: float = 0.05, r_g: float = 0.01, x_g: float = 0.1485,
           kp_v: float, ki_v: float, kp_i: float, ki_i: float, k_ff: float, h: float = 50e-6) -> np.ndarray:
+    if not (b > 0 and x > 0 and x_g > 0):
+        raise ValueError("the model needs a filter capacitor and inductor and a grid reactance (b, x, x_g > 0)")
     L, C, Lg = x / WB, b / WB, x_g / WB
     w = 1j * WB
     I2 = np.eye(2)

@@ -8,8 +8,14 @@ voltage is the outer control's set point,
 
     e_k(t) = V_set cos(w_b t + θ_set − 2π k/3)
 
-Measurements at the filter terminal (the unit's bus), from the bridge current and
-the bus voltage (amplitude-invariant space vectors), filtered with τ_m::
+The two-level bridge of a three-wire converter has no zero-sequence path: its
+phase branches here go to ground, so each phase EMF also carries the terminal's
+zero-sequence voltage of the step before (a floating neutral, one step late),
+which keeps the zero-sequence current near zero in unbalanced ground faults.
+
+Measurements at the filter terminal (the unit's bus), from the bridge current (so
+P and Q include the filter capacitor's) and the bus voltage (amplitude-invariant
+space vectors), filtered with τ_m::
 
     P = Re(v i*) / S_r,  Q = Im(v i*) / S_r,  V = |v|;   τ_m dx_f/dt = x − x_f
 
@@ -66,8 +72,10 @@ def _derivs(Q, m, Y, wb, out, B, casc):
     if casc is not None:
         if Q[m, L.INNER] == L.INNER_CASCADED:
             cascaded.derivs(Q, m, Y, B, vset, out)
-            if B[m, L.LIMITED] != 0.0:
-                out[m, L.XI] = 0.0  # conditional integration: the outer PI holds while the current is limited
+            if B[m, L.LIMITED] != 0.0 or B[m, L.HOLD] > 0.0:
+                # conditional integration: the outer PI holds while the current is limited and for
+                # T_hold after, while the voltage loop's integrator unwinds (else ξ winds up then)
+                out[m, L.XI] = 0.0
     c = Q[m, L.CONTROL]
     if c == L.CONTROL_DYNAMIC_VSG:
         return dynamic_vsg.derivs(Q, m, Y, wb, out, B)
@@ -99,7 +107,7 @@ def inverters_predict(t_new, h, wb, Q, Y, F, FP, YP, W, B, ibr, hp, e, f, g, rhs
             if Q[m, L.INNER] == L.INNER_CASCADED:
                 ed, eq = cascaded.bridge_voltage(Q, m, YP, B, vset)
                 er, ei = ed * c - eq * s_, ed * s_ + eq * c
-        set_emf_abc(er, ei, ibr[m, 0], ibr[m, 1], ibr[m, 2], e, f, g, rhs)
+        set_emf_abc(er, ei, ibr[m, 0], ibr[m, 1], ibr[m, 2], e, f, g, rhs, B[m, L.V0])
 
 
 @jit_inline
@@ -108,7 +116,7 @@ def inverters_correct(h, wb, Q, Y, F, FP, YP, W, B, ibr, inode, hp, i, v, casc):
     for m in range(Q.shape[0]):
         if B[m, L.ON] == 0.0:
             continue
-        # output current: minus the bridge branch current (bus -> ground)
+        # the bridge current into the bus: minus the bridge branch's (bus -> ground)
         isr, isi = alpha_beta(-i[ibr[m, 0]], -i[ibr[m, 1]], -i[ibr[m, 2]])
         vsr, vsi = alpha_beta(v[inode[m, 0]], v[inode[m, 1]], v[inode[m, 2]])
         sr = Q[m, L.SR]
@@ -116,12 +124,16 @@ def inverters_correct(h, wb, Q, Y, F, FP, YP, W, B, ibr, inode, hp, i, v, casc):
         B[m, L.Q] = (vsi * isr - vsr * isi) / sr
         B[m, L.V] = np.sqrt(vsr * vsr + vsi * vsi)
         B[m, L.I_PU] = np.sqrt(isr * isr + isi * isi) / sr
+        ia, ib_, ic = i[ibr[m, 0]], i[ibr[m, 1]], i[ibr[m, 2]]
+        B[m, L.I_PH] = max(abs(ia), abs(ib_), abs(ic)) / sr
+        B[m, L.V0] = (v[inode[m, 0]] + v[inode[m, 1]] + v[inode[m, 2]]) / 3.0
         if casc is not None:
             if Q[m, L.INNER] == L.INNER_CASCADED:
                 cr, ci = 0.0, 0.0
                 if casc[m, 0] >= 0:
                     cr, ci = alpha_beta(i[casc[m, 0]], i[casc[m, 1]], i[casc[m, 2]])
                 cascaded.measure(m, B, vsr, vsi, isr / sr, isi / sr, cr / sr, ci / sr)
+                B[m, L.HOLD] = Q[m, L.THOLD] if B[m, L.LIMITED] != 0.0 else max(0.0, B[m, L.HOLD] - h)
         _derivs(Q, m, YP, wb, W, B, casc)
         for s in range(Y.shape[1]):
             Y[m, s] += 0.5 * h * (F[m, s] + W[m, s])

@@ -21,10 +21,10 @@ from __future__ import annotations
     PREF, VREF,
     KQ, QREF,  # Q-V droop: V_ref,eff = V_ref - k_q (Q_f - Q_ref)
     INNER,  # INNER_* code
-    KPV, KIV, KPI, KII, IMAX, KAW, KFF,  # cascaded inner control
+    KPV, KIV, KPI, KII, IMAX, KAW, KFF, THOLD,  # cascaded inner control
     XF, BF,  # filter reactance and capacitor susceptance, pu on the rating
     N_PAR,
-) = range(33)
+) = range(34)
 
 # States Y[m, :]
 (
@@ -39,8 +39,11 @@ from __future__ import annotations
     VD, VQ, ID, IQ,  # cascaded: terminal voltage, bridge current in the control's dq frame (rating pu)
     IOD, IOQ,  # cascaded: output current (bridge minus capacitor), dq
     IRD, IRQ, LIMITED,  # cascaded: current reference after the limiter; 1 while it limits
+    HOLD,  # cascaded: time left (s) for which the outer voltage PI still holds after the limit released
+    V0,  # zero-sequence terminal voltage of the last step (the bridge follows it: no zero-sequence path)
+    I_PH,  # largest instantaneous phase current of the bridge, pu of the rating's amplitude
     N_ALG,
-) = range(21)
+) = range(24)
 
 INNER_DIRECT = 0
 INNER_CASCADED = 1

@@ -115,7 +115,7 @@ def pack_inverters(units: list[IbrUnit], comp_of: np.ndarray, s_base_mva: float,
         Q[m, L.INNER] = INNER[p.inner]
         cp = p.cascaded
         Q[m, L.KPV], Q[m, L.KIV], Q[m, L.KPI], Q[m, L.KII] = cp.kp_v, cp.ki_v, cp.kp_i, cp.ki_i
-        Q[m, L.IMAX], Q[m, L.KAW], Q[m, L.KFF] = cp.i_max_pu, cp.k_aw, cp.k_ff
+        Q[m, L.IMAX], Q[m, L.KAW], Q[m, L.KFF], Q[m, L.THOLD] = cp.i_max_pu, cp.k_aw, cp.k_ff, cp.hold_s
         Q[m, L.XF], Q[m, L.BF] = p.filter.x_pu, p.filter.b_pu
     br = np.array([[comp_of[k] for k in u.branches] for u in units], dtype=np.int64).reshape(n, 3)
     node = np.array([list(u.nodes) for u in units], dtype=np.int64).reshape(n, 3)
@@ -148,7 +148,11 @@ def init_inverters(units: list[IbrUnit], iv: Inverters, i_out: list[complex], v:
         Q[m, L.QREF] = s.imag
         B[m, L.P], B[m, L.Q], B[m, L.V] = s.real, s.imag, abs(v[m])
         B[m, L.VSET], B[m, L.THSET] = abs(ref), cmath.phase(ref)
+        B[m, L.I_PH] = abs(i_out[m]) / u.sr  # the peak over a cycle (the instantaneous max varies by 13 %)
         if cas:
+            if abs(i_out[m]) / u.sr > Q[m, L.IMAX]:
+                raise SimulationError(f"unit {u.name}: the power flow asks {abs(i_out[m]) / u.sr:.2f} pu of current, "
+                                      f"above its limit I_max = {Q[m, L.IMAX]:g} pu")
             rot = cmath.exp(-1j * cmath.phase(ref))
             vdq, idq, edq = v[m] * rot, i_out[m] * rot / u.sr, u.emf * rot
             io = idq - i_cap[m] * rot / u.sr

@@ -21,12 +21,12 @@ def alpha_beta(xa, xb, xc):
 
 
 @jit_inline
-def set_emf_abc(xr, xi, k0, k1, k2, e, f, g, rhs):
-    """Write the phase EMFs of the space vector ``xr + j xi`` (zero sequence zero)
-    into branches k0, k1, k2 (shunts to ground) and add their injections g e."""
-    e[k0] = xr
-    e[k1] = -0.5 * xr + SQ3_2 * xi
-    e[k2] = -0.5 * xr - SQ3_2 * xi
+def set_emf_abc(xr, xi, k0, k1, k2, e, f, g, rhs, x0=0.0):
+    """Write the phase EMFs of the space vector ``xr + j xi`` plus a zero-sequence
+    part ``x0`` into branches k0, k1, k2 (shunts to ground) and add their injections g e."""
+    e[k0] = xr + x0
+    e[k1] = -0.5 * xr + SQ3_2 * xi + x0
+    e[k2] = -0.5 * xr - SQ3_2 * xi + x0
     rhs[f[k0]] += g[k0] * e[k0]
     rhs[f[k1]] += g[k1] * e[k1]
     rhs[f[k2]] += g[k2] * e[k2]

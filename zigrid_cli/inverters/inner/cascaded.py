@@ -12,7 +12,9 @@ the filter susceptance and reactance at rated frequency::
     e       = v + j x_f i + k_pi (i* − i) + ζ_i              (bridge voltage: feed-forward,
     dζ_i/dt = k_ii (i* − i)                                   decoupling, PI)
 
-While the current is limited the outer voltage PI holds its integral (ξ).
+While the current is limited, and for T_hold (0.1 s) after, the outer voltage PI
+holds its integral ξ: the voltage loop's ζ_v takes that long to unwind after a
+fault, and ξ would wind up on the low voltage meanwhile.
 The measured v, i, i_o are those of the last solved step, a one-step delay as a
 sampled controller has.
 
@@ -43,6 +45,7 @@ class CascadedParams(BaseModel):
     i_max_pu: float = Field(default=1.2, gt=0, description="current limit, pu of the rating")
     k_aw: float = Field(default=200.0, ge=0, description="anti-windup back-calculation gain, 1/s")
     k_ff: float = Field(default=0.9, ge=0, le=1, description="output-current feed-forward gain")
+    hold_s: float = Field(default=0.1, ge=0, description="outer voltage PI held this long after the limit releases, s")
 
 
 @jit_inline
