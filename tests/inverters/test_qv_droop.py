@@ -12,7 +12,6 @@ passes in part. The check therefore uses averages over the last two cycles.
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
 from tests.inverters.test_smib_small_signal import GRID, XINF

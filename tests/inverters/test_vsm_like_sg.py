@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import copy
 
-import numpy as np
 
 from zigrid_cli.inverters.controls.vsm import VsmParams
 from zigrid_cli.solver.events import LoadStepEvent

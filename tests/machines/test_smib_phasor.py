@@ -15,7 +15,6 @@ agree to within 1 % of the swing (0.1 % measured).
 
 from __future__ import annotations
 
-import copy
 
 import numpy as np
 import pytest

@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 REF = json.loads((Path(__file__).parent / "reference" / "ieee9_pandapower.json").read_text())

@@ -45,7 +45,7 @@ from collections import namedtuple
 
 import numpy as np
 
-from zigrid_cli._numba import jit, jit_inline
+from zigrid_cli._numba import jit_inline
 from zigrid_cli.network.frames import alpha_beta, set_emf_abc
 from zigrid_cli.machines.layout import (
     CD, CQ, D, DELTA, ED1, EFD, EQ1, EXC_ON, GDT, GOV_ON, GPOWER, GT23, GVMAX, GVMIN, GX1, GX2, I2H, ID, IGR, IGT1,

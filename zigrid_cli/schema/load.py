@@ -79,7 +79,6 @@ def load_scenario(
     data = copy.deepcopy(data)
     sim = data.setdefault("simulation", {}) if isinstance(data.get("simulation", {}), dict) else data["simulation"]
     overrides = {"t_end": t_end, "dt": dt, "inverter_model": inverter_model}
-    file_t_end = sim.get("t_end") if isinstance(sim, dict) else None
     if isinstance(sim, dict):
         for k, v in overrides.items():
             if v is not None:
