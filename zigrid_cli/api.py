@@ -86,6 +86,8 @@ def run_scenario(rs: ResolvedScenario, out_dir: Path, *, quiet: bool = True, plo
             f_i, _ = coi(sim, rs.grid, members)
             sl = slice(0, sim.n_rows, every_out // rec_every if sim_cfg.waveforms else 1)
             metrics["islands"].append({"units": names, **M.frequency_metrics(cols["time_s"], f_i[sl], t_first)})
+    for name, row in M.converter_metrics(sim, rs.grid.s_base_mva).items():
+        metrics["units"][name].update(row)
     metrics["run"] = {"wall_s": wall, "simulated_s": float(cols["time_s"][-1]), "dt_s": dt,
                       "real_time_factor": float(cols["time_s"][-1]) / wall if wall > 0 else None}
     metrics["warnings"] = rs.warnings

@@ -27,6 +27,12 @@ def _warn(msg: str) -> None:
     typer.echo(f"zigrid: warning: {msg}", err=True)
 
 
+def _model_option(value: str | None) -> str | None:
+    if value is not None and value not in ("averaged", "switching"):
+        raise InputError(f"unknown inverter model {value!r} (averaged or switching)", field="--inverter-model")
+    return value
+
+
 @app.command("run")
 def run(
     scenario: Path = typer.Argument(..., help="scenario YAML"),
@@ -44,7 +50,7 @@ def run(
     from zigrid_cli.api import run_scenario
     from zigrid_cli.schema.load import load_scenario
 
-    rs = load_scenario(scenario, t_end=t_end, dt=dt, inverter_model=inverter_model)
+    rs = load_scenario(scenario, t_end=t_end, dt=dt, inverter_model=_model_option(inverter_model))
     for w in rs.warnings:
         _warn(w)
     out_dir = out or Path("results") / rs.name
@@ -89,6 +95,7 @@ def sweep_cmd(
     workers: Optional[int] = typer.Option(None, "--workers", min=1, help="processes (default: all cores)"),
     scheduler: Optional[str] = typer.Option(None, "--scheduler", help="address of a Dask distributed scheduler"),
     force: bool = typer.Option(False, "--force", help="re-run finished cases"),
+    inverter_model: Optional[str] = typer.Option(None, "--inverter-model", help="averaged | switching (every case)"),
     quiet: bool = typer.Option(False, "--quiet", "-q"),
 ) -> None:
     """Run every combination of a sweep's variations; write summary.parquet.
@@ -101,7 +108,7 @@ def sweep_cmd(
     out_dir = out or Path("results") / sw.name
     t0 = time.perf_counter()
     log = (lambda m: None) if quiet else (lambda m: typer.echo(m, err=True))
-    rows = run_sweep(sweep, out_dir, workers, force, scheduler, log)
+    rows = run_sweep(sweep, out_dir, workers, force, scheduler, log, inverter_model=_model_option(inverter_model))
     ok = sum(r["status"] == "completed" for r in rows)
     typer.echo(f"{sw.name}: {len(rows)} cases, {ok} completed, {len(rows) - ok} not; "
                f"{time.perf_counter() - t0:.1f} s wall -> {out_dir / 'summary.parquet'}")

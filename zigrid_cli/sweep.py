@@ -66,7 +66,7 @@ def _row(name: str, labels: dict[str, str], status: str, wall: float, metrics: d
 
 
 def run_case(name: str, labels: dict[str, str], doc: dict, base_path: str, out_dir: str, force: bool,
-             sweep_path: str = "") -> dict[str, Any]:
+             sweep_path: str = "", inverter_model: str | None = None) -> dict[str, Any]:
     """One case, in a worker process: never raises, returns its summary row."""
     from zigrid_cli.api import run_scenario
     from zigrid_cli.schema.load import load_scenario
@@ -74,7 +74,7 @@ def run_case(name: str, labels: dict[str, str], doc: dict, base_path: str, out_d
     t0 = time.perf_counter()
     out = Path(out_dir) / name
     try:
-        rs = load_scenario(Path(base_path), data=doc, lines=LineMap({}))
+        rs = load_scenario(Path(base_path), data=doc, lines=LineMap({}), inverter_model=inverter_model)
         h = rs.resolved_dict()["hash"]
         done = out / "metrics.json"
         if not force and done.exists():
@@ -112,7 +112,8 @@ def write_summary(path: Path, rows: list[dict[str, Any]]) -> None:
     R.write_parquet(path, cols, {"zigrid.summary": "1"})
 
 
-def run_sweep(path: Path, out_dir: Path, workers: int | None, force: bool, scheduler: str | None, log) -> list[dict]:
+def run_sweep(path: Path, out_dir: Path, workers: int | None, force: bool, scheduler: str | None, log,
+              inverter_model: str | None = None) -> list[dict]:
     sw, all_cases, base_path, _ = load_sweep(path)
     out_dir.mkdir(parents=True, exist_ok=True)
     rows: dict[str, dict] = {}
@@ -124,7 +125,7 @@ def run_sweep(path: Path, out_dir: Path, workers: int | None, force: bool, sched
         tag = "skipped (done)" if row.get("skipped") else f"{row['status']} ({row['wall_s']:.1f} s)"
         log(f"[{len(rows)}/{len(order)}] {row['case']}: {tag}" + (f" - {row['error']}" if row["error"] else ""))
 
-    args = [(n, lab, doc, str(base_path), str(out_dir), force, str(path)) for n, lab, doc in all_cases]
+    args = [(n, lab, doc, str(base_path), str(out_dir), force, str(path), inverter_model) for n, lab, doc in all_cases]
     try:
         _dispatch(args, workers, scheduler, record)
     except KeyboardInterrupt:

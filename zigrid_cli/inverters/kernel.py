@@ -1,7 +1,15 @@
-"""Compiled per-step stages of the grid-forming inverter units (averaged model).
+"""Compiled per-step stages of the grid-forming inverter units.
 
-Network interface: per phase, the bridge voltage ``e = m V_dc/2`` (averaged: the
-modulator follows its reference exactly) behind the filter ``R_f + L_f`` from
+A unit is three stages in turn, each in its own module:
+
+- **control** (``controls/``, ``inner/``, the voltage PI below): from measurements
+  at the terminal to the bridge voltage the unit wants, a space vector;
+- **converter** (``converter/``): from that reference, held by the control's
+  sampler, to the bridge's phase EMFs over each network step (``averaged`` or
+  ``switching``) and the current the bridge draws from its DC side;
+- **DC link** (``dc_link.py``): ideal, or a capacitor fed by a limited source.
+
+Network interface: per phase, the bridge EMF behind the filter ``R_f + L_f`` from
 the unit's bus to ground, with the shunt filter capacitor at that bus (a plain
 branch of the network). Inner control ``direct`` (the paper's): the bridge
 voltage is the outer control's set point,
@@ -20,38 +28,69 @@ space vectors), filtered with τ_m::
     P = Re(v i*) / S_r,  Q = Im(v i*) / S_r,  V = |v|;   τ_m dx_f/dt = x − x_f
 
 Voltage control (PI, DESIGN.md): V_set = c_P (V_ref,eff − V_f) + ξ,  dξ/dt = c_I (V_ref,eff − V_f),
-with the optional Q-V droop V_ref,eff = V_ref − k_q (Q_f − Q_ref) (k_q = 0: none).
+with the optional Q-V droop V_ref,eff = V_ref − k_q (Q_f − Q_ref) (k_q = 0: none); ξ
+holds while the modulator clips and the error would push it further (anti-windup).
 
 Inner control ``cascaded`` (``inner/cascaded.py``): V_set ∠ θ_set is the reference of
 the filter voltage, and dq voltage and current loops with a current limit give the
-bridge voltage. Its code is behind ``casc is not None``: ``casc`` (the filter
-capacitors' computational branches, n x 3, for the output-current measurement) is
-None when no unit is cascaded, and numba then compiles the stages without it (a
-separate specialisation: with the code present the whole time loop ran 1.7 times
-slower, with or without inverters).
+bridge voltage.
+
+Control timing (``control_sampling``):
+
+- ``step``: the control runs at every network step; the bridge voltage of a step
+  comes from the states predicted at its end (the averaged model's default, and
+  the only mode the fast path below has);
+- ``carrier`` / ``half_carrier``: a digital controller sampling at the carrier's
+  valleys (and peaks): at each sampling instant (a step boundary at or after it)
+  the measurements are taken, the control states advanced over the sampling
+  interval (the same predictor-corrector, with that interval as its step), and
+  the new modulating voltages held until the next instant, while the bridge,
+  filter and network advance at the small step. The held angle is the one at the
+  middle of the hold interval, which compensates the hold's half-interval lag;
+  the computation itself is taken as instantaneous.
 
 States are integrated like the synchronous units' (AB2 predict, trapezoidal
 correct, evaluate; see machines/kernel.py); the outer law's derivatives come from
 its module in ``controls/``.
+
+Compilation: two arguments may be None, and numba then compiles the stages
+without the code they guard (a separate specialisation: with the cascaded code
+merely present the whole time loop ran 1.7 times slower, with or without
+inverters):
+
+- ``casc`` (the filter capacitors' branches, n x 3, for the output-current
+  measurement): None when no unit is cascaded;
+- ``conv`` (any array): None when every unit is averaged, controlled at every
+  step and on an ideal DC source. That fast path writes the endpoint EMFs of
+  each step (the trapezoidal rule averages them), as zigrid always did; with
+  ``conv`` the general converter stage runs, which writes each step's EMFs as
+  their exact average over the step.
 """
 
 from __future__ import annotations
 
+import math
 from collections import namedtuple
 
 import numpy as np
 
-from zigrid_cli._numba import jit_inline
+from zigrid_cli._numba import jit, jit_inline
+from zigrid_cli.inverters import dc_link
 from zigrid_cli.inverters import layout as L
 from zigrid_cli.inverters.controls import droop, dynamic_vsg, vsm
+from zigrid_cli.inverters.converter import averaged, modulator, switching
 from zigrid_cli.inverters.inner import cascaded
-from zigrid_cli.network.frames import alpha_beta, set_emf_abc
+from zigrid_cli.network.columns import E, G, I
+from zigrid_cli.network.frames import alpha_beta, set_emf_abc, set_emf_step_average
 
 #: Q parameters, Y states, F/FP derivatives now/before, YP predicted, W scratch,
 #: B algebraic values, br the bridge branch of each phase, node the bus nodes,
 #: hp[0] the previous step.
 Inverters = namedtuple("Inverters", "Q Y F FP YP W B br node hp")
 
+#: a DC voltage below this (pu) is taken as this, so that a collapsed DC link
+#: over-modulates instead of dividing by zero
+V_DC_FLOOR = 1e-3
 
 
 @jit_inline
@@ -69,6 +108,8 @@ def _derivs(Q, m, Y, wb, out, B, casc):
     out[m, L.VF] = (B[m, L.V] - Y[m, L.VF]) / tm
     vset, err = _vset(Q, m, Y)
     out[m, L.XI] = Q[m, L.CI] * err
+    if B[m, L.SAT] != 0.0 and err > 0.0:
+        out[m, L.XI] = 0.0  # the modulator clips: no further push (conditional integration)
     if casc is not None:
         if Q[m, L.INNER] == L.INNER_CASCADED:
             cascaded.derivs(Q, m, Y, B, vset, out)
@@ -85,60 +126,235 @@ def _derivs(Q, m, Y, wb, out, B, casc):
 
 
 @jit_inline
-def inverters_predict(t_new, h, wb, Q, Y, F, FP, YP, W, B, ibr, hp, e, f, g, rhs, casc):
-    """Predict the control states at t_new; write the bridge voltages and their injections."""
-    r = h / (2.0 * hp[0])
-    for m in range(Q.shape[0]):
-        if B[m, L.ON] == 0.0:
-            continue
-        for s in range(Y.shape[1]):
-            YP[m, s] = Y[m, s] + h * ((1.0 + r) * F[m, s] - r * FP[m, s])
-        th_set = _derivs(Q, m, YP, wb, W, B, casc)  # θ_set and the outputs at the predicted states
-        vset, _ = _vset(Q, m, YP)
-        B[m, L.VSET] = vset
-        B[m, L.THSET] = th_set
-        th = wb * t_new + th_set
-        c = np.cos(th)
-        s_ = np.sin(th)
-        B[m, L.COS_T] = c
-        B[m, L.SIN_T] = s_
-        er, ei = vset * c, vset * s_
-        if casc is not None:
-            if Q[m, L.INNER] == L.INNER_CASCADED:
-                ed, eq = cascaded.bridge_voltage(Q, m, YP, B, vset)
-                er, ei = ed * c - eq * s_, ed * s_ + eq * c
-        set_emf_abc(er, ei, ibr[m, 0], ibr[m, 1], ibr[m, 2], e, f, g, rhs, B[m, L.V0])
+def _bridge_reference(Q, m, Y, B, vset, c, s_, casc):
+    """The bridge voltage the control asks for, a space vector in the stationary
+    frame, with the control frame at angle (cos, sin) = (c, s_)."""
+    er, ei = vset * c, vset * s_
+    if casc is not None:
+        if Q[m, L.INNER] == L.INNER_CASCADED:
+            ed, eq = cascaded.bridge_voltage(Q, m, Y, B, vset)
+            er, ei = ed * c - eq * s_, ed * s_ + eq * c
+    return er, ei
 
 
 @jit_inline
-def inverters_correct(h, wb, Q, Y, F, FP, YP, W, B, ibr, inode, hp, i, v, casc):
-    """Measure P, Q, V with the solved network and correct the control states."""
+def _predict_states(Q, m, Y, F, FP, YP, h, h_prev):
+    r = h / (2.0 * h_prev)
+    for s in range(Y.shape[1]):
+        YP[m, s] = Y[m, s] + h * ((1.0 + r) * F[m, s] - r * FP[m, s])
+
+
+@jit_inline
+def _correct_states(Q, m, Y, F, FP, YP, W, B, wb, h, casc):
+    """Trapezoidal correction with the measurements in B; returns θ_set at the new states."""
+    th_set = 0.0
+    for q in range(2):  # f(x*) to correct, then f(x_new) (one call site: compiled once)
+        th_set = _derivs(Q, m, YP if q == 0 else Y, wb, W, B, casc)
+        if q == 0:
+            for s in range(Y.shape[1]):
+                Y[m, s] += 0.5 * h * (F[m, s] + W[m, s])
+    for s in range(Y.shape[1]):
+        FP[m, s] = F[m, s]
+        F[m, s] = W[m, s]
+    return th_set
+
+
+@jit_inline
+def _interval_measure(Q, m, B, wb, h, casc):
+    """The control's measurement at a sampling instant: the averages over the
+    interval just ended (integrate-and-dump: a zero at every multiple of the
+    sampling frequency, where the PWM's sidebands would otherwise alias onto the
+    fundamental), turned forward by the half interval they lag the instant by."""
+    T = B[m, L.AV_T]
+    if T <= 0.0:
+        return
+    # the mean of the rated-frequency rotation over the N steps of h ending at the
+    # instant, exp(-j w (T - h) / 2) sin(N w h / 2) / (N sin(w h / 2)): divided out
+    n = max(1.0, math.floor(T / h + 0.5))
+    c, s_ = np.cos(0.5 * wb * (T - h)), np.sin(0.5 * wb * (T - h))
+    g = np.sin(0.5 * wb * h) / (np.sin(0.5 * n * wb * h) * h)
+    vr = (B[m, L.AV_VR] * c - B[m, L.AV_VI] * s_) * g
+    vi = (B[m, L.AV_VR] * s_ + B[m, L.AV_VI] * c) * g
+    ir = (B[m, L.AV_IR] * c - B[m, L.AV_II] * s_) * g
+    ii = (B[m, L.AV_IR] * s_ + B[m, L.AV_II] * c) * g
+    cr = (B[m, L.AV_CR] * c - B[m, L.AV_CI] * s_) * g
+    ci = (B[m, L.AV_CR] * s_ + B[m, L.AV_CI] * c) * g
+    _control_measure(Q, m, B, vr, vi, ir, ii, cr, ci, 0.0, casc)
+    for k in range(L.AV_VR, L.AV_T + 1):
+        B[m, k] = 0.0
+
+
+@jit
+def _sample(t, h, wb, Q, m, Y, F, FP, YP, W, B, casc):
+    """A sampling instant of the digital control at time ``t`` (the measurements in B
+    are those of t): advance the control over the interval since the last instant,
+    hold the new modulating voltages until the next, predict for it."""
+    hc = t - B[m, L.T_LAST]
+    ts = Q[m, L.TS]
+    _interval_measure(Q, m, B, wb, h, casc)
+    th_set = _correct_states(Q, m, Y, F, FP, YP, W, B, wb, hc, casc)
+    vset, _ = _vset(Q, m, Y)
+    B[m, L.VSET] = vset
+    B[m, L.THSET] = th_set
+    B[m, L.FTH] = F[m, L.THETA] - Q[m, L.C_THETA] * F[m, L.GAMMA] if Q[m, L.CONTROL] == L.CONTROL_DYNAMIC_VSG else F[m, L.THETA]
+    # the next instant on the carrier's grid (after this one)
+    t_next = (math.floor(t / ts + 1e-6) + 1.0) * ts
+    th_mid = wb * 0.5 * (t + t_next) + th_set + B[m, L.FTH] * 0.5 * (t_next - t)
+    er, ei = _bridge_reference(Q, m, Y, B, vset, np.cos(th_mid), np.sin(th_mid), casc)
+    va, vb, vc = modulator.references(Q, m, er, ei)
+    modulator.hold(B, m, va, vb, vc)
+    # the control frame at the next instant, for the dq measurements taken there
+    th_next = wb * t_next + th_set + B[m, L.FTH] * (t_next - t)
+    B[m, L.COS_T] = np.cos(th_next)
+    B[m, L.SIN_T] = np.sin(th_next)
+    _predict_states(Q, m, Y, F, FP, YP, t_next - t, hc)
+    B[m, L.T_LAST] = t
+    B[m, L.T_NEXT] = t_next
+
+
+@jit_inline
+def inverters_predict(t_a, t_b, h, bh, wb, Q, Y, F, FP, YP, W, B, ibr, hp, d, f, rhs, casc, conv):
+    """Write the bridge EMFs of the step [t_a, t_b] and their injections (controls
+    at every step: predict their states at t_b first)."""
     for m in range(Q.shape[0]):
         if B[m, L.ON] == 0.0:
             continue
-        # the bridge current into the bus: minus the bridge branch's (bus -> ground)
-        isr, isi = alpha_beta(-i[ibr[m, 0]], -i[ibr[m, 1]], -i[ibr[m, 2]])
-        vsr, vsi = alpha_beta(v[inode[m, 0]], v[inode[m, 1]], v[inode[m, 2]])
-        sr = Q[m, L.SR]
-        B[m, L.P] = (vsr * isr + vsi * isi) / sr
-        B[m, L.Q] = (vsi * isr - vsr * isi) / sr
-        B[m, L.V] = np.sqrt(vsr * vsr + vsi * vsi)
-        B[m, L.I_PU] = np.sqrt(isr * isr + isi * isi) / sr
-        ia, ib_, ic = i[ibr[m, 0]], i[ibr[m, 1]], i[ibr[m, 2]]
-        B[m, L.I_PH] = max(abs(ia), abs(ib_), abs(ic)) / sr
-        B[m, L.V0] = (v[inode[m, 0]] + v[inode[m, 1]] + v[inode[m, 2]]) / 3.0
+        k0, k1, k2 = ibr[m, 0], ibr[m, 1], ibr[m, 2]
+        vdc = 1.0
+        if conv is not None:
+            vdc = max(B[m, L.VDC], V_DC_FLOOR)
+            B[m, L.EP_A], B[m, L.EP_B], B[m, L.EP_C] = d[k0, E], d[k1, E], d[k2, E]
+        if conv is None or Q[m, L.SAMPLING] == L.SAMPLING_STEP:
+            _predict_states(Q, m, Y, F, FP, YP, h, hp[0])
+            th_set = _derivs(Q, m, YP, wb, W, B, casc)  # θ_set and the outputs at the predicted states
+            vset, _ = _vset(Q, m, YP)
+            B[m, L.VSET] = vset
+            B[m, L.THSET] = th_set
+            th = wb * t_b + th_set
+            c = np.cos(th)
+            s_ = np.sin(th)
+            B[m, L.COS_T] = c
+            B[m, L.SIN_T] = s_
+            er, ei = _bridge_reference(Q, m, YP, B, vset, c, s_, casc)
+            if conv is None or Q[m, L.MODEL] == L.MODEL_AVERAGED:
+                # endpoint EMFs, which the trapezoidal rule averages over the step
+                va, vb, vc = modulator.references(Q, m, er, ei)
+                ea, eb, ec, over = averaged.emfs(Q, m, va, vb, vc, vdc)
+                B[m, L.SAT] = 1.0 if over else 0.0
+                if over:
+                    B[m, L.OVERMOD] += 1.0
+                if over or Q[m, L.THIRD] > 0.0:
+                    d[k0, E], d[k1, E], d[k2, E] = ea + B[m, L.V0], eb + B[m, L.V0], ec + B[m, L.V0]
+                    rhs[f[k0]] += d[k0, G] * d[k0, E]
+                    rhs[f[k1]] += d[k1, G] * d[k1, E]
+                    rhs[f[k2]] += d[k2, G] * d[k2, E]
+                else:
+                    set_emf_abc(er, ei, k0, k1, k2, d, f, rhs, B[m, L.V0])
+                continue
+            # a switching bridge controlled at every step: its reference held over the
+            # step, at the step's middle
+            tm = 0.5 * (t_a + t_b)
+            thm = wb * tm + th_set
+            er, ei = _bridge_reference(Q, m, YP, B, vset, np.cos(thm), np.sin(thm), casc)
+            va, vb, vc = modulator.references(Q, m, er, ei)
+            modulator.hold(B, m, va, vb, vc)
+        # the general converter stage: the held modulating voltages over the step
+        if conv is not None:
+            va, vb, vc = B[m, L.REF_A], B[m, L.REF_B], B[m, L.REF_C]
+            if Q[m, L.MODEL] == L.MODEL_SWITCHING:
+                ea, eb, ec, over = switching.emfs(Q, m, B, va, vb, vc, vdc, t_a, t_b)
+            else:
+                ea, eb, ec, over = averaged.emfs(Q, m, va, vb, vc, vdc)
+            B[m, L.SAT] = 1.0 if over else 0.0
+            if over:
+                B[m, L.OVERMOD] += 1.0
+            set_emf_step_average(ea, eb, ec, k0, k1, k2, d, f, rhs, bh, B[m, L.V0])
+
+
+@jit_inline
+def _control_measure(Q, m, B, vsr, vsi, isr, isi, cr, ci, h, casc):
+    """What the control measures: P, Q, V (and the cascaded loops' dq values) from
+    terminal voltage, bridge current and capacitor current (αβ, system pu)."""
+    sr = Q[m, L.SR]
+    B[m, L.P] = (vsr * isr + vsi * isi) / sr
+    B[m, L.Q] = (vsi * isr - vsr * isi) / sr
+    B[m, L.V] = np.sqrt(vsr * vsr + vsi * vsi)
+    if casc is not None:
+        if Q[m, L.INNER] == L.INNER_CASCADED:
+            cascaded.measure(m, B, vsr, vsi, isr / sr, isi / sr, cr / sr, ci / sr)
+            B[m, L.HOLD] = Q[m, L.THOLD] if B[m, L.LIMITED] != 0.0 else max(0.0, B[m, L.HOLD] - h)
+
+
+@jit_inline
+def _measure(Q, m, B, ibr, inode, d, v, h, casc, sampled):
+    """Terminal quantities at the end of the step; the control's measurement too
+    unless the control is sampled (which integrates them over its interval)."""
+    # the bridge current into the bus: minus the bridge branch's (bus -> ground)
+    isr, isi = alpha_beta(-d[ibr[m, 0], I], -d[ibr[m, 1], I], -d[ibr[m, 2], I])
+    vsr, vsi = alpha_beta(v[inode[m, 0]], v[inode[m, 1]], v[inode[m, 2]])
+    sr = Q[m, L.SR]
+    p = (vsr * isr + vsi * isi) / sr
+    q = (vsi * isr - vsr * isi) / sr
+    B[m, L.E_P] += 0.5 * h * (B[m, L.P_INST] + p)
+    B[m, L.E_Q] += 0.5 * h * (B[m, L.Q_INST] + q)
+    B[m, L.P_INST], B[m, L.Q_INST] = p, q
+    B[m, L.I_PU] = np.sqrt(isr * isr + isi * isi) / sr
+    ia, ib_, ic = d[ibr[m, 0], I], d[ibr[m, 1], I], d[ibr[m, 2], I]
+    B[m, L.I_PH] = max(abs(ia), abs(ib_), abs(ic)) / sr
+    B[m, L.V0] = (v[inode[m, 0]] + v[inode[m, 1]] + v[inode[m, 2]]) / 3.0
+    cr, ci = 0.0, 0.0
+    if casc is not None:
+        if Q[m, L.INNER] == L.INNER_CASCADED and casc[m, 0] >= 0:
+            cr, ci = alpha_beta(d[casc[m, 0], I], d[casc[m, 1], I], d[casc[m, 2], I])
+    if sampled:
+        B[m, L.AV_VR] += h * vsr
+        B[m, L.AV_VI] += h * vsi
+        B[m, L.AV_IR] += h * isr
+        B[m, L.AV_II] += h * isi
+        B[m, L.AV_CR] += h * cr
+        B[m, L.AV_CI] += h * ci
+        B[m, L.AV_T] += h
         if casc is not None:
             if Q[m, L.INNER] == L.INNER_CASCADED:
-                cr, ci = 0.0, 0.0
-                if casc[m, 0] >= 0:
-                    cr, ci = alpha_beta(i[casc[m, 0]], i[casc[m, 1]], i[casc[m, 2]])
-                cascaded.measure(m, B, vsr, vsi, isr / sr, isi / sr, cr / sr, ci / sr)
-                B[m, L.HOLD] = Q[m, L.THOLD] if B[m, L.LIMITED] != 0.0 else max(0.0, B[m, L.HOLD] - h)
-        _derivs(Q, m, YP, wb, W, B, casc)
-        for s in range(Y.shape[1]):
-            Y[m, s] += 0.5 * h * (F[m, s] + W[m, s])
-        _derivs(Q, m, Y, wb, W, B, casc)
-        for s in range(Y.shape[1]):
-            FP[m, s] = F[m, s]
-            F[m, s] = W[m, s]
+                B[m, L.HOLD] = max(0.0, B[m, L.HOLD] - h)
+    else:
+        _control_measure(Q, m, B, vsr, vsi, isr, isi, cr, ci, h, casc)
+
+
+@jit_inline
+def _dc_side(Q, m, B, ibr, d, h):
+    """The bridge's DC current over the step just solved, and the DC link's step."""
+    sr = Q[m, L.SR]
+    # leg currents out of the bridge: at the step's start (kept) and end
+    ia, ib_, ic = -d[ibr[m, 0], I], -d[ibr[m, 1], I], -d[ibr[m, 2], I]
+    ma, mb, mc = 0.5 * (B[m, L.IL_A] + ia), 0.5 * (B[m, L.IL_B] + ib_), 0.5 * (B[m, L.IL_C] + ic)
+    B[m, L.IL_A], B[m, L.IL_B], B[m, L.IL_C] = ia, ib_, ic
+    vdc = max(B[m, L.VDC], V_DC_FLOOR)
+    if Q[m, L.MODEL] == L.MODEL_SWITCHING:
+        i_dc = switching.dc_current(Q, m, B, sr, ma, mb, mc)
+    else:
+        ea, eb, ec = d[ibr[m, 0], E], d[ibr[m, 1], E], d[ibr[m, 2], E]
+        if Q[m, L.SAMPLING] == L.SAMPLING_STEP:  # endpoint EMFs: the step saw their mean
+            ea, eb, ec = 0.5 * (ea + B[m, L.EP_A]), 0.5 * (eb + B[m, L.EP_B]), 0.5 * (ec + B[m, L.EP_C])
+        p_bridge = (2.0 / 3.0) * (ea * ma + eb * mb + ec * mc) / sr
+        i_dc = averaged.dc_current(Q, m, B, vdc, p_bridge)
+    B[m, L.E_DC] += h * vdc * i_dc
+    dc_link.step(Q, m, B, h, i_dc)
+
+
+@jit_inline
+def inverters_correct(t_b, h, wb, Q, Y, F, FP, YP, W, B, ibr, inode, hp, d, v, casc, conv):
+    """Measure P, Q, V with the solved network, advance the DC side and correct the
+    control states (every step, or at the control's sampling instants)."""
+    for m in range(Q.shape[0]):
+        if B[m, L.ON] == 0.0:
+            continue
+        _measure(Q, m, B, ibr, inode, d, v, h, casc, conv is not None and Q[m, L.SAMPLING] != L.SAMPLING_STEP)
+        if conv is not None:
+            _dc_side(Q, m, B, ibr, d, h)
+            if Q[m, L.SAMPLING] != L.SAMPLING_STEP:
+                if t_b >= B[m, L.T_NEXT] - 1e-3 * h:
+                    _sample(t_b, h, wb, Q, m, Y, F, FP, YP, W, B, casc)
+                continue
+        _correct_states(Q, m, Y, F, FP, YP, W, B, wb, h, casc)
     hp[0] = h

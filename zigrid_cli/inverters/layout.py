@@ -23,8 +23,25 @@ from __future__ import annotations
     INNER,  # INNER_* code
     KPV, KIV, KPI, KII, IMAX, KAW, KFF, THOLD,  # cascaded inner control
     XF, BF,  # filter reactance and capacitor susceptance, pu on the rating
+    # converter (inverters/converter/): model, DC voltage, PWM, control sampling
+    MODEL,  # MODEL_* code
+    VDC_N,  # nominal DC voltage, pu of the AC phase peak at the unit's bus
+    FSW,  # carrier frequency, Hz
+    THIRD,  # 1: third-harmonic injection (1/6 of the fundamental)
+    TDEAD,  # dead time, s
+    EDGES,  # EDGES_* code: PWM edges exact inside the step, or on the step grid (validation)
+    SAMPLING,  # SAMPLING_* code
+    TS,  # control sampling period, s (0 for SAMPLING_STEP)
+    # DC link (inverters/dc_link.py)
+    DCLINK,  # DCLINK_* code
+    CDC,  # capacitor, C V_dc^2 / S_r (= 2 H_dc), s
+    TAU_DC,  # DC source time constant, s
+    IDC_MAX, IDC_MIN,  # DC source current limits, pu of S_r / V_dc
+    KDC,  # DC voltage regulation, pu current per pu voltage
+    KFF_DC,  # feed-forward of the bridge's DC current into the source's reference (0..1)
+    PDC,  # DC power at the operating point (the bridge's, filter losses included), pu of S_r
     N_PAR,
-) = range(34)
+) = range(50)
 
 # States Y[m, :]
 (
@@ -42,8 +59,21 @@ from __future__ import annotations
     HOLD,  # cascaded: time left (s) for which the outer voltage PI still holds after the limit released
     V0,  # zero-sequence terminal voltage of the last step (the bridge follows it: no zero-sequence path)
     I_PH,  # largest instantaneous phase current of the bridge, pu of the rating's amplitude
+    # converter stage
+    REF_A, REF_B, REF_C,  # modulating voltages held by the control (phase, pu; third harmonic included)
+    T_NEXT, T_LAST,  # sampled control: next and last sampling instant, s
+    FTH,  # sampled control: dθ_set/dt at the last sample, rad/s (to place the next frame)
+    D_A, D_B, D_C,  # switching: on-time fraction of each leg over the last step
+    EP_A, EP_B, EP_C,  # bridge EMFs of the step before (endpoint EMFs: their step average)
+    IL_A, IL_B, IL_C,  # bridge (leg) currents out of the legs at the end of the last step, system pu
+    SAT,  # 1 while the modulator clips (the voltage PI holds its integral then)
+    OVERMOD,  # steps with a phase beyond the modulator's linear range (count)
+    VDC, ISRC, IDC,  # DC voltage (pu of V_dc), DC source and bridge DC currents (pu of S_r / V_dc)
+    E_DC, E_P, E_Q,  # running integrals: DC energy into the bridge, P and Q at the terminal (pu s)
+    P_INST, Q_INST,  # instantaneous P and Q at the terminal at the last step (for E_P, E_Q)
+    AV_VR, AV_VI, AV_IR, AV_II, AV_CR, AV_CI, AV_T,  # sampled control: integrals over the interval (v, i, i_cap; time)
     N_ALG,
-) = range(24)
+) = range(56)
 
 INNER_DIRECT = 0
 INNER_CASCADED = 1
@@ -51,3 +81,16 @@ INNER_CASCADED = 1
 CONTROL_DYNAMIC_VSG = 0
 CONTROL_VSM = 1
 CONTROL_DROOP = 2
+
+MODEL_AVERAGED = 0
+MODEL_SWITCHING = 1
+
+SAMPLING_STEP = 0
+SAMPLING_CARRIER = 1
+SAMPLING_HALF_CARRIER = 2
+
+EDGES_EXACT = 0
+EDGES_STEP_GRID = 1
+
+DCLINK_IDEAL = 0
+DCLINK_CAPACITOR = 1

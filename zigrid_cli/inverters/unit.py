@@ -1,9 +1,10 @@
-"""A grid-forming inverter unit (averaged two-level converter), its network branch
-and its initialisation.
+"""A grid-forming inverter unit (two-level converter, averaged or switching), its
+network branch and its initialisation.
 
-Circuit (DESIGN.md sec. 3): DC source (ideal: the DC link is not modelled yet) ->
-bridge (averaged: a controlled voltage) -> R_f + L_f -> the unit's bus, where the
-shunt filter capacitor C_f sits -> the unit's step-up transformer (the grid's).
+Circuit (DESIGN.md sec. 3): DC side (``dc_link.py``: ideal, or a capacitor fed by a
+limited source) -> bridge (``converter/``: averaged or switching) -> R_f + L_f ->
+the unit's bus, where the shunt filter capacitor C_f sits -> the unit's step-up
+transformer (the grid's).
 Filter data per unit on the unit's rating S_r (its MW capacity), converted to the
 system base: X_sys = X S_base/S_r, B_sys = B S_r/S_base.
 
@@ -12,7 +13,9 @@ EMF phasor E the network was solved with, the unit's output current I (bridge
 current) and bus voltage V from that solution: θ = angle(E), ξ = |E| (inner control
 ``direct``; ``cascaded``: θ = angle(V), ξ = |V|, its loops' integrators from the same
 solution), V_ref = V_f = |V|, P_ref = P_f = Re(V I*)/S_r, ω = γ = 0 — every
-derivative zero.
+derivative zero. The DC side starts at v_dc = 1 with the source delivering the
+bridge's power Re(E I*)/S_r; a sampled control holds, over its first interval, the
+modulating voltages of E at that interval's middle.
 """
 
 from __future__ import annotations
@@ -28,6 +31,9 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 from zigrid_cli.errors import SimulationError
 from zigrid_cli.inverters import layout as L
 from zigrid_cli.inverters.controls.droop import DroopParams
+from zigrid_cli.inverters.converter import ConverterParams
+from zigrid_cli.inverters.converter.modulator import references
+from zigrid_cli.inverters.dc_link import DcLinkParams
 from zigrid_cli.inverters.controls.dynamic_vsg import DynamicVsgParams
 from zigrid_cli.inverters.controls.vsm import VsmParams
 from zigrid_cli.inverters.inner import INNER
@@ -59,6 +65,8 @@ class IbrParams(BaseModel):
         default="direct", description="inner control: 'direct' (the paper's: V_set and θ_set to the modulator) "
                                       "or 'cascaded' (dq voltage and current loops, current limit)")
     cascaded: CascadedParams = Field(default_factory=CascadedParams)
+    converter: ConverterParams = Field(default_factory=ConverterParams)
+    dc_link: DcLinkParams = Field(default_factory=DcLinkParams)
     control: ControlParams = Field(default_factory=DynamicVsgParams)
 
     @model_validator(mode="after")
@@ -66,6 +74,18 @@ class IbrParams(BaseModel):
         if self.p_min_mw >= self.p_max_mw:
             raise ValueError("p_min_mw must be below p_max_mw")
         return self
+
+    @property
+    def model(self) -> str:
+        """The converter model (the scenario loader fills in ``converter.model``)."""
+        return self.converter.resolved_model("averaged")
+
+    @property
+    def needs_converter_stage(self) -> bool:
+        """True unless averaged, controlled at every step and on an ideal DC source
+        (the kernel's fast path)."""
+        c = self.converter
+        return self.model == "switching" or c.sampling(self.model) != "step" or self.dc_link.kind != "ideal"
 
 
 @dataclass(frozen=True)
@@ -106,6 +126,8 @@ def pack_inverters(units: list[IbrUnit], comp_of: np.ndarray, s_base_mva: float,
     Q = np.zeros((n, L.N_PAR))
     for m, u in enumerate(units):
         p = u.params
+        if p.model == "switching" and p.filter.b_pu <= 0:
+            raise SimulationError(f"unit {u.name}: the switching model needs the filter capacitor (filter.b_pu > 0)")
         p.control.pack(Q[m])
         Q[m, L.SR] = u.sr
         Q[m, L.PMAX] = 1.0
@@ -117,52 +139,80 @@ def pack_inverters(units: list[IbrUnit], comp_of: np.ndarray, s_base_mva: float,
         Q[m, L.KPV], Q[m, L.KIV], Q[m, L.KPI], Q[m, L.KII] = cp.kp_v, cp.ki_v, cp.kp_i, cp.ki_i
         Q[m, L.IMAX], Q[m, L.KAW], Q[m, L.KFF], Q[m, L.THOLD] = cp.i_max_pu, cp.k_aw, cp.k_ff, cp.hold_s
         Q[m, L.XF], Q[m, L.BF] = p.filter.x_pu, p.filter.b_pu
+        p.converter.pack(Q[m], p.model)
+        p.dc_link.pack(Q[m])
     br = np.array([[comp_of[k] for k in u.branches] for u in units], dtype=np.int64).reshape(n, 3)
     node = np.array([list(u.nodes) for u in units], dtype=np.int64).reshape(n, 3)
     B = np.zeros((n, L.N_ALG))
     B[:, L.ON] = 1.0
+    B[:, L.VDC] = 1.0
     z = lambda: np.zeros((n, L.N_STATE))  # noqa: E731
     return Inverters(Q, z(), z(), z(), z(), z(), B, br, node, np.array([dt]))
 
 
 def init_inverters(units: list[IbrUnit], iv: Inverters, i_out: list[complex], v: list[complex],
-                   i_cap: list[complex]) -> None:
+                   i_cap: list[complex], wb: float) -> None:
     """``i_out``: bridge currents, ``v``: bus voltages, ``i_cap``: filter capacitor
-    currents (phase-a phasors of the discrete steady state, system base)."""
+    currents (phase-a phasors of the discrete steady state, system base); ``wb``
+    the rated angular frequency."""
     for m, u in enumerate(units):
-        Q, Y, B = iv.Q, iv.Y, iv.B
-        s = v[m] * i_out[m].conjugate() / u.sr
-        if not Q[m, L.PMIN] - 1e-9 <= s.real <= Q[m, L.PMAX] + 1e-9:
-            raise SimulationError(f"unit {u.name}: the power flow asks {s.real * u.params.p_max_mw:.1f} MW, "
-                                  f"outside its limits [{u.params.p_min_mw:g}, {u.params.p_max_mw:g}] MW")
-        cas = Q[m, L.INNER] == L.INNER_CASCADED
-        ref = v[m] if cas else u.emf  # the set point: the filter voltage (cascaded) or the bridge EMF (direct)
-        Y[m, L.THETA] = cmath.phase(ref)
-        Y[m, L.XI] = abs(ref)
-        Y[m, L.VF] = abs(v[m])
-        Y[m, L.PF] = s.real
-        Y[m, L.QF] = s.imag
-        Y[m, L.GAMMA] = s.real if Q[m, L.CONTROL] == L.CONTROL_DROOP else 0.0
-        Q[m, L.VREF] = abs(v[m])
-        Q[m, L.PREF] = s.real
-        Q[m, L.QREF] = s.imag
-        B[m, L.P], B[m, L.Q], B[m, L.V] = s.real, s.imag, abs(v[m])
-        B[m, L.VSET], B[m, L.THSET] = abs(ref), cmath.phase(ref)
-        B[m, L.I_PH] = abs(i_out[m]) / u.sr  # the peak over a cycle (the instantaneous max varies by 13 %)
-        if cas:
-            if abs(i_out[m]) / u.sr > Q[m, L.IMAX]:
-                raise SimulationError(f"unit {u.name}: the power flow asks {abs(i_out[m]) / u.sr:.2f} pu of current, "
-                                      f"above its limit I_max = {Q[m, L.IMAX]:g} pu")
-            rot = cmath.exp(-1j * cmath.phase(ref))
-            vdq, idq, edq = v[m] * rot, i_out[m] * rot / u.sr, u.emf * rot
-            io = idq - i_cap[m] * rot / u.sr
-            B[m, L.VD], B[m, L.VQ], B[m, L.ID], B[m, L.IQ] = vdq.real, vdq.imag, idq.real, idq.imag
-            B[m, L.IOD], B[m, L.IOQ] = io.real, io.imag
-            B[m, L.IRD], B[m, L.IRQ] = idq.real, idq.imag
-            zi = edq - vdq - 1j * Q[m, L.XF] * idq  # what the feed-forward and decoupling miss (R_f i)
-            zv = idq - Q[m, L.KFF] * io - 1j * Q[m, L.BF] * vdq  # so that i* = i
-            Y[m, L.ZID], Y[m, L.ZIQ] = zi.real, zi.imag
-            Y[m, L.ZVD], Y[m, L.ZVQ] = zv.real, zv.imag
-        B[m, L.FREQ_PU] = 1.0
-        B[m, L.ALPHA] = Q[m, L.ALPHA_MIN] if Q[m, L.CONTROL] == L.CONTROL_DYNAMIC_VSG else 0.0
-        B[m, L.I_PU] = abs(i_out[m]) / u.sr
+        _init_control(m, u, iv, i_out[m], v[m], i_cap[m])
+        _init_converter(m, u, iv, i_out[m], wb)
+
+
+def _init_converter(m: int, u: IbrUnit, iv: Inverters, i_out: complex, wb: float) -> None:
+    Q, B = iv.Q, iv.B
+    p_bridge = (u.emf * i_out.conjugate()).real / u.sr
+    if Q[m, L.DCLINK] == L.DCLINK_CAPACITOR and not Q[m, L.IDC_MIN] <= p_bridge <= Q[m, L.IDC_MAX]:
+        raise SimulationError(f"unit {u.name}: the power flow asks {p_bridge:.2f} pu of DC current, outside the "
+                              f"DC source's limits [{Q[m, L.IDC_MIN]:g}, {Q[m, L.IDC_MAX]:g}] pu")
+    Q[m, L.PDC] = p_bridge
+    B[m, L.IDC] = B[m, L.ISRC] = p_bridge  # at v_dc = 1
+    ts = Q[m, L.TS]
+    if ts > 0.0:
+        e_mid = u.emf * cmath.exp(1j * wb * 0.5 * ts)
+        B[m, L.REF_A], B[m, L.REF_B], B[m, L.REF_C] = references(Q, m, e_mid.real, e_mid.imag)
+        B[m, L.T_NEXT], B[m, L.T_LAST] = ts, 0.0
+        th = wb * ts + B[m, L.THSET]
+        B[m, L.COS_T], B[m, L.SIN_T] = math.cos(th), math.sin(th)
+        iv.YP[m] = iv.Y[m]
+
+
+def _init_control(m: int, u: IbrUnit, iv: Inverters, i_out: complex, v: complex, i_cap: complex) -> None:
+    Q, Y, B = iv.Q, iv.Y, iv.B
+    s = v * i_out.conjugate() / u.sr
+    if not Q[m, L.PMIN] - 1e-9 <= s.real <= Q[m, L.PMAX] + 1e-9:
+        raise SimulationError(f"unit {u.name}: the power flow asks {s.real * u.params.p_max_mw:.1f} MW, "
+                              f"outside its limits [{u.params.p_min_mw:g}, {u.params.p_max_mw:g}] MW")
+    cas = Q[m, L.INNER] == L.INNER_CASCADED
+    ref = v if cas else u.emf  # the set point: the filter voltage (cascaded) or the bridge EMF (direct)
+    Y[m, L.THETA] = cmath.phase(ref)
+    Y[m, L.XI] = abs(ref)
+    Y[m, L.VF] = abs(v)
+    Y[m, L.PF] = s.real
+    Y[m, L.QF] = s.imag
+    Y[m, L.GAMMA] = s.real if Q[m, L.CONTROL] == L.CONTROL_DROOP else 0.0
+    Q[m, L.VREF] = abs(v)
+    Q[m, L.PREF] = s.real
+    Q[m, L.QREF] = s.imag
+    B[m, L.P], B[m, L.Q], B[m, L.V] = s.real, s.imag, abs(v)
+    B[m, L.P_INST], B[m, L.Q_INST] = s.real, s.imag
+    B[m, L.VSET], B[m, L.THSET] = abs(ref), cmath.phase(ref)
+    B[m, L.I_PH] = abs(i_out) / u.sr  # the peak over a cycle (the instantaneous max varies by 13 %)
+    if cas:
+        if abs(i_out) / u.sr > Q[m, L.IMAX]:
+            raise SimulationError(f"unit {u.name}: the power flow asks {abs(i_out) / u.sr:.2f} pu of current, "
+                                  f"above its limit I_max = {Q[m, L.IMAX]:g} pu")
+        rot = cmath.exp(-1j * cmath.phase(ref))
+        vdq, idq, edq = v * rot, i_out * rot / u.sr, u.emf * rot
+        io = idq - i_cap * rot / u.sr
+        B[m, L.VD], B[m, L.VQ], B[m, L.ID], B[m, L.IQ] = vdq.real, vdq.imag, idq.real, idq.imag
+        B[m, L.IOD], B[m, L.IOQ] = io.real, io.imag
+        B[m, L.IRD], B[m, L.IRQ] = idq.real, idq.imag
+        zi = edq - vdq - 1j * Q[m, L.XF] * idq  # what the feed-forward and decoupling miss (R_f i)
+        zv = idq - Q[m, L.KFF] * io - 1j * Q[m, L.BF] * vdq  # so that i* = i
+        Y[m, L.ZID], Y[m, L.ZIQ] = zi.real, zi.imag
+        Y[m, L.ZVD], Y[m, L.ZVQ] = zv.real, zv.imag
+    B[m, L.FREQ_PU] = 1.0
+    B[m, L.ALPHA] = Q[m, L.ALPHA_MIN] if Q[m, L.CONTROL] == L.CONTROL_DYNAMIC_VSG else 0.0
+    B[m, L.I_PU] = abs(i_out) / u.sr

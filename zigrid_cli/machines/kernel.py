@@ -45,7 +45,8 @@ from collections import namedtuple
 
 import numpy as np
 
-from zigrid_cli._numba import jit_inline
+from zigrid_cli._numba import jit, jit_inline
+from zigrid_cli.network.columns import I
 from zigrid_cli.network.frames import alpha_beta, set_emf_abc
 from zigrid_cli.machines.layout import (
     CD, CQ, D, DELTA, ED1, EFD, EQ1, EXC_ON, GDT, GOV_ON, GPOWER, GT23, GVMAX, GVMIN, GX1, GX2, I2H, ID, IGR, IGT1,
@@ -133,7 +134,7 @@ def _derivs(P, m, x, i_d, i_q, vt, se, wb, out, A):
 
 
 @jit_inline
-def units_predict(t_new, h, wb, P, X, F, FP, XP, W, A, ubr, hp, e, f, g, rhs):
+def units_predict(t_new, h, wb, P, X, F, FP, XP, W, A, ubr, hp, d, f, rhs):
     """Predict the states at ``t_new``, write each unit's EMF and its injection."""
     r = h / (2.0 * hp[0])
     q = h / hp[0]
@@ -165,17 +166,17 @@ def units_predict(t_new, h, wb, P, X, F, FP, XP, W, A, ubr, hp, e, f, g, rhs):
         s_ = np.sin(th)
         A[m, THETA_C] = c
         A[m, THETA_S] = s_
-        set_emf_abc(ed * c - eq * s_, ed * s_ + eq * c, ubr[m, 0], ubr[m, 1], ubr[m, 2], e, f, g, rhs)
+        set_emf_abc(ed * c - eq * s_, ed * s_ + eq * c, ubr[m, 0], ubr[m, 1], ubr[m, 2], d, f, rhs)
 
 
 @jit_inline
-def units_correct(h, wb, P, X, F, FP, XP, W, A, ubr, unode, hp, i, v):
+def units_correct(h, wb, P, X, F, FP, XP, W, A, ubr, unode, hp, d, v):
     """Correct the states with the solved currents and terminal voltages."""
     for m in range(P.shape[0]):
         if A[m, IN_SERVICE] == 0.0:
             continue
         # generator currents leave the machine: minus the branch current (bus -> ground)
-        isr, isi = alpha_beta(-i[ubr[m, 0]], -i[ubr[m, 1]], -i[ubr[m, 2]])
+        isr, isi = alpha_beta(-d[ubr[m, 0], I], -d[ubr[m, 1], I], -d[ubr[m, 2], I])
         vsr, vsi = alpha_beta(v[unode[m, 0]], v[unode[m, 1]], v[unode[m, 2]])
         c = A[m, THETA_C]
         s_ = A[m, THETA_S]
@@ -192,14 +193,15 @@ def units_correct(h, wb, P, X, F, FP, XP, W, A, ubr, unode, hp, i, v):
         A[m, QE] = v_q * i_d - v_d * i_q
         # saturation once per step, at the predicted field voltage (it moves slowly)
         se = P[m, SEA] * np.exp(P[m, SEB] * XP[m, EFD]) if P[m, SEA] > 0.0 else 0.0
-        _derivs(P, m, XP, i_d, i_q, vt, se, wb, W, A)  # f(x*, i_{n+1})
-        for s in range(X.shape[1]):
-            X[m, s] += 0.5 * h * (F[m, s] + W[m, s])
-        if P[m, EXC_ON] > 0.0:
-            X[m, VR] = min(max(X[m, VR], P[m, VRMIN]), P[m, VRMAX])
-        if P[m, GOV_ON] > 0.0:
-            X[m, GX1] = min(max(X[m, GX1], P[m, GVMIN]), P[m, GVMAX])
-        _derivs(P, m, X, i_d, i_q, vt, se, wb, W, A)  # f_{n+1}
+        for q in range(2):  # f(x*, i_{n+1}) to correct, then f_{n+1} (one call site: compiled once)
+            _derivs(P, m, XP if q == 0 else X, i_d, i_q, vt, se, wb, W, A)
+            if q == 0:
+                for s in range(X.shape[1]):
+                    X[m, s] += 0.5 * h * (F[m, s] + W[m, s])
+                if P[m, EXC_ON] > 0.0:
+                    X[m, VR] = min(max(X[m, VR], P[m, VRMIN]), P[m, VRMAX])
+                if P[m, GOV_ON] > 0.0:
+                    X[m, GX1] = min(max(X[m, GX1], P[m, GVMIN]), P[m, GVMAX])
         for s in range(X.shape[1]):
             FP[m, s] = F[m, s]
             F[m, s] = W[m, s]

@@ -23,7 +23,7 @@ from zigrid_cli.network.builder import Network
 @dataclass(frozen=True)
 class Factor:
     """Block inverses, flat. Blocks with the same matrix (the three phases of a
-    balanced network) share one inverse: inverse ``u`` (size ``size[u]``, column-major
+    balanced network) share one inverse: inverse ``u`` (size ``size[u]``, row-major
     at ``inv[inv_ptr[u]:]``) serves the node sets ``set_ptr[u] .. set_ptr[u+1]-1``;
     set ``s`` has the nodes ``nodes[node_ptr[s] : node_ptr[s] + size[u]]``."""
 
@@ -87,7 +87,7 @@ def factorise(net: Network, g: np.ndarray) -> Factor:
         m = key[0]
         size.append(m)
         inv_ptr.append(off)
-        inv.append(np.linalg.inv(mats[key]).ravel(order="F"))
+        inv.append(np.linalg.inv(mats[key]).ravel(order="C"))
         off += m * m
         for members in sets:
             node_ptr.append(len(nodes))

@@ -11,6 +11,14 @@ For the system (centre-of-inertia frequency) and each unit (its frequency):
 - per bus ``v_min_pu``, ``v_max_pu``, ``v_final_pu`` (positive-sequence RMS; final: last 0.5 s)
 - when the grid has split, ``islands``: each island's units and its own frequency
   metrics (the ``system`` figures then average over islands that run apart)
+- per inverter unit (:func:`converter_metrics`), over the last
+  ``solver.study.HARMONIC_CYCLES`` cycles of the run at full rate: ``thd_i_pct`` (the
+  bridge current's total harmonic distortion, the largest of the three phases),
+  ``p_fund_mw``, ``q_fund_mvar`` (fundamental power the unit delivers into its bus,
+  its filter capacitor included), ``i_fund_pu`` (fundamental bridge current, pu of
+  its rating); over the whole run ``overmodulation_steps`` (steps with a phase
+  beyond the modulator's linear range, clipped), ``v_dc_min_pu``, ``v_dc_max_pu``,
+  ``i_dc_max_pu`` (DC link; 1, 1 and the bridge's DC current with an ideal source)
 """
 
 from __future__ import annotations
@@ -80,3 +88,35 @@ def compute(cols: dict[str, np.ndarray], unit_names: list[str], buses: list[int]
         "units": units,
         "buses": bus,
     }
+
+
+def converter_metrics(sim, s_base_mva: float) -> dict[str, dict]:
+    """The inverter units' converter metrics (see the module docstring)."""
+    from zigrid_cli.inverters import layout as IL
+    from zigrid_cli.report.harmonics import fundamental, fundamental_power, thd
+
+    out: dict[str, dict] = {}
+    t, x = sim.captured()
+    n = len(sim.inverters)
+    for m, u in enumerate(sim.inverters):
+        ia = sim.rec.ia[: sim.n_rows, m]
+        row = {
+            "model": u.params.model,
+            "overmodulation_steps": int(ia[-1, IL.OVERMOD]),
+            "v_dc_min_pu": _num(np.min(ia[:, IL.VDC])), "v_dc_max_pu": _num(np.max(ia[:, IL.VDC])),
+            "i_dc_max_pu": _num(np.max(np.abs(ia[:, IL.ISRC]))),
+            "thd_i_pct": None, "p_fund_mw": None, "q_fund_mvar": None, "i_fund_pu": None,
+        }
+        on = ia[-1, IL.ON] > 0
+        if on and t.size > 3:
+            v = x[:, 3 * m: 3 * m + 3]
+            i_out = -x[:, 3 * n + 3 * m: 3 * n + 3 * m + 3]  # out of the bridge, into the bus
+            vp, _ = fundamental(t, v, sim.omega)
+            ip, _ = fundamental(t, i_out, sim.omega)
+            b_sys = u.params.filter.b_pu * u.sr  # the filter capacitor at the bus, system base
+            s = fundamental_power(vp, ip - 1j * b_sys * vp)
+            row.update(thd_i_pct=_num(100.0 * float(np.max(thd(t, i_out, sim.omega)))),
+                       p_fund_mw=_num(s.real * s_base_mva), q_fund_mvar=_num(s.imag * s_base_mva),
+                       i_fund_pu=_num(float(np.mean(np.abs(ip))) / u.sr))
+        out[u.name] = row
+    return out

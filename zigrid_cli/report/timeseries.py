@@ -4,6 +4,12 @@ Units in the names; per unit on the system base unless the name says otherwise;
 bus voltages are positive-sequence RMS over a one-cycle window (``measure.positive_sequence_rms``);
 a unit's current ``<U>_i_pu`` is on its own rating. A tripped unit has P, Q and I
 zero and frequency NaN (its rotor is no longer simulated) from the trip on.
+
+Inverter units also have ``<U>_p_cycle_mw`` and ``<U>_q_cycle_mvar`` (P and Q averaged
+over the last fundamental cycle, from their running integrals at full rate: free
+of the PWM ripple a switching bridge puts on the instantaneous values), and their
+DC side: ``<U>_vdc_pu`` (pu of the nominal DC voltage) and ``<U>_idc_pu`` (the
+bridge's DC current, pu of S_r / V_dc).
 """
 
 from __future__ import annotations
@@ -17,6 +23,8 @@ from zigrid_cli.solver.measure import positive_sequence_rms
 from zigrid_cli.solver.verdict import coi
 
 UNITS = {"_freq_hz": "Hz", "_p_mw": "MW", "_q_mvar": "Mvar", "_i_pu": "pu of the unit's rating",
+         "_p_cycle_mw": "MW (mean over the last cycle)", "_q_cycle_mvar": "Mvar (mean over the last cycle)",
+         "_vdc_pu": "pu of the nominal DC voltage", "_idc_pu": "pu of the unit's rating / nominal DC voltage",
          "_v_pu": "pu of the bus nominal voltage", "_v_kv": "kV (line-to-line RMS)", "time_s": "s"}
 
 
@@ -25,6 +33,21 @@ def column_unit(name: str) -> str:
         if name.endswith(suffix):
             return unit
     return ""
+
+
+def _cycle_mean(t: np.ndarray, integral: np.ndarray, period: float) -> np.ndarray:
+    """Mean over the last ``period`` (over [0, t] in the first one) of a quantity whose
+    running integral is sampled at ``t``."""
+    t0 = np.maximum(t - period, t[0])
+    span = t - t0
+    e0 = np.interp(t0, t, integral)
+    out = np.empty_like(integral)
+    ok = span > 0
+    out[ok] = (integral[ok] - e0[ok]) / span[ok]
+    out[~ok] = np.nan
+    if out.size and not ok[0] and out.size > 1:
+        out[0] = out[1]
+    return out
 
 
 def build(result, every: int = 1) -> dict[str, np.ndarray]:
@@ -51,6 +74,11 @@ def build(result, every: int = 1) -> dict[str, np.ndarray]:
         cols[f"{u.name}_p_mw"] = np.where(on, ia[:, m, IL.P] * sr, 0.0)
         cols[f"{u.name}_q_mvar"] = np.where(on, ia[:, m, IL.Q] * sr, 0.0)
         cols[f"{u.name}_i_pu"] = np.where(on, ia[:, m, IL.I_PU], 0.0)
+        period = 1.0 / grid.frequency_hz
+        cols[f"{u.name}_p_cycle_mw"] = np.where(on, _cycle_mean(t, ia[:, m, IL.E_P], period) * sr, 0.0)
+        cols[f"{u.name}_q_cycle_mvar"] = np.where(on, _cycle_mean(t, ia[:, m, IL.E_Q], period) * sr, 0.0)
+        cols[f"{u.name}_vdc_pu"] = ia[:, m, IL.VDC]
+        cols[f"{u.name}_idc_pu"] = ia[:, m, IL.IDC]
         cols[f"{u.name}_alpha"] = ia[:, m, IL.ALPHA]
         cols[f"{u.name}_gamma_pu"] = ix[:, m, IL.GAMMA]
     ts = float(np.median(np.diff(t))) if t.size > 1 else sim.dt

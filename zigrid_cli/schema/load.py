@@ -25,6 +25,7 @@ from zigrid_cli.grid.model import Grid
 from zigrid_cli.grid.units import UnitParams, load_unit_params
 from zigrid_cli.io.validation import validate
 from zigrid_cli.inverters.controls import CONTROLS
+from zigrid_cli.inverters.converter import MAX_STEP_PER_CARRIER
 from zigrid_cli.io.yaml_loader import LineMap, format_path, load_yaml
 from zigrid_cli.schema import scenario as S
 from zigrid_cli.solver import events as E
@@ -84,9 +85,6 @@ def load_scenario(
             if v is not None:
                 sim[k] = v
     sc = validate(S.Scenario, data, lines, path)
-    if sc.simulation.inverter_model == "switching":
-        raise InputError("the switching inverter model is not implemented yet (use averaged)", file=path,
-                         line=lines.line_of(("simulation", "inverter_model")), field="simulation.inverter_model")
 
     def fail(loc: tuple, msg: str) -> None:
         raise InputError(msg, file=path, line=lines.line_of(loc), field=format_path(loc))
@@ -119,11 +117,15 @@ def load_scenario(
             params[name] = apply(params[name], choice.params, lambda loc, m, n=name: fail(("units", n, "params") + loc, m))
     for n in names:
         kinds.setdefault(n, "sg")
+    conv_warnings: list[str] = []
+    for n in names:
+        if kinds[n] == "ibr":
+            params[n] = _resolve_converter(n, params[n], sc, dt, fail, conv_warnings)
     if all(kinds[n] == "off" for n in names):
         fail(("units",), "every unit is off: nothing generates")
     grid = _without_off_units(grid, kinds, lambda n, m: fail(("units", n, "kind"), m))
 
-    warnings: list[str] = []
+    warnings: list[str] = conv_warnings
     events: list[Any] = []
     labels: list[str] = []
     on = {n for n in names if kinds[n] != "off"}
@@ -171,6 +173,45 @@ def load_scenario(
     return ResolvedScenario(path, sc, grid, params, {n: ("sg" if k == "sg" else k) for n, k in kinds.items()}, events, labels, warnings)
 
 
+def _resolve_converter(name: str, p: UnitParams, sc: S.Scenario, dt_override: float | None, fail,
+                       warnings: list[str]) -> UnitParams:
+    """Fill in the unit's converter model from the scenario and check that the step
+    resolves its carrier (a switching bridge or a sampled control)."""
+    conv = p.ibr.converter
+    model = conv.model or sc.simulation.inverter_model
+    sampling = conv.sampling(model)
+    dt = sc.simulation.dt
+    if model == "switching" and p.ibr.filter.b_pu <= 0:
+        fail(("units", name, "params", "b_pu"), f"{name}: the switching model needs the filter capacitor (b_pu > 0): "
+             "a node with only inductance around it would see every PWM pulse, where the trapezoidal rule's "
+             "voltage is undamped")
+    if model == "switching" or sampling != "step":
+        dt_max = MAX_STEP_PER_CARRIER / conv.f_sw_hz
+        what = "the switching model" if model == "switching" else f"control_sampling {sampling}"
+        if dt > dt_max * (1 + 1e-9):
+            msg = (f"{dt:g} s is too coarse for {name}'s {conv.f_sw_hz:g} Hz carrier ({what}): at most "
+                   f"1/(20 f_sw) = {dt_max:g} s; try dt: {_nice_step(dt_max, conv)}")
+            if dt_override is not None:
+                raise InputError(msg, field="--dt")
+            fail(("simulation", "dt"), msg)
+        if sampling != "step":
+            ts = (0.5 if sampling == "half_carrier" else 1.0) / conv.f_sw_hz
+            n = ts / dt
+            if abs(n - round(n)) > 1e-6 * n:
+                warnings.append(f"{name}: the control's sampling period {ts * 1e6:g} us is not a multiple of dt = "
+                                f"{dt:g} s: it samples at the first step after each instant (late by up to one step)")
+    return p.model_copy(update={"ibr": p.ibr.model_copy(update={"converter": conv.model_copy(update={"model": model})})})
+
+
+def _nice_step(dt_max: float, conv) -> str:
+    """A step at most ``dt_max`` that divides the control's sampling period."""
+    half = 0.5 / conv.f_sw_hz
+    n = 1
+    while half / n > dt_max * (1 + 1e-12):
+        n += 1
+    return f"{half / n:.6g}"
+
+
 def _apply_params(base: UnitParams, overrides: dict[str, Any], fail) -> UnitParams:
     """Overrides by nested block (``machine: {h_s: 5}``) or by a flat name that is
     found in exactly one block of the unit's synchronous-machine data."""
@@ -206,7 +247,7 @@ def _apply_ibr_params(base: UnitParams, overrides: dict[str, Any], fail) -> Unit
     """Inverter overrides: a field of the unit (p_max_mw, c_p, ...), of its filter or of
     its control law, by flat name or as a nested block."""
     ibr = base.ibr.model_dump()
-    blocks = {"filter": ibr["filter"], "cascaded": ibr["cascaded"], "control": ibr["control"]}
+    blocks = {b: ibr[b] for b in ("filter", "cascaded", "converter", "dc_link", "control")}
     for key, value in overrides.items():
         if key in ibr and not isinstance(ibr[key], dict):
             ibr[key] = value

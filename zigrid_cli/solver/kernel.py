@@ -1,25 +1,38 @@
 """The compiled EMT time loop.
 
-One step from ``t_k = k dt`` to ``t_{k+1}``, for every primitive branch and in this
-order (Dommel's method, see :mod:`zigrid_cli.network.companion`)::
+One step from ``t_a`` to ``t_b = t_a + h``, for every primitive branch and in this
+order (Dommel's method, see :mod:`zigrid_cli.network.companion`), written once in
+:func:`_step`::
 
-    1. sources     e = Re(E exp(j w t_{k+1}));  rhs += w g e        (EMFs at the new time;
-                   the units write theirs: machines, inverters)
+    1. sources     e = Re(E exp(j w t_b));  rhs += w g e          (EMFs at the new time;
+                   the units write theirs: machines, inverters (their converter stage))
     2. solve       v = G^-1 rhs, block by block                 (precomputed inverses)
     3. update      u = w_f v_f + w_t v_t - e,   i = g u + h;  the units correct their states
     4. history     h' = a i + b u for the next step, rhs = -sum w h'   (same pass as 3)
+
+and then, in :func:`advance` once per step:
+
     5. switches    a pole ordered open whose current crossed zero -> stop the block
-    6. record      every ``rec.every`` steps: node voltages, chosen branch currents
+    6. record      every ``rec.every`` steps: node voltages, chosen branch currents, unit states
 
 After a topology change the next step is taken as two backward-Euler half steps
 (critical damping adjustment): same ``g``, different history coefficients, so the
-trapezoidal rule's undamped oscillation after a current chop never starts.
+trapezoidal rule's undamped oscillation after a current chop never starts. The
+rule in use sits in fixed columns of the branch rows (network/columns.py), copied
+in when the rule changes: a step whose loops index columns given as variables
+ran 30 % slower. An EMF given as an exact integral over the step needs to know
+which rule made the history it starts from (see ``inverters/converter``).
 
 Python calls :func:`advance` for a block of steps (to the next event, output flush
 or progress tick); nothing in here allocates or calls back into Python. The
-blocks of arrays (named tuples) are unpacked once per call of :func:`advance`,
-and the stages take plain arrays: unpacking or slicing inside the step would
-cost numba an atomic reference-count pair per array per step.
+blocks of arrays (named tuples) are unpacked once per call of :func:`advance`;
+the stages take plain arrays, because unpacking or slicing inside the step would
+cost numba an atomic reference-count pair per array per step. The branch data is
+one row per branch (network/columns.py).
+
+Optional families are arguments that may be None (``casc``: the cascaded inner
+control; ``conv``: the general converter stage, see ``inverters/kernel.py``):
+numba then compiles a loop without their code, which keeps the common cases fast.
 """
 
 from __future__ import annotations
@@ -31,14 +44,12 @@ import numpy as np
 from zigrid_cli._numba import jit, jit_inline
 from zigrid_cli.inverters.kernel import inverters_correct, inverters_predict
 from zigrid_cli.machines.kernel import units_correct, units_predict
+from zigrid_cli.network.columns import A, A_BE, A_TR, B, B_BE, B_TR, E, G, H, I, U, WF, WT
 
-#: Per-branch arrays. f, t: nodes, ground mapped to the extra node ``n`` (whose
-#: voltage stays 0), so the loops need no test for ground; wf, wt: terminal weights;
-#: g, a_tr, b_tr, a_be, b_be: companion coefficients (zero while a switch is open);
-#: e: series EMF at the current step (written by the sources stage, 0 elsewhere);
-#: i, u: current and element voltage at the last step; h: history work array;
-#: cls: boundaries of the branch classes (see network.merge.MergePlan.classes).
-Branches = namedtuple("Branches", "f t wf wt g a_tr b_tr a_be b_be e i u h cls")
+#: d: the branch rows (columns in network.columns); f, t: nodes, ground mapped to the extra node ``n`` (whose voltage stays 0), so the
+#: loops need no test for ground; cls: boundaries of the branch classes (see
+#: network.merge.MergePlan.classes).
+Branches = namedtuple("Branches", "d f t cls")
 #: Sinusoidal EMFs: branch index and phasor parts, e(t) = ec cos(w t) - es sin(w t).
 Emfs = namedtuple("Emfs", "branch ec es")
 #: Switch poles. branch: the branch index; pending: 1 while an open-at-current-zero
@@ -51,109 +62,162 @@ Solve = namedtuple("Solve", "size inv_ptr inv set_ptr node_ptr nodes rhs v buf")
 #: states (ux) and algebraic values (ua) of the synchronous units and those (ix,
 #: ia) of the inverter units.
 Record = namedtuple("Record", "every t v i branches ux ua ix ia row")
+#: Capture: every step from time t_from[0] on (until its rows are full), the voltages
+#: of chosen nodes, the currents of chosen branches and the EMFs of others (each
+#: step's, as the step saw it), at full rate (the window the harmonic metrics are
+#: computed over).
+Capture = namedtuple("Capture", "t_from t x nodes branches emfs row")
 
 STATUS_DONE, STATUS_SWITCH, STATUS_DIVERGED = 0, 1, 2
 
 
 @jit_inline
 def _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf):
-    # Column-oriented products with each inverse (column-major): the inner loop is a
-    # contiguous axpy. Node sets that share an inverse (the phases) go together, so
-    # each column of the inverse is loaded once for all of them.
+    # Row-oriented products with each inverse (row-major). The right-hand sides of
+    # the node sets that share an inverse (the phases) are gathered interleaved
+    # into ``buf`` first, so each row of the inverse is loaded once for all of them
+    # and each sum is a register accumulator: about four times faster than an axpy
+    # into memory per column, and the same sums in the same order (bit for bit).
     for uu in range(size.size):
         m = size[uu]
         s0 = set_ptr[uu]
         ns = set_ptr[uu + 1] - s0
         off = inv_ptr[uu]
-        for r in range(ns * m):
-            buf[r] = 0.0
-        for j in range(m):
-            col = off + j * m
-            for q in range(ns):
-                x = rhs[nodes[node_ptr[s0 + q] + j]]
-                base = q * m
-                for r in range(m):
-                    buf[base + r] += inv[col + r] * x
         for q in range(ns):
             p0 = node_ptr[s0 + q]
-            base = q * m
+            for j in range(m):
+                buf[j * ns + q] = rhs[nodes[p0 + j]]
+        if ns == 3:  # the three phases of a balanced network: three sums per row
+            pa, pb, pc = node_ptr[s0], node_ptr[s0 + 1], node_ptr[s0 + 2]
             for r in range(m):
-                v[nodes[p0 + r]] = buf[base + r]
+                row = off + r * m
+                x0 = 0.0
+                x1 = 0.0
+                x2 = 0.0
+                for j in range(m):
+                    w = inv[row + j]
+                    x0 += w * buf[3 * j]
+                    x1 += w * buf[3 * j + 1]
+                    x2 += w * buf[3 * j + 2]
+                v[nodes[pa + r]] = x0
+                v[nodes[pb + r]] = x1
+                v[nodes[pc + r]] = x2
+        else:
+            for q in range(ns):
+                p0 = node_ptr[s0 + q]
+                for r in range(m):
+                    row = off + r * m
+                    x = 0.0
+                    for j in range(m):
+                        x += inv[row + j] * buf[j * ns + q]
+                    v[nodes[p0 + r]] = x
 
 
 @jit_inline
-def _history(a, b, f, t, wf, wt, i, u, h, rh):
+def _use_rule(ca, cb, d):
+    """Put the history coefficients of a rule (columns ``ca``, ``cb``) in use."""
+    for k in range(d.shape[0]):
+        d[k, A] = d[k, ca]
+        d[k, B] = d[k, cb]
+
+
+@jit_inline
+def _history(f, t, d, rh):
     """h = a i + b u for every branch, and its injection into ``rh``."""
     for n in range(rh.size):
         rh[n] = 0.0
     for k in range(f.size):
-        hk = a[k] * i[k] + b[k] * u[k]
-        h[k] = hk
-        rh[f[k]] -= wf[k] * hk
-        rh[t[k]] -= wt[k] * hk
+        hk = d[k, A] * d[k, I] + d[k, B] * d[k, U]
+        d[k, H] = hk
+        rh[f[k]] -= d[k, WF] * hk
+        rh[t[k]] -= d[k, WT] * hk
 
 
 @jit_inline
-def _sources(t_new, omega, eb, ec, es, e, f, t, wf, wt, g, rhs):
+def _sources(t_new, omega, eb, ec, es, f, t, d, rhs):
     """Add the sinusoidal EMFs' injections w g e at t_new to rhs (which holds the
     history part, written by the previous update)."""
+    if eb.size == 0:
+        return
     cw = np.cos(omega * t_new)
     sw = np.sin(omega * t_new)
     for j in range(eb.size):
         k = eb[j]
         ek = ec[j] * cw - es[j] * sw
-        e[k] = ek
-        rhs[f[k]] += wf[k] * g[k] * ek
-        rhs[t[k]] += wt[k] * g[k] * ek
+        d[k, E] = ek
+        rhs[f[k]] += d[k, WF] * d[k, G] * ek
+        rhs[t[k]] += d[k, WT] * d[k, G] * ek
 
 
 @jit_inline
-def _update(a, b, cls, f, t, wf, wt, g, e, i, u, h, v, rh):
+def _update(cls, f, t, d, v, rh):
     """u, i from the solved v; the next step's history h' = a i + b u and its
-    injection ``rh`` in the same pass (``rh`` is the next step's right-hand side:
-    the solve is done with it). One loop per branch class, each with only the
-    operations its class needs."""
+    injection ``rh`` in the same pass (``rh`` is the next step's
+    right-hand side: the solve is done with it). One loop per branch class, each
+    with only the operations its class needs."""
     c0, c1, c2 = cls[0], cls[1], cls[2]
     for n in range(rh.size):
         rh[n] = 0.0
     for k in range(c0):  # shunts with an EMF
-        uk = v[f[k]] - e[k]
-        ik = g[k] * uk + h[k]
-        u[k] = uk
-        i[k] = ik
-        hk = a[k] * ik + b[k] * uk
-        h[k] = hk
+        uk = v[f[k]] - d[k, E]
+        ik = d[k, G] * uk + d[k, H]
+        d[k, U] = uk
+        d[k, I] = ik
+        hk = d[k, A] * ik + d[k, B] * uk
+        d[k, H] = hk
         rh[f[k]] -= hk
     for k in range(c0, c1):  # shunts
         uk = v[f[k]]
-        ik = g[k] * uk + h[k]
-        u[k] = uk
-        i[k] = ik
-        hk = a[k] * ik + b[k] * uk
-        h[k] = hk
+        ik = d[k, G] * uk + d[k, H]
+        d[k, U] = uk
+        d[k, I] = ik
+        hk = d[k, A] * ik + d[k, B] * uk
+        d[k, H] = hk
         rh[f[k]] -= hk
     for k in range(c1, c2):  # series, weights (1, -1)
         uk = v[f[k]] - v[t[k]]
-        ik = g[k] * uk + h[k]
-        u[k] = uk
-        i[k] = ik
-        hk = a[k] * ik + b[k] * uk
-        h[k] = hk
+        ik = d[k, G] * uk + d[k, H]
+        d[k, U] = uk
+        d[k, I] = ik
+        hk = d[k, A] * ik + d[k, B] * uk
+        d[k, H] = hk
         rh[f[k]] -= hk
         rh[t[k]] += hk
     for k in range(c2, f.size):  # anything else
-        uk = wf[k] * v[f[k]] + wt[k] * v[t[k]] - e[k]
-        ik = g[k] * uk + h[k]
-        u[k] = uk
-        i[k] = ik
-        hk = a[k] * ik + b[k] * uk
-        h[k] = hk
-        rh[f[k]] -= wf[k] * hk
-        rh[t[k]] -= wt[k] * hk
+        uk = d[k, WF] * v[f[k]] + d[k, WT] * v[t[k]] - d[k, E]
+        ik = d[k, G] * uk + d[k, H]
+        d[k, U] = uk
+        d[k, I] = ik
+        hk = d[k, A] * ik + d[k, B] * uk
+        d[k, H] = hk
+        rh[f[k]] -= d[k, WF] * hk
+        rh[t[k]] -= d[k, WT] * hk
+
+
+@jit_inline
+def _step(t_a, t_b, h, be, to_trap, omega, br, emf, sol, un, iv, casc, conv):
+    """One step from ``t_a`` to ``t_b`` (length ``h``); ``be``: its history was made by
+    the backward-Euler rule (1) or the trapezoidal one (0); ``to_trap``: put the
+    trapezoidal rule in use for the next history."""
+    d, f, t, cls = br
+    eb, ec, es = emf
+    size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf = sol
+    P, X, F, FP, XP, W, A_, ubr, unode, hp = un
+    IQ, IY, IF, IFP, IYP, IW, IB, ibr, inode, ihp = iv
+    _sources(t_b, omega, eb, ec, es, f, t, d, rhs)
+    units_predict(t_b, h, omega, P, X, F, FP, XP, W, A_, ubr, hp, d, f, rhs)
+    inverters_predict(t_a, t_b, h, B_BE if be else B_TR, omega, IQ, IY, IF, IFP, IYP, IW, IB, ibr, ihp, d, f, rhs,
+                      casc, conv)
+    _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf)
+    if to_trap:
+        _use_rule(A_TR, B_TR, d)
+    _update(cls, f, t, d, v, rhs)
+    units_correct(h, omega, P, X, F, FP, XP, W, A_, ubr, unode, hp, d, v)
+    inverters_correct(t_b, h, omega, IQ, IY, IF, IFP, IYP, IW, IB, ibr, inode, ihp, d, v, casc, conv)
 
 
 @jit
-def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec, casc):
+def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec, cap, casc, conv):
     """Take up to ``n_steps`` steps of ``dt`` from time ``t0`` (step count ``k0``, for
     the output decimation).
 
@@ -162,60 +226,59 @@ def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec
     STATUS_DIVERGED (a node voltage beyond ``vmax`` or not finite).
 
     ``casc``: None, or the filter capacitors' branches of the inverters (n x 3) when
-    one runs the cascaded inner control (a direct argument, so that numba prunes
-    the cascaded code from the specialisation for None; see inverters/kernel.py).
+    one runs the cascaded inner control; ``conv``: None, or the converter stage's
+    work array when a unit needs it (switching, sampled control, a DC link). Both
+    are direct arguments, so that numba prunes their code from the specialisation
+    for None (see inverters/kernel.py).
     """
-    f, t, wf, wt, g, a_tr, b_tr, a_be, b_be, e, i, u, h, cls = br
-    eb, ec, es = emf
-    P, X, F, FP, XP, W, A, ubr, unode, hp = un
-    IQ, IY, IF, IFP, IYP, IW, IB, ibr, inode, ihp = iv
+    d, f, t, cls = br
     sbr, pending, i_last, fired_flag = sw
-    size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf = sol
+    rhs, v = sol.rhs, sol.v
+    IY, IB = iv.Y, iv.B
+    X, A = un.X, un.A
     every, rt, rv, ri, rbranches, rux, rua, rix, ria, row = rec
+    c_from, ct, cx, cnodes, cbranches, cemfs, crow = cap
     # Coefficients may have changed since the last call (a switching): history afresh.
     if cda > 0:
-        _history(a_be, b_be, f, t, wf, wt, i, u, h, rhs)
+        _use_rule(A_BE, B_BE, d)
     else:
-        _history(a_tr, b_tr, f, t, wf, wt, i, u, h, rhs)
+        _use_rule(A_TR, B_TR, d)
+    _history(f, t, d, rhs)
     n_nodes = v.size - 1
     for s in range(n_steps):
+        t_start = t0 + s * dt
         t_end = t0 + (s + 1) * dt
-        if cda > 0:
-            # Two backward-Euler half steps (critical damping adjustment). Written out
-            # rather than as a loop over sub-steps: the loop form costs 30 % more.
-            hs = 0.5 * dt
-            tm = t0 + (s + 0.5) * dt
-            _sources(tm, omega, eb, ec, es, e, f, t, wf, wt, g, rhs)
-            units_predict(tm, hs, omega, P, X, F, FP, XP, W, A, ubr, hp, e, f, g, rhs)
-            inverters_predict(tm, hs, omega, IQ, IY, IF, IFP, IYP, IW, IB, ibr, ihp, e, f, g, rhs, casc)
-            _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf)
-            _update(a_be, b_be, cls, f, t, wf, wt, g, e, i, u, h, v, rhs)
-            units_correct(hs, omega, P, X, F, FP, XP, W, A, ubr, unode, hp, i, v)
-            inverters_correct(hs, omega, IQ, IY, IF, IFP, IYP, IW, IB, ibr, inode, ihp, i, v, casc)
+        # One step, or after a topology change two backward-Euler half steps
+        # (critical damping adjustment), the last of which leaves the trapezoidal
+        # rule in use. The step is written once (one call site).
+        damped = cda > 0
+        n_sub = 1
+        if damped:
+            n_sub = 2
             cda -= 1
-            _sources(t_end, omega, eb, ec, es, e, f, t, wf, wt, g, rhs)
-            units_predict(t_end, hs, omega, P, X, F, FP, XP, W, A, ubr, hp, e, f, g, rhs)
-            inverters_predict(t_end, hs, omega, IQ, IY, IF, IFP, IYP, IW, IB, ibr, ihp, e, f, g, rhs, casc)
-            _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf)
-            if cda > 0:
-                _update(a_be, b_be, cls, f, t, wf, wt, g, e, i, u, h, v, rhs)
-            else:
-                _update(a_tr, b_tr, cls, f, t, wf, wt, g, e, i, u, h, v, rhs)
-            units_correct(hs, omega, P, X, F, FP, XP, W, A, ubr, unode, hp, i, v)
-            inverters_correct(hs, omega, IQ, IY, IF, IFP, IYP, IW, IB, ibr, inode, ihp, i, v, casc)
-        else:
-            _sources(t_end, omega, eb, ec, es, e, f, t, wf, wt, g, rhs)
-            units_predict(t_end, dt, omega, P, X, F, FP, XP, W, A, ubr, hp, e, f, g, rhs)
-            inverters_predict(t_end, dt, omega, IQ, IY, IF, IFP, IYP, IW, IB, ibr, ihp, e, f, g, rhs, casc)
-            _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf)
-            _update(a_tr, b_tr, cls, f, t, wf, wt, g, e, i, u, h, v, rhs)
-            units_correct(dt, omega, P, X, F, FP, XP, W, A, ubr, unode, hp, i, v)
-            inverters_correct(dt, omega, IQ, IY, IF, IFP, IYP, IW, IB, ibr, inode, ihp, i, v, casc)
+        h = dt / n_sub
+        t_mid = t0 + (s + 0.5) * dt
+        for q in range(n_sub):
+            last = q == n_sub - 1
+            t_a = t_start if q == 0 else t_mid
+            t_b = t_end if last else t_mid
+            _step(t_a, t_b, h, damped, damped and last and cda == 0, omega, br, emf, sol, un, iv, casc, conv)
+
+        if t_end >= c_from[0] and crow[0] < ct.size:
+            r = crow[0]
+            ct[r] = t_end
+            for q in range(cnodes.size):
+                cx[r, q] = v[cnodes[q]]
+            for q in range(cbranches.size):
+                cx[r, cnodes.size + q] = d[cbranches[q], I]
+            for q in range(cemfs.size):
+                cx[r, cnodes.size + cbranches.size + q] = d[cemfs[q], E]
+            crow[0] = r + 1
 
         fired = False
         for p in range(sbr.size):
             if pending[p] == 1:
-                i_now = i[sbr[p]]
+                i_now = d[sbr[p], I]
                 if i_now * i_last[p] <= 0.0:
                     fired_flag[p] = 1
                     fired = True
@@ -237,7 +300,7 @@ def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec
                 for n in range(n_nodes):
                     rv[r, n] = v[n]
                 for q in range(rbranches.size):
-                    ri[r, q] = i[rbranches[q]]
+                    ri[r, q] = d[rbranches[q], I]
                 for m in range(X.shape[0]):
                     for c in range(X.shape[1]):
                         rux[r, m, c] = X[m, c]

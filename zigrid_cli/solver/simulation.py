@@ -32,6 +32,7 @@ from zigrid_cli.inverters import layout as IL
 from zigrid_cli.inverters.unit import IbrUnit, init_inverters, pack_inverters
 from zigrid_cli.machines import layout as ML
 from zigrid_cli.machines.unit import SgUnit, init_units, pack_units
+from zigrid_cli.network import columns as C
 from zigrid_cli.network.builder import Network
 from zigrid_cli.network.companion import coefficients
 from zigrid_cli.network.factor import Factor, factorise
@@ -98,22 +99,23 @@ class Simulation:
         coef = self._coef(self.dt)
         ccoef = self.plan.coefficients(coef)
         nc = self.plan.n_comp
-        self.br = K.Branches(
-            self.plan.f, self.plan.t, self.plan.wf, self.plan.wt,
-            ccoef[:, 0].copy(), ccoef[:, 1].copy(), ccoef[:, 2].copy(), ccoef[:, 3].copy(), ccoef[:, 4].copy(),
-            np.zeros(nc), np.zeros(nc), np.zeros(nc), np.zeros(nc), self.plan.classes,
-        )
+        d = np.zeros((nc, C.N_COL))
+        d[:, [C.G, C.A_TR, C.B_TR, C.A_BE, C.B_BE]] = ccoef
+        d[:, C.WF], d[:, C.WT] = self.plan.wf, self.plan.wt
+        self.br = K.Branches(d, self.plan.f, self.plan.t, self.plan.classes)
         has = net.src >= 0
         sine = np.flatnonzero(has & ~np.isin(net.src, np.flatnonzero(net.emf_driven)))
         phasors = net.emf[net.src[sine]]
         self.emf = K.Emfs(cmap[sine], phasors.real.copy(), phasors.imag.copy())
         allsrc = np.flatnonzero(has)
-        self.br.e[cmap[allsrc]] = net.emf[net.src[allsrc]].real  # e at t = 0
+        d[cmap[allsrc], C.E] = net.emf[net.src[allsrc]].real  # e at t = 0
         ns = net.switch_branch.size
         self.sw = K.Switches(cmap[net.switch_branch], np.zeros(ns, np.int64), np.zeros(ns), np.zeros(ns, np.int64))
         self.un = pack_units(self.units, cmap, s_base_mva, self.dt)
         self.iv = pack_inverters(self.inverters, cmap, s_base_mva, self.dt)
         self.casc = None  # None: numba compiles the time loop without the cascaded inner control
+        # None: every inverter on the kernel's fast path (averaged, controlled every step, ideal DC)
+        self.conv = np.zeros(1) if any(u.params.needs_converter_stage for u in self.inverters) else None
         if cascaded:
             self.casc = np.array([[cmap[k] for k in u.caps] if u.caps else [-1, -1, -1] for u in self.inverters],
                                  dtype=np.int64).reshape(len(self.inverters), 3)
@@ -124,20 +126,22 @@ class Simulation:
             if self.omega == 0.0 and np.any(net.kind == 1):
                 raise SimulationError("a steady start needs a frequency > 0 (a DC network with inductors has no steady state to start from)")
             ss = steady_state(net, coef, self.omega, self.dt)
-            self.br.i[:] = self.plan.sum_current(ss.i.real)
-            self.br.u[:] = self.plan.element_voltage(ss.u.real)
+            d[:, C.I] = self.plan.sum_current(ss.i.real)
+            d[:, C.U] = self.plan.element_voltage(ss.u.real)
             self.v[:n] = ss.v.real
             init_units(self.units, self.un, [-ss.i[u.branches[0]] for u in self.units], [ss.v[u.nodes[0]] for u in self.units])
             init_inverters(self.inverters, self.iv, [-ss.i[u.branches[0]] for u in self.inverters],
                            [ss.v[u.nodes[0]] for u in self.inverters],
-                           [complex(ss.i[u.caps[0]]) if u.caps else 0j for u in self.inverters])
+                           [complex(ss.i[u.caps[0]]) if u.caps else 0j for u in self.inverters], self.omega)
+            for m in range(len(self.inverters)):  # leg currents out of the bridge at t = 0
+                self.iv.B[m, [IL.IL_A, IL.IL_B, IL.IL_C]] = -d[self.iv.br[m], C.I]
         elif start == "zero":
             if self.units or self.inverters:
                 raise SimulationError("a de-energised start is for networks without units")
             self.cda = 1 if damp_switching else 0
         else:
             raise ValueError(f"start must be 'steady' or 'zero', got {start!r}")
-        self.sw.i_last[:] = self.br.i[self.sw.branch]
+        self.sw.i_last[:] = d[self.sw.branch, C.I]
 
         self.t_max = float(t_max)
         rows = int(math.floor(t_max / self.dt / record_every + 1e-9)) + 2 + ROW_MARGIN
@@ -149,12 +153,14 @@ class Simulation:
             np.zeros((rows, ni, IL.N_STATE)), np.zeros((rows, ni, IL.N_ALG)), np.zeros(1, np.int64),
         )
         self.rec.v[0] = self.v[:n]
-        self.rec.i[0] = self.br.i[cmap[idx]]
+        self.rec.i[0] = d[cmap[idx], C.I]
         self.rec.ux[0] = self.un.X
         self.rec.ua[0] = self.un.A
         self.rec.ix[0] = self.iv.Y
         self.rec.ia[0] = self.iv.B
         self.rec.row[0] = 1
+        none = np.zeros(0, np.int64)
+        self.cap = K.Capture(np.array([np.inf]), np.zeros(0), np.zeros((0, 0)), none, none, none, np.zeros(1, np.int64))
         self.events: list[tuple[float, str]] = []
         self._refactor(self.dt)
 
@@ -175,8 +181,7 @@ class Simulation:
         key = (h,) + tuple(int(x) for x in self.closed)
         coef = self._coef(h)
         ccoef = self.plan.coefficients(coef)
-        for col, arr in enumerate((self.br.g, self.br.a_tr, self.br.b_tr, self.br.a_be, self.br.b_be)):
-            arr[:] = ccoef[:, col]
+        self.br.d[:, [C.G, C.A_TR, C.B_TR, C.A_BE, C.B_BE]] = ccoef
         fac = self._factors.get(key)
         if fac is None:
             fac = factorise(self.net, coef[:, 0])
@@ -192,7 +197,7 @@ class Simulation:
     def _set_poles(self, poles: np.ndarray, closed: int) -> None:
         self.closed[poles] = closed
         if closed == 0:
-            self.br.i[self.sw.branch[poles]] = 0.0
+            self.br.d[self.sw.branch[poles], C.I] = 0.0
         self._refactor(self.dt)
         self.cda = 1 if self.damp_switching else 0
         self._after_switching()
@@ -237,7 +242,7 @@ class Simulation:
         else:
             live = poles[self.closed[poles] == 1]
             self.sw.pending[live] = 1
-            self.sw.i_last[live] = self.br.i[self.sw.branch[live]]
+            self.sw.i_last[live] = self.br.d[self.sw.branch[live], C.I]
             if live.size == 0:
                 self._after_switching()
 
@@ -261,7 +266,7 @@ class Simulation:
             t0 = self.t_base + self.k * self.dt if h == self.dt else self.time
             done, status, self.cda = K.advance(
                 t0, self.k_total, min(left, BLOCK_STEPS), h, self.omega, self.cda, self.vmax,
-                self.br, self.emf, self.un, self.iv, self.sw, self.sol, self.rec, self.casc,
+                self.br, self.emf, self.un, self.iv, self.sw, self.sol, self.rec, self.cap, self.casc, self.conv,
             )
             left -= done
             self.k_total += done
@@ -300,6 +305,23 @@ class Simulation:
             self._run(1, rest)
             self.t_base, self.k = t_start + rest, 0
             self._refactor(self.dt)
+
+    def capture(self, t_from: float, nodes: Sequence[int], branches: Sequence[int], emfs: Sequence[int] = ()) -> None:
+        """Record the voltages of ``nodes``, the currents of (unmerged) original
+        ``branches`` and the EMFs of the source branches ``emfs`` at every step from
+        ``t_from`` to ``t_max``."""
+        rows = int(math.ceil((self.t_max - t_from) / self.dt)) + 2 + ROW_MARGIN
+        comp = np.array([self._own(k) for k in branches], dtype=np.int64)
+        ecomp = np.array([self._own(k) for k in emfs], dtype=np.int64)
+        n = len(nodes) + comp.size + ecomp.size
+        self.cap = K.Capture(np.array([t_from]), np.zeros(rows), np.zeros((rows, n)),
+                             np.array(nodes, dtype=np.int64), comp, ecomp, np.zeros(1, np.int64))
+
+    def captured(self) -> tuple[np.ndarray, np.ndarray]:
+        """(times, channels) of the capture window: the nodes' voltages, the branches'
+        currents, then the EMFs."""
+        r = int(self.cap.row[0])
+        return self.cap.t[:r], self.cap.x[:r]
 
     # -- results
     @property
@@ -345,10 +367,10 @@ class Simulation:
     def branch_state(self, k: int) -> tuple[float, float]:
         """Present current and element voltage of (unmerged) original branch ``k``."""
         c = self._own(k)
-        return float(self.br.i[c]), float(self.br.u[c])
+        return float(self.br.d[c, C.I]), float(self.br.d[c, C.U])
 
     def set_branch_state(self, k: int, i: float, u: float) -> None:
         """Set an initial condition of (unmerged) original branch ``k`` before running."""
         c = self._own(k)
-        self.br.i[c] = i
-        self.br.u[c] = u
+        self.br.d[c, C.I] = i
+        self.br.d[c, C.U] = u

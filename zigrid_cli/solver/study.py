@@ -20,6 +20,11 @@ from zigrid_cli.solver.simulation import Simulation
 from zigrid_cli.solver.verdict import Verdict, judge
 
 
+#: whole fundamental cycles at the end of a run over which the inverters' current
+#: harmonics and fundamental power are computed
+HARMONIC_CYCLES = 6
+
+
 @dataclass
 class StudyResult:
     grid: Grid
@@ -42,9 +47,13 @@ def run_study(
     record_every: int | None = None,
     record_branches: Sequence[str] = (),
     progress: Callable[[float], None] | None = None,
+    capture_cycles: int = HARMONIC_CYCLES,
 ) -> StudyResult:
     """``progress(t)`` is called as the run goes (every 1 % of ``t_end`` at most);
-    a KeyboardInterrupt stops the run between two blocks and ``sim.status`` says so."""
+    a KeyboardInterrupt stops the run between two blocks and ``sim.status`` says so.
+    The inverters' bus voltages, bridge currents and bridge EMFs are captured at
+    every step over the last ``capture_cycles`` fundamental cycles (for their
+    harmonic metrics)."""
     pf = solve_power_flow(grid)
     req = NetworkNeeds()
     for ev in events:
@@ -56,6 +65,10 @@ def run_study(
     every = record_every or max(1, int(round(output_dt / dt)))
     sim = Simulation(study.net, dt, t_max=t_end, record_every=every, units=study.units, inverters=study.inverters,
                      s_base_mva=grid.s_base_mva, record_branches=record_branches)
+    if study.inverters and capture_cycles > 0:
+        bridges = [k for u in study.inverters for k in u.branches]
+        sim.capture(max(0.0, t_end - capture_cycles / grid.frequency_hz),
+                    [n for u in study.inverters for n in u.nodes], bridges, bridges)
     actions = sorted((a for ev in events for a in ev.actions(grid)), key=lambda a: a[0])
     applied: list[tuple[float, str]] = []
     chunk = max(t_end / 100.0, 50 * dt) if progress else None
