@@ -10,6 +10,15 @@ changes, not when a function it inlines from another module does; so the cache
 lives in a folder named by a hash of every source file of the package
 (``~/.cache/zigrid/numba/<hash>``, or under ``ZIGRID_CACHE_DIR``), and any change
 to the code gets a fresh cache. ``NUMBA_CACHE_DIR``, if set, wins.
+
+Reference counts: every array a compiled function binds (an argument of an
+inlined stage called in a branch, an array taken out of a tuple) gets an atomic
+incref and decref, which numba's pruning pass removes only where it can prove
+them paired in simple control flow: in the time loop, with its per-unit branches,
+a third of a switching run's time went to them. The kernels allocate nothing and
+return only numbers, so they are compiled without numba's reference counting
+(``_nrt=False``): the arrays they get are borrowed from the caller, who owns them
+for the whole call.
 """
 
 from __future__ import annotations
@@ -48,8 +57,9 @@ else:
     # In case numba was imported (and configured) before zigrid.
     numba.config.CACHE_DIR = os.environ["NUMBA_CACHE_DIR"]
 
+
     def jit(fn: Callable[..., Any]) -> Callable[..., Any]:
-        return numba.njit(cache=True, fastmath=False, error_model="numpy")(fn)
+        return numba.njit(cache=True, fastmath=False, error_model="numpy", _nrt=False)(fn)
 
     def jit_inline(fn: Callable[..., Any]) -> Callable[..., Any]:
-        return numba.njit(cache=True, fastmath=False, error_model="numpy", inline="always")(fn)
+        return numba.njit(cache=True, fastmath=False, error_model="numpy", inline="always", _nrt=False)(fn)

@@ -147,12 +147,10 @@ def _predict_states(Q, m, Y, F, FP, YP, h, h_prev):
 @jit_inline
 def _correct_states(Q, m, Y, F, FP, YP, W, B, wb, h, casc):
     """Trapezoidal correction with the measurements in B; returns θ_set at the new states."""
-    th_set = 0.0
-    for q in range(2):  # f(x*) to correct, then f(x_new) (one call site: compiled once)
-        th_set = _derivs(Q, m, YP if q == 0 else Y, wb, W, B, casc)
-        if q == 0:
-            for s in range(Y.shape[1]):
-                Y[m, s] += 0.5 * h * (F[m, s] + W[m, s])
+    _derivs(Q, m, YP, wb, W, B, casc)
+    for s in range(Y.shape[1]):
+        Y[m, s] += 0.5 * h * (F[m, s] + W[m, s])
+    th_set = _derivs(Q, m, Y, wb, W, B, casc)
     for s in range(Y.shape[1]):
         FP[m, s] = F[m, s]
         F[m, s] = W[m, s]

@@ -193,15 +193,14 @@ def units_correct(h, wb, P, X, F, FP, XP, W, A, ubr, unode, hp, d, v):
         A[m, QE] = v_q * i_d - v_d * i_q
         # saturation once per step, at the predicted field voltage (it moves slowly)
         se = P[m, SEA] * np.exp(P[m, SEB] * XP[m, EFD]) if P[m, SEA] > 0.0 else 0.0
-        for q in range(2):  # f(x*, i_{n+1}) to correct, then f_{n+1} (one call site: compiled once)
-            _derivs(P, m, XP if q == 0 else X, i_d, i_q, vt, se, wb, W, A)
-            if q == 0:
-                for s in range(X.shape[1]):
-                    X[m, s] += 0.5 * h * (F[m, s] + W[m, s])
-                if P[m, EXC_ON] > 0.0:
-                    X[m, VR] = min(max(X[m, VR], P[m, VRMIN]), P[m, VRMAX])
-                if P[m, GOV_ON] > 0.0:
-                    X[m, GX1] = min(max(X[m, GX1], P[m, GVMIN]), P[m, GVMAX])
+        _derivs(P, m, XP, i_d, i_q, vt, se, wb, W, A)  # f(x*, i_{n+1})
+        for s in range(X.shape[1]):
+            X[m, s] += 0.5 * h * (F[m, s] + W[m, s])
+        if P[m, EXC_ON] > 0.0:
+            X[m, VR] = min(max(X[m, VR], P[m, VRMIN]), P[m, VRMAX])
+        if P[m, GOV_ON] > 0.0:
+            X[m, GX1] = min(max(X[m, GX1], P[m, GVMIN]), P[m, GVMAX])
+        _derivs(P, m, X, i_d, i_q, vt, se, wb, W, A)  # f_{n+1}
         for s in range(X.shape[1]):
             FP[m, s] = F[m, s]
             F[m, s] = W[m, s]

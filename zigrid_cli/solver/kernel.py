@@ -2,7 +2,7 @@
 
 One step from ``t_a`` to ``t_b = t_a + h``, for every primitive branch and in this
 order (Dommel's method, see :mod:`zigrid_cli.network.companion`), written once in
-:func:`_step`::
+the loop of :func:`advance`::
 
     1. sources     e = Re(E exp(j w t_b));  rhs += w g e          (EMFs at the new time;
                    the units write theirs: machines, inverters (their converter stage))
@@ -194,28 +194,6 @@ def _update(cls, f, t, d, v, rh):
         rh[t[k]] -= d[k, WT] * hk
 
 
-@jit_inline
-def _step(t_a, t_b, h, be, to_trap, omega, br, emf, sol, un, iv, casc, conv):
-    """One step from ``t_a`` to ``t_b`` (length ``h``); ``be``: its history was made by
-    the backward-Euler rule (1) or the trapezoidal one (0); ``to_trap``: put the
-    trapezoidal rule in use for the next history."""
-    d, f, t, cls = br
-    eb, ec, es = emf
-    size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf = sol
-    P, X, F, FP, XP, W, A_, ubr, unode, hp = un
-    IQ, IY, IF, IFP, IYP, IW, IB, ibr, inode, ihp = iv
-    _sources(t_b, omega, eb, ec, es, f, t, d, rhs)
-    units_predict(t_b, h, omega, P, X, F, FP, XP, W, A_, ubr, hp, d, f, rhs)
-    inverters_predict(t_a, t_b, h, B_BE if be else B_TR, omega, IQ, IY, IF, IFP, IYP, IW, IB, ibr, ihp, d, f, rhs,
-                      casc, conv)
-    _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf)
-    if to_trap:
-        _use_rule(A_TR, B_TR, d)
-    _update(cls, f, t, d, v, rhs)
-    units_correct(h, omega, P, X, F, FP, XP, W, A_, ubr, unode, hp, d, v)
-    inverters_correct(t_b, h, omega, IQ, IY, IF, IFP, IYP, IW, IB, ibr, inode, ihp, d, v, casc, conv)
-
-
 @jit
 def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec, cap, casc, conv):
     """Take up to ``n_steps`` steps of ``dt`` from time ``t0`` (step count ``k0``, for
@@ -231,11 +209,14 @@ def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec
     are direct arguments, so that numba prunes their code from the specialisation
     for None (see inverters/kernel.py).
     """
+    # unpacked once here: taking an array out of a tuple inside the loop costs an
+    # atomic reference-count pair per array per step (40 % of a switching run's time)
     d, f, t, cls = br
+    eb, ec, es = emf
+    size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf = sol
+    P, X, F, FP, XP, W, A_, ubr, unode, hp = un
+    IQ, IY, IF, IFP, IYP, IW, IB, ibr, inode, ihp = iv
     sbr, pending, i_last, fired_flag = sw
-    rhs, v = sol.rhs, sol.v
-    IY, IB = iv.Y, iv.B
-    X, A = un.X, un.A
     every, rt, rv, ri, rbranches, rux, rua, rix, ria, row = rec
     c_from, ct, cx, cnodes, cbranches, cemfs, crow = cap
     # Coefficients may have changed since the last call (a switching): history afresh.
@@ -262,7 +243,17 @@ def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec
             last = q == n_sub - 1
             t_a = t_start if q == 0 else t_mid
             t_b = t_end if last else t_mid
-            _step(t_a, t_b, h, damped, damped and last and cda == 0, omega, br, emf, sol, un, iv, casc, conv)
+            bh = B_BE if damped else B_TR  # the rule that made this step's history
+            # the step (module docstring): sources, units' EMFs, solve, update, units' states
+            _sources(t_b, omega, eb, ec, es, f, t, d, rhs)
+            units_predict(t_b, h, omega, P, X, F, FP, XP, W, A_, ubr, hp, d, f, rhs)
+            inverters_predict(t_a, t_b, h, bh, omega, IQ, IY, IF, IFP, IYP, IW, IB, ibr, ihp, d, f, rhs, casc, conv)
+            _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf)
+            if damped and last and cda == 0:
+                _use_rule(A_TR, B_TR, d)  # the next step's history is trapezoidal again
+            _update(cls, f, t, d, v, rhs)
+            units_correct(h, omega, P, X, F, FP, XP, W, A_, ubr, unode, hp, d, v)
+            inverters_correct(t_b, h, omega, IQ, IY, IF, IFP, IYP, IW, IB, ibr, inode, ihp, d, v, casc, conv)
 
         if t_end >= c_from[0] and crow[0] < ct.size:
             r = crow[0]
@@ -304,8 +295,8 @@ def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec
                 for m in range(X.shape[0]):
                     for c in range(X.shape[1]):
                         rux[r, m, c] = X[m, c]
-                    for c in range(A.shape[1]):
-                        rua[r, m, c] = A[m, c]
+                    for c in range(A_.shape[1]):
+                        rua[r, m, c] = A_[m, c]
                 for m in range(IY.shape[0]):
                     for c in range(IY.shape[1]):
                         rix[r, m, c] = IY[m, c]
