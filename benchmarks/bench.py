@@ -60,7 +60,7 @@ def ieee9_sources_case(dt: float, t_sim: float):
     return Simulation(net, dt, t_max=t_sim, record_every=max(1, int(round(1e-3 / dt))))
 
 
-def ieee9_ibr_case(dt: float, t_sim: float, inner: str = "direct"):
+def ieee9_ibr_case(dt: float, t_sim: float, inner: str = "direct", model: str = "averaged", sampling: str = "auto"):
     from zigrid_cli.grid import load_grid
     from zigrid_cli.grid.units import load_unit_params
     from zigrid_cli.powerflow import solve_power_flow
@@ -72,6 +72,8 @@ def ieee9_ibr_case(dt: float, t_sim: float, inner: str = "direct"):
     params = load_unit_params(g)
     for n in ("G1", "G2", "G3"):
         params[n].ibr.inner = inner
+        params[n].ibr.converter.model = model
+        params[n].ibr.converter.control_sampling = sampling
     st = build_study_network(g, pf, params, {"G1": "ibr", "G2": "ibr", "G3": "ibr"})
     return Simulation(st.net, dt, t_max=t_sim, record_every=max(1, int(round(1e-3 / dt))),
                       inverters=st.inverters)
@@ -207,6 +209,19 @@ def main() -> None:
             "description": "the same with the cascaded inner control (dq voltage and current loops, current limit)",
             "dt_20us": timed_run(20e-6, case=lambda dt, t: ieee9_ibr_case(dt, t, "cascaded")),
         },
+        "ieee9_3ibr_switching": {
+            "description": "3 inverters, switching two-level bridges (5 kHz carrier, exact edges), control sampled at "
+                           "half the carrier period; 5 us is the largest step whose fundamental and ripple errors "
+                           "against a 0.1 us run stay below 0.5 % (tests/inverters/converter/test_edges.py)",
+            "dt_2us": timed_run(2e-6, repeats=2, case=lambda dt, t: ieee9_ibr_case(dt, t, model="switching")),
+            "dt_5us": timed_run(5e-6, repeats=3, case=lambda dt, t: ieee9_ibr_case(dt, t, model="switching")),
+        },
+        "ieee9_3ibr_averaged_2us": {
+            "description": "the averaged bridge at the switching model's step: control at every step (its default), "
+                           "and sampled at half the carrier period as the switching one is",
+            "step_control": timed_run(2e-6, repeats=2, case=ieee9_ibr_case),
+            "half_carrier_control": timed_run(2e-6, repeats=2, case=lambda dt, t: ieee9_ibr_case(dt, t, sampling="half_carrier")),
+        },
         "calibration_ns": calibration_ns(),
         "cli_run_1s_sg_wall_s": cli_run_overhead_s(),
         "targets": {
@@ -214,6 +229,8 @@ def main() -> None:
             "ieee9_sources dt_2us wall_s for 10 s": 5.0,
             "ieee9_3sg dt_50us wall_s for 10 s": 0.2,
             "ieee9_3ibr dt_20us wall_s for 10 s": 0.5,
+            "ieee9_3ibr_switching dt_2us wall_s for 10 s (issue machine, calibration ~34 ns)": 2.5,
+            "ieee9_3ibr_switching dt_5us real_time_factor": 10.0,
             "cached_start_s": 2.0,
             "cli_run_1s_sg_wall_s": 3.0,
         },
