@@ -1,8 +1,12 @@
 """Write the single-scenario files of the study matrix (scenarios/paper/) from the
 all-SG files and the mixes of matrix.yaml: one file per mix and event, so that
 `zigrid run scenarios/paper/<mix>-<event>.yaml` runs any cell of the matrix alone.
+The ``-switching`` mixes run the same inverters with the switching converter
+(5 kHz carrier, control sampled at half the carrier period) at a 5 us step, the
+largest whose fundamental and ripple errors stay below 0.5 %
+(tests/inverters/converter/test_edges.py).
 
-    python scripts/make_paper_scenarios.py      # rewrites scenarios/paper/{1ibr2sg,2ibr1sg,3ibr}-*.yaml
+    python scripts/make_paper_scenarios.py      # rewrites scenarios/paper/{1ibr2sg,2ibr1sg,3ibr}*-*.yaml
 """
 
 from __future__ import annotations
@@ -20,9 +24,10 @@ MIXES = {
 }
 HEADER = """# Paper, sec. IV: {mix_text}; event as in sg3-{event}.yaml.
 # Written by scripts/make_paper_scenarios.py (edit that script, not this file).
-# Inverters: the paper's dynamic VSG (DESIGN.md defaults), averaged converter,
+# Inverters: the paper's dynamic VSG (docs/models.md defaults), {converter},
 # inner control 'direct' (the paper's: V_set and theta_set to the modulator).
 """
+SWITCHING = {"inverter_model": "switching", "dt": 5.0e-6}
 
 
 def main() -> None:
@@ -38,7 +43,13 @@ def main() -> None:
             }
             text = "IBR at " + ", ".join(ibrs) + (", SG at the others" if len(ibrs) < 3 else ", no SG")
             out = PAPER / f"{mix}-{event}.yaml"
-            out.write_text(HEADER.format(mix_text=text, event=event) + yaml.safe_dump(sc, sort_keys=False, default_flow_style=None))
+            out.write_text(HEADER.format(mix_text=text, event=event, converter="averaged converter")
+                           + yaml.safe_dump(sc, sort_keys=False, default_flow_style=None))
+            sw = dict(sc, name=f"{mix}-switching-{event}", simulation={**sc["simulation"], **SWITCHING})
+            out = PAPER / f"{mix}-switching-{event}.yaml"
+            out.write_text(HEADER.format(mix_text=text, event=event,
+                                         converter="switching converter (5 kHz carrier, control sampled at half its period)")
+                           + yaml.safe_dump(sw, sort_keys=False, default_flow_style=None))
 
 
 if __name__ == "__main__":

@@ -1,6 +1,6 @@
 # Paper, sec. IV: IBR at G1, G2, SG at the others; event as in sg3-loadstep.yaml.
 # Written by scripts/make_paper_scenarios.py (edit that script, not this file).
-# Inverters: the paper's dynamic VSG (DESIGN.md defaults), averaged converter,
+# Inverters: the paper's dynamic VSG (docs/models.md defaults), averaged converter,
 # inner control 'direct' (the paper's: V_set and theta_set to the modulator).
 name: 2ibr1sg-loadstep
 grid: ieee9

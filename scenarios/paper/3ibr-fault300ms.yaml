@@ -1,6 +1,6 @@
 # Paper, sec. IV: IBR at G1, G2, G3, no SG; event as in sg3-fault300ms.yaml.
 # Written by scripts/make_paper_scenarios.py (edit that script, not this file).
-# Inverters: the paper's dynamic VSG (DESIGN.md defaults), averaged converter,
+# Inverters: the paper's dynamic VSG (docs/models.md defaults), averaged converter,
 # inner control 'direct' (the paper's: V_set and theta_set to the modulator).
 name: 3ibr-fault300ms
 grid: ieee9

@@ -1,7 +1,8 @@
 # The study matrix of the paper (sec. IV; DESIGN.md sec. 5): four unit mixes times
 # five events. The inverters run the paper's dynamic VSG (DESIGN.md defaults) with
 # the averaged converter and inner control 'direct' (the paper's); the extra mix
-# 3ibr-cascaded runs the same with the cascaded, current-limited inner control. The single files
+# 3ibr-cascaded runs the same with the cascaded, current-limited inner control; the -switching
+# mixes run the paper's inverter mixes with the switching converter at 5 us. The single files
 # <mix>-<event>.yaml hold the same cells (scripts/make_paper_scenarios.py).
 # docs/paper-reproduction.md is made from this sweep: `make report`.
 name: matrix
@@ -14,6 +15,10 @@ axes:
     3ibr: {units: {G1: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}, G2: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}, G3: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}}}
     # not a mix of the paper: its 3 IBR with the current-limited inner control instead
     3ibr-cascaded: {units: {G1: {kind: ibr, control: dynamic_vsg, params: {inner: cascaded}}, G2: {kind: ibr, control: dynamic_vsg, params: {inner: cascaded}}, G3: {kind: ibr, control: dynamic_vsg, params: {inner: cascaded}}}}
+    # the paper's mixes with the switching converter (5 kHz carrier, control sampled at half its period), at 5 us
+    1ibr2sg-switching: {units: {G1: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}, G2: {kind: sg}, G3: {kind: sg}}, simulation: {inverter_model: switching, dt: 5.0e-6}}
+    2ibr1sg-switching: {units: {G1: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}, G2: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}, G3: {kind: sg}}, simulation: {inverter_model: switching, dt: 5.0e-6}}
+    3ibr-switching: {units: {G1: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}, G2: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}, G3: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}}, simulation: {inverter_model: switching, dt: 5.0e-6}}
   event:
     loadstep:
       events:

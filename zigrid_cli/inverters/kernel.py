@@ -159,27 +159,32 @@ def _correct_states(Q, m, Y, F, FP, YP, W, B, wb, h, casc):
 
 @jit_inline
 def _interval_measure(Q, m, B, wb, h, casc):
-    """The control's measurement at a sampling instant: the averages over the
-    interval just ended (integrate-and-dump: a zero at every multiple of the
-    sampling frequency, where the PWM's sidebands would otherwise alias onto the
-    fundamental), turned forward by the half interval they lag the instant by."""
-    T = B[m, L.AV_T]
+    """The control's measurement at a sampling instant: the averages over the last
+    carrier period (integrate-and-dump; with half-carrier sampling the two intervals
+    before the instant), which put a zero at every multiple of the carrier
+    frequency, where the PWM's sidebands would otherwise alias onto the
+    fundamental or, multiplied, bias the measured power; turned forward by the
+    half window they lag the instant by."""
+    both = Q[m, L.SAMPLING] == L.SAMPLING_HALF_CARRIER and B[m, L.PV_T] > 0.0
+    T = B[m, L.AV_T] + (B[m, L.PV_T] if both else 0.0)
     if T <= 0.0:
         return
+    svr = B[m, L.AV_VR] + (B[m, L.PV_VR] if both else 0.0)
+    svi = B[m, L.AV_VI] + (B[m, L.PV_VI] if both else 0.0)
+    sir = B[m, L.AV_IR] + (B[m, L.PV_IR] if both else 0.0)
+    sii = B[m, L.AV_II] + (B[m, L.PV_II] if both else 0.0)
+    scr = B[m, L.AV_CR] + (B[m, L.PV_CR] if both else 0.0)
+    sci = B[m, L.AV_CI] + (B[m, L.PV_CI] if both else 0.0)
     # the mean of the rated-frequency rotation over the N steps of h ending at the
     # instant, exp(-j w (T - h) / 2) sin(N w h / 2) / (N sin(w h / 2)): divided out
     n = max(1.0, math.floor(T / h + 0.5))
     c, s_ = np.cos(0.5 * wb * (T - h)), np.sin(0.5 * wb * (T - h))
     g = np.sin(0.5 * wb * h) / (np.sin(0.5 * n * wb * h) * h)
-    vr = (B[m, L.AV_VR] * c - B[m, L.AV_VI] * s_) * g
-    vi = (B[m, L.AV_VR] * s_ + B[m, L.AV_VI] * c) * g
-    ir = (B[m, L.AV_IR] * c - B[m, L.AV_II] * s_) * g
-    ii = (B[m, L.AV_IR] * s_ + B[m, L.AV_II] * c) * g
-    cr = (B[m, L.AV_CR] * c - B[m, L.AV_CI] * s_) * g
-    ci = (B[m, L.AV_CR] * s_ + B[m, L.AV_CI] * c) * g
-    _control_measure(Q, m, B, vr, vi, ir, ii, cr, ci, 0.0, casc)
-    for k in range(L.AV_VR, L.AV_T + 1):
-        B[m, k] = 0.0
+    _control_measure(Q, m, B, (svr * c - svi * s_) * g, (svr * s_ + svi * c) * g, (sir * c - sii * s_) * g,
+                     (sir * s_ + sii * c) * g, (scr * c - sci * s_) * g, (scr * s_ + sci * c) * g, 0.0, casc)
+    for k in range(L.AV_T - L.AV_VR + 1):
+        B[m, L.PV_VR + k] = B[m, L.AV_VR + k]
+        B[m, L.AV_VR + k] = 0.0
 
 
 @jit

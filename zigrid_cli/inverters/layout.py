@@ -72,8 +72,9 @@ from __future__ import annotations
     E_DC, E_P, E_Q,  # running integrals: DC energy into the bridge, P and Q at the terminal (pu s)
     P_INST, Q_INST,  # instantaneous P and Q at the terminal at the last step (for E_P, E_Q)
     AV_VR, AV_VI, AV_IR, AV_II, AV_CR, AV_CI, AV_T,  # sampled control: integrals over the interval (v, i, i_cap; time)
+    PV_VR, PV_VI, PV_IR, PV_II, PV_CR, PV_CI, PV_T,  # the same over the interval before (half_carrier: the window is both)
     N_ALG,
-) = range(56)
+) = range(63)
 
 INNER_DIRECT = 0
 INNER_CASCADED = 1
