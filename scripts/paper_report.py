@@ -25,7 +25,8 @@ DOCS = ROOT / "docs"
 FIG = DOCS / "figures"
 MIXES = {"3sg": "3 SG", "1ibr2sg": "1 IBR + 2 SG", "2ibr1sg": "2 IBR + 1 SG", "3ibr": "3 IBR"}  # the paper's
 EXTRA = {"3ibr-cascaded": "3 IBR, cascaded inner control"}  # not the paper's: its 3 IBR with a current limit
-ALL = {**MIXES, **EXTRA}
+SWITCHING = {f"{m}-switching": f"{MIXES[m]}, switching" for m in ("1ibr2sg", "2ibr1sg", "3ibr")}  # the switching bridge
+ALL = {**MIXES, **EXTRA, **SWITCHING}
 EVENTS = {"loadstep": "+90 MW load step", "fault15ms": "15 ms fault, line 5-7", "fault300ms": "300 ms fault, line 5-7",
           "trip-g1": "unit 1 trip", "islanding": "islanding (5-7 and 6-9 open)"}
 UNITS = ("G1", "G2", "G3")
@@ -85,6 +86,55 @@ class Case:
         return float(np.nanmax(np.abs(f - 60.0)))
 
 
+def side_by_side(c) -> list[str]:
+    """The findings the paper makes with inverters, averaged and switching bridge
+    side by side, and what the switching bridge changes."""
+    out = ["| finding (3 IBR) | averaged | switching | what the switching bridge changes |", "|---|---|---|---|"]
+
+    def line(finding, a, s, va, vs, rel_tol, unit=""):
+        if va is None or vs is None or not np.isfinite(va) or not np.isfinite(vs):
+            change = "—"
+        elif abs(vs - va) <= rel_tol * max(abs(va), 1e-9):
+            change = (f"nothing ({'+' if vs >= va else ''}{fmt(vs - va, 3)}{unit}): a gap to the paper here "
+                      "is not the averaged bridge's")
+        else:
+            change = f"moves it by {'+' if vs >= va else ''}{fmt(vs - va, 3)}{unit}"
+        out.append(f"| {finding} | {a} | {s} | {change} |")
+
+    a, w = c("3ibr", "loadstep"), c("3ibr-switching", "loadstep")
+    line("load step: final deviation from 60 Hz", f"{fmt(60 - a.sysm('freq_final_hz'), 3)} Hz",
+         f"{fmt(60 - w.sysm('freq_final_hz'), 3)} Hz", 60 - a.sysm("freq_final_hz"), 60 - w.sysm("freq_final_hz"), 0.2, " Hz")
+    a, w = c("3ibr", "fault15ms"), c("3ibr-switching", "fault15ms")
+    line("15 ms fault: largest COI deviation", f"{fmt(a.max_dev(), 3)} Hz", f"{fmt(w.max_dev(), 3)} Hz",
+         a.max_dev(), w.max_dev(), 0.05, " Hz")
+    line("15 ms fault: peak P", f"{fmt(a.peak('p_mw'), 0)} MW", f"{fmt(w.peak('p_mw'), 0)} MW",
+         a.peak("p_mw"), w.peak("p_mw"), 0.05, " MW")
+    line("15 ms fault: peak Q", f"{fmt(a.peak('q_mvar'), 0)} Mvar", f"{fmt(w.peak('q_mvar'), 0)} Mvar",
+         a.peak("q_mvar"), w.peak("q_mvar"), 0.05, " Mvar")
+    a, w = c("3ibr", "fault300ms"), c("3ibr-switching", "fault300ms")
+    ra, rw = a.overvoltage_after(T_EVENT + 0.3), w.overvoltage_after(T_EVENT + 0.3)
+    out.append(f"| 300 ms fault | {'survives' if a.survived else 'lost'}, overvoltage {fmt(ra)} pu | "
+               f"{'survives' if w.survived else 'lost'}, overvoltage {fmt(rw)} pu | "
+               f"{'the same verdict' if a.survived == w.survived else 'a different verdict'}; overvoltage "
+               f"{fmt(rw - ra, 3)} pu |")
+    a, w = c("3ibr", "trip-g1"), c("3ibr-switching", "trip-g1")
+    line("unit 1 trip: COI nadir", f"{fmt(a.sysm('freq_nadir_hz'))} Hz", f"{fmt(w.sysm('freq_nadir_hz'))} Hz",
+         60 - a.sysm("freq_nadir_hz"), 60 - w.sysm("freq_nadir_hz"), 0.2, " Hz in the deviation")
+    a, w = c("3ibr", "islanding"), c("3ibr-switching", "islanding")
+    out.append(f"| islanding: buses 5, 6, 8 | {fmt(a.bus_v(5, 'v_final_pu'))}, {fmt(a.bus_v(6, 'v_final_pu'))}, "
+               f"{fmt(a.bus_v(8, 'v_final_pu'))} pu; {'survives' if a.survived else 'lost'} | "
+               f"{fmt(w.bus_v(5, 'v_final_pu'))}, {fmt(w.bus_v(6, 'v_final_pu'))}, {fmt(w.bus_v(8, 'v_final_pu'))} pu; "
+               f"{'survives' if w.survived else 'lost'} | "
+               f"{'the same verdict' if a.survived == w.survived else 'a different verdict'} |")
+    out += ["", "| mix | event | averaged: verdict, COI nadir | switching: verdict, COI nadir |", "|---|---|---|---|"]
+    for m in ("1ibr2sg", "2ibr1sg", "3ibr"):
+        for e in EVENTS:
+            a, w = c(m, e), c(f"{m}-switching", e)
+            out.append(f"| {MIXES[m]} | {e} | {'survives' if a.survived else 'lost'}, {fmt(a.sysm('freq_nadir_hz'))} Hz | "
+                       f"{'survives' if w.survived else 'lost'}, {fmt(w.sysm('freq_nadir_hz'))} Hz |")
+    return out
+
+
 def fmt(x, nd=2):
     if x is None or (isinstance(x, float) and not np.isfinite(x)):
         return "—"
@@ -99,17 +149,19 @@ def figures(cases: dict) -> list[str]:
     FIG.mkdir(parents=True, exist_ok=True)
     names = []
     for ev, title in EVENTS.items():
-        fig, ax = plt.subplots(figsize=(7, 3.2))
+        fig, ax = plt.subplots(figsize=(9, 3.2))
         for mix, label in ALL.items():
             c = cases[(mix, ev)]
-            ax.plot(c.t, c.d["system_freq_hz"], label=label, lw=1)
+            dash = mix in SWITCHING  # the switching bridge dashed, over its averaged mix
+            ax.plot(c.t, c.d["system_freq_hz"], label=label, lw=1, ls="--" if dash else "-",
+                    color=f"C{list(MIXES).index(mix.replace('-switching', ''))}" if dash else None)
         ax.set_xlabel("time (s)")
         ax.set_ylabel("COI frequency (Hz)")
         ax.set_title(title)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-        lo = min(np.nanmin(cases[(m, ev)].d["system_freq_hz"]) for m in ALL)
-        hi = max(np.nanmax(cases[(m, ev)].d["system_freq_hz"]) for m in ALL)
+        ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
+        lo = min(np.nanmin(cases[(m, ev)].d["system_freq_hz"]) for m in ALL if m not in SWITCHING)
+        hi = max(np.nanmax(cases[(m, ev)].d["system_freq_hz"]) for m in ALL if m not in SWITCHING)
         ax.set_ylim(max(lo, 55.0) - 0.1, min(hi, 65.0) + 0.1)
         name = f"freq-{ev}.png"
         fig.tight_layout()
@@ -228,6 +280,7 @@ def main(root: Path) -> None:
         ok, "" if ok else "G1 at its current limit sags the 5-6 island's voltage, which sheds constant-impedance load, "
         "but less than the paper's (its limit and the island's loads are not published)")
 
+    sbs = side_by_side(c)
     full = ["| mix | event | verdict | nadir (Hz) | final (Hz) | settling (s) | peak P (MW) | peak Q (Mvar) | P swing, last 2 s (% of rating) |",
             "|---|---|---|---|---|---|---|---|---|"]
     for m in ALL:
@@ -245,7 +298,8 @@ Generated by `scripts/paper_report.py` from a sweep of `scenarios/paper/matrix.y
 DESIGN.md defaults (τ_ω 1 s, α ∈ [0, 0.02], c_α 1, c_θ 3 rad, c_ω 0.3, τ_γ 0.1 s;
 see `docs/vsg-tuning.md`), averaged converter, inner control `direct` (the
 paper's); rows marked *cascaded* run the same 3 IBR with the cascaded,
-current-limited inner control instead (not the paper's converter control).
+current-limited inner control instead (not the paper's converter control). The
+same mixes with the switching bridge are compared with the averaged ones below.
 Synchronous units: GENROU, IEEE T1, TGOV1 (Sauer-Pai data).
 Frequencies are centre-of-inertia values; "final" is the mean of the last 0.5 s.
 
@@ -260,6 +314,15 @@ island's centre of inertia), frequency outside 57–63 Hz, voltage below 0.5 pu,
 a sustained power oscillation (a unit still swinging by > 10 % of its rating over
 the last 2 s, not decaying), divergence. The last column of the table below gives
 the largest unit power swing over the last 2 s.
+
+## Averaged and switching bridge side by side
+
+The same mixes with the switching two-level bridge (5 kHz carrier, control
+sampled at half the carrier period, 5 µs step) instead of the averaged one.
+Unit powers of a switching unit are what its control measures (averages over
+one carrier period); the averaged model's are instantaneous.
+
+""" + "\n".join(sbs) + """
 
 ## Beyond the paper's findings
 
