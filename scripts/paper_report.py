@@ -47,6 +47,20 @@ class Case:
     def survived(self) -> bool:
         return bool(self.m["survived"])
 
+    @property
+    def outcome(self) -> str:
+        """survives / lost / undetermined"""
+        v = self.m.get("verdict", "survived" if self.survived else "lost")
+        return {"survived": "survives"}.get(v, v)
+
+    def least_damped(self) -> str:
+        """The least damped significant mode over the units: 'f Hz, ζ %' (— if none)."""
+        modes = [md for md in (self.m.get("modes") or {}).values() if md]
+        if not modes:
+            return "—"
+        md = min(modes, key=lambda x: x["damping_ratio"])
+        return f"{md['freq_hz']:.2f} Hz, {100 * md['damping_ratio']:.1f} %"
+
     def sysm(self, key: str):
         return self.m["system"][key]
 
@@ -113,25 +127,25 @@ def side_by_side(c) -> list[str]:
          a.peak("q_mvar"), w.peak("q_mvar"), 0.05, " Mvar")
     a, w = c("3ibr", "fault300ms"), c("3ibr-switching", "fault300ms")
     ra, rw = a.overvoltage_after(T_EVENT + 0.3), w.overvoltage_after(T_EVENT + 0.3)
-    out.append(f"| 300 ms fault | {'survives' if a.survived else 'lost'}, overvoltage {fmt(ra)} pu | "
-               f"{'survives' if w.survived else 'lost'}, overvoltage {fmt(rw)} pu | "
-               f"{'the same verdict' if a.survived == w.survived else 'a different verdict'}; overvoltage "
+    out.append(f"| 300 ms fault | {a.outcome}, overvoltage {fmt(ra)} pu | "
+               f"{w.outcome}, overvoltage {fmt(rw)} pu | "
+               f"{'the same verdict' if a.outcome == w.outcome else 'a different verdict'}; overvoltage "
                f"{fmt(rw - ra, 3)} pu |")
     a, w = c("3ibr", "trip-g1"), c("3ibr-switching", "trip-g1")
     line("unit 1 trip: COI nadir", f"{fmt(a.sysm('freq_nadir_hz'))} Hz", f"{fmt(w.sysm('freq_nadir_hz'))} Hz",
          60 - a.sysm("freq_nadir_hz"), 60 - w.sysm("freq_nadir_hz"), 0.2, " Hz in the deviation")
     a, w = c("3ibr", "islanding"), c("3ibr-switching", "islanding")
     out.append(f"| islanding: buses 5, 6, 8 | {fmt(a.bus_v(5, 'v_final_pu'))}, {fmt(a.bus_v(6, 'v_final_pu'))}, "
-               f"{fmt(a.bus_v(8, 'v_final_pu'))} pu; {'survives' if a.survived else 'lost'} | "
+               f"{fmt(a.bus_v(8, 'v_final_pu'))} pu; {a.outcome} | "
                f"{fmt(w.bus_v(5, 'v_final_pu'))}, {fmt(w.bus_v(6, 'v_final_pu'))}, {fmt(w.bus_v(8, 'v_final_pu'))} pu; "
-               f"{'survives' if w.survived else 'lost'} | "
-               f"{'the same verdict' if a.survived == w.survived else 'a different verdict'} |")
+               f"{w.outcome} | "
+               f"{'the same verdict' if a.outcome == w.outcome else 'a different verdict'} |")
     out += ["", "| mix | event | averaged: verdict, COI nadir | switching: verdict, COI nadir |", "|---|---|---|---|"]
     for m in ("1ibr2sg", "2ibr1sg", "3ibr"):
         for e in EVENTS:
             a, w = c(m, e), c(f"{m}-switching", e)
-            out.append(f"| {MIXES[m]} | {e} | {'survives' if a.survived else 'lost'}, {fmt(a.sysm('freq_nadir_hz'))} Hz | "
-                       f"{'survives' if w.survived else 'lost'}, {fmt(w.sysm('freq_nadir_hz'))} Hz |")
+            out.append(f"| {MIXES[m]} | {e} | {a.outcome}, {fmt(a.sysm('freq_nadir_hz'))} Hz | "
+                       f"{w.outcome}, {fmt(w.sysm('freq_nadir_hz'))} Hz |")
     return out
 
 
@@ -171,7 +185,7 @@ def figures(cases: dict) -> list[str]:
     return names
 
 
-def main(root: Path) -> None:
+def main(root: Path, previous: Path | None = None) -> None:
     cases = {(m, e): Case(root, m, e) for m in ALL for e in EVENTS}
     c = lambda m, e: cases[(m, e)]  # noqa: E731
     rows = []
@@ -193,13 +207,13 @@ def main(root: Path) -> None:
         "isochronous inverters (α_min = 0) bring the frequency back to 60 Hz")
     # 15 ms fault
     all_ok = all(c(m, "fault15ms").survived for m in MIXES)
-    row("15 ms fault, all mixes", "stable", ", ".join(f"{MIXES[m]}: {'survives' if c(m, 'fault15ms').survived else 'lost'}" for m in MIXES), all_ok)
+    row("15 ms fault, all mixes", "stable", ", ".join(f"{MIXES[m]}: {c(m, 'fault15ms').outcome}" for m in MIXES), all_ok)
     f15 = c("3sg", "fault15ms")
     st = f15.unit_settling()
     ok = st is not None and 6.75 <= st <= 11.25
     row("15 ms fault, 3 SG settling", "speeds settle in about 9 s",
         f"unit speeds within ±0.05 Hz of their final value after {fmt(st, 1)} s (criterion 9 s ± 25 %); "
-        f"unit power still swings {fmt(f15.swing_last(), 1)} % of rating over the last 2 s", ok,
+        f"least damped mode {f15.least_damped()}", ok,
         "" if ok else "our machines' speeds settle sooner; the SG, exciter and governor models of the paper's RSCAD case are not published")
     d3, ds = c("3ibr", "fault15ms").max_dev(), f15.max_dev()
     ok = d3 < 0.5 * ds
@@ -226,7 +240,7 @@ def main(root: Path) -> None:
     s3 = c("3ibr", "fault300ms")
     rise = s3.overvoltage_after(T_EVENT + 0.3)
     row("300 ms fault, 3 IBR", "survives (brief overvoltage)",
-        f"{'survives' if s3.survived else 'lost'}; after clearing a bus voltage rises {fmt(rise)} pu above its pre-fault value",
+        f"{s3.outcome}; after clearing a bus voltage rises {fmt(rise)} pu above its pre-fault value",
         s3.survived and rise > 0.05, "" if rise > 0.05 else "no overvoltage of more than 0.05 pu after clearing")
     extra = []
     for m in ("1ibr2sg", "2ibr1sg"):
@@ -245,7 +259,7 @@ def main(root: Path) -> None:
     nad = ti.sysm("freq_nadir_hz")
     ok = ti.survived and ti.sysm("freq_final_hz") > 59.9 and sw < 10 and 59.25 <= nad <= 59.75
     row("unit 1 trip, 3 IBR", "dips to ≈ 59.5 Hz and recovers",
-        f"nadir {fmt(nad)} Hz, final {fmt(ti.sysm('freq_final_hz'))} Hz; {'survives' if ti.survived else 'lost'}; "
+        f"nadir {fmt(nad)} Hz, final {fmt(ti.sysm('freq_final_hz'))} Hz; {ti.outcome}; "
         f"largest unit power swing over the last 2 s {fmt(sw, 1)} % of rating (criterion: nadir 59.5 ± 0.25 Hz)", ok,
         "" if ok else "recovers as the paper's, but the dip is shallower: isochronous units (α_min = 0) take the lost "
         "power at once through their fixed angles; only a unit pushed past its limit lets its frequency move")
@@ -253,7 +267,7 @@ def main(root: Path) -> None:
     il = c("3ibr", "islanding")
     v8, v5, v6 = il.bus_v(8, "v_final_pu"), il.bus_v(5, "v_final_pu"), il.bus_v(6, "v_final_pu")
     row("islanding, 3 IBR", "bus 8 island holds voltage; buses 5, 6 sag to ≈ 0.52 pu; survives",
-        f"bus 8 {fmt(v8)} pu, bus 5 {fmt(v5)} pu, bus 6 {fmt(v6)} pu; {'survives' if il.survived else 'lost'}",
+        f"bus 8 {fmt(v8)} pu, bus 5 {fmt(v5)} pu, bus 6 {fmt(v6)} pu; {il.outcome}",
         il.survived and v8 > 0.9 and 0.3 < min(v5, v6) < 0.75,
         "" if il.survived and v8 > 0.9 and 0.3 < min(v5, v6) < 0.75 else
         "G1 alone in the 5-6 island has more load than P_max and, with inner control 'direct', holds its voltage: the "
@@ -269,7 +283,7 @@ def main(root: Path) -> None:
         "to the paper's level (its Q priority and limits are not published)")
     kc = c("3ibr-cascaded", "fault300ms")
     row("300 ms fault, 3 IBR, *cascaded*", "survives (brief overvoltage)",
-        f"{'survives' if kc.survived else 'lost'}; after clearing a bus voltage rises {fmt(kc.overvoltage_after(T_EVENT + 0.3))} pu",
+        f"{kc.outcome}; after clearing a bus voltage rises {fmt(kc.overvoltage_after(T_EVENT + 0.3))} pu",
         kc.survived and kc.overvoltage_after(T_EVENT + 0.3) > 0.05,
         "" if kc.overvoltage_after(T_EVENT + 0.3) > 0.05 else "no overvoltage of more than 0.05 pu after clearing")
     kc = c("3ibr-cascaded", "islanding")
@@ -281,27 +295,36 @@ def main(root: Path) -> None:
         "but less than the paper's (its limit and the island's loads are not published)")
 
     sbs = side_by_side(c)
-    full = ["| mix | event | verdict | nadir (Hz) | final (Hz) | settling (s) | peak P (MW) | peak Q (Mvar) | P swing, last 2 s (% of rating) |",
-            "|---|---|---|---|---|---|---|---|---|"]
+    full = ["| mix | event | verdict | nadir (Hz) | instantaneous min (Hz) | final (Hz) | settling (s) | peak P (MW) | peak Q (Mvar) | least damped mode (f, ζ) |",
+            "|---|---|---|---|---|---|---|---|---|---|"]
     for m in ALL:
         for e in EVENTS:
             k = c(m, e)
-            full.append(f"| {ALL[m]} | {e} | {'survives' if k.survived else 'lost: ' + cell(k.m.get('reason') or '')} | "
-                        f"{fmt(k.sysm('freq_nadir_hz'))} | {fmt(k.sysm('freq_final_hz'))} | {fmt(k.sysm('settling_time_s'), 1)} | "
-                        f"{fmt(k.peak('p_mw'), 0)} | {fmt(k.peak('q_mvar'), 0)} | {fmt(k.swing_last(), 1)} |")
+            verdict = k.outcome if k.outcome == "survives" else f"{k.outcome}: " + cell(k.m.get("reason") or "")
+            full.append(f"| {ALL[m]} | {e} | {verdict} | "
+                        f"{fmt(k.sysm('freq_nadir_hz'))} | {fmt(k.sysm('freq_min_instant_hz'))} | {fmt(k.sysm('freq_final_hz'))} | "
+                        f"{fmt(k.sysm('settling_time_s'), 1)} | "
+                        f"{fmt(k.peak('p_mw'), 0)} | {fmt(k.peak('q_mvar'), 0)} | {k.least_damped()} |")
     figs = figures(cases)
     n_ok = sum("| reproduced |" in r for r in rows)
+    from zigrid_cli.inverters.controls.dynamic_vsg import DynamicVsgParams
+
+    d = DynamicVsgParams()
+    changes = what_changed(c, previous) if previous else ""
     text = f"""# Paper reproduction: the study matrix
 
 Generated by `scripts/paper_report.py` from a sweep of `scenarios/paper/matrix.yaml`
 (`make report`); do not edit by hand. Inverters: the paper's dynamic VSG with the
-DESIGN.md defaults (τ_ω 1 s, α ∈ [0, 0.02], c_α 1, c_θ 3 rad, c_ω 0.3, τ_γ 0.1 s;
+defaults (τ_ω {d.tau_omega:g} s, α ∈ [{d.alpha_min:g}, {d.alpha_max:g}], c_α {d.c_alpha:g}, c_θ {d.c_theta:g} rad, c_ω {d.c_omega:g}, τ_γ {d.tau_gamma:g} s;
 see `docs/vsg-tuning.md`), averaged converter, inner control `direct` (the
 paper's); rows marked *cascaded* run the same 3 IBR with the cascaded,
 current-limited inner control instead (not the paper's converter control). The
 same mixes with the switching bridge are compared with the averaged ones below.
 Synchronous units: GENROU, IEEE T1, TGOV1 (Sauer-Pai data).
-Frequencies are centre-of-inertia values; "final" is the mean of the last 0.5 s.
+Frequencies are centre-of-inertia values of each island (after a split, the
+worst island's); the nadir is that of a 100 ms moving mean after the event (the
+instantaneous minimum is in the table of every case); "final" is the mean of
+the last 0.5 s.
 
 {n_ok} of {len(rows)} findings reproduced.
 
@@ -309,11 +332,13 @@ Frequencies are centre-of-inertia values; "final" is the mean of the last 0.5 s.
 |---|---|---|---|---|
 """ + "\n".join(rows) + """
 
-The verdict (survived / lost) is zigrid's: loss of synchronism (> 180° from the
-island's centre of inertia), frequency outside 57–63 Hz, voltage below 0.5 pu,
-a sustained power oscillation (a unit still swinging by > 10 % of its rating over
-the last 2 s, not decaying), divergence. The last column of the table below gives
-the largest unit power swing over the last 2 s.
+The verdict (survives / lost / undetermined) is zigrid's: loss of synchronism
+(> 180° from the island's centre of inertia), frequency outside 57–63 Hz,
+voltage below 0.5 pu, a sustained power oscillation (a mode of a unit's power in
+0.2–4 Hz damped below 3 %, matrix pencil after the last event), divergence;
+undetermined when the run is too short to judge a swing. The last column of the
+table below gives the least damped mode found over the units.
+""" + changes + """
 
 ## Averaged and switching bridge side by side
 
@@ -335,5 +360,38 @@ one carrier period); the averaged model's are instantaneous.
     print(f"wrote {DOCS / 'paper-reproduction.md'}: {n_ok}/{len(rows)} reproduced")
 
 
+def what_changed(c, previous: Path) -> str:
+    """A section comparing this matrix with an earlier sweep's summary (``--previous``)."""
+    rows = {r["case"]: r for r in pq.read_table(previous).to_pylist()}
+    out = ["", "## What changed since the previous report", "",
+           "Since the previous version of this page: the dynamic VSG's α_min default is 0.005 (was 0: the paper's",
+           "Table II has finite inertia and damping), the nadir is that of a 100 ms moving mean after the event (was",
+           "the instantaneous minimum over the run), RoCoF is over 500 ms (was 100 ms), a split grid is reported per",
+           "island (the worst island's figure, was one COI across islands), and a sustained oscillation is judged by",
+           "its damping ratio (was: a swing over the last 2 s).", "",
+           "| case | verdict before → now | nadir before → now (Hz) | final before → now (Hz) |", "|---|---|---|---|"]
+    for m in ALL:
+        for e in EVENTS:
+            k = c(m, e)
+            old = rows.get(f"matrix-{m}-{e}")
+            if old is None:
+                continue
+            was = "survives" if old["survived"] else "lost"
+            dn = abs(old["system_freq_nadir_hz"] - k.sysm("freq_nadir_hz"))
+            df = abs(old["system_freq_final_hz"] - k.sysm("freq_final_hz"))
+            if was == k.outcome and dn < 0.005 and df < 0.005:
+                continue
+            out.append(f"| {ALL[m]}, {e} | {was} → {k.outcome} | {fmt(old['system_freq_nadir_hz'], 3)} → "
+                       f"{fmt(k.sysm('freq_nadir_hz'), 3)} | {fmt(old['system_freq_final_hz'], 3)} → {fmt(k.sysm('freq_final_hz'), 3)} |")
+    out += ["", "Cases not listed changed by less than 0.005 Hz, with the same verdict.", ""]
+    return "\n".join(out)
+
+
 if __name__ == "__main__":
-    main(Path(sys.argv[1]) if len(sys.argv) > 1 else ROOT / "results" / "matrix")
+    import argparse
+
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("root", nargs="?", type=Path, default=ROOT / "results" / "matrix")
+    ap.add_argument("--previous", type=Path, help="an earlier sweep's summary.parquet, to say what changed")
+    a = ap.parse_args()
+    main(a.root, a.previous)

@@ -59,11 +59,22 @@ def test_metrics_match_the_parquet(run_dir):
     H = {"G1": 23.64, "G2": 6.40, "G3": 3.01}
     f_sys = sum(H[u] * np.array(d[f"{u}_freq_hz"]) for u in H) / sum(H.values())
     s = m["system"]
-    assert s["freq_nadir_hz"] == pytest.approx(f_sys.min(), abs=1e-9)
-    assert s["t_nadir_s"] == pytest.approx(t[np.argmin(f_sys)], abs=1e-9)
+    # the field's definitions, computed here from the Parquet: a trailing 100 ms mean
+    # (100 samples at 1 kHz), nadir and zenith after the load step at 0.5 s, RoCoF as
+    # the largest change of that mean over 500 ms
+    n = 100
+    fs = np.array([f_sys[max(0, k - n + 1): k + 1].mean() for k in range(f_sys.size)])
+    after = t >= 0.5
+    assert s["freq_nadir_hz"] == pytest.approx(fs[after].min(), abs=1e-9)
+    assert s["t_nadir_s"] == pytest.approx(t[after][np.argmin(fs[after])], abs=1e-9)
+    assert s["freq_zenith_hz"] == pytest.approx(fs[after].max(), abs=1e-9)
+    assert s["freq_min_instant_hz"] == pytest.approx(f_sys.min(), abs=1e-9)
     assert s["freq_final_hz"] == pytest.approx(f_sys[t >= t[-1] - 0.5].mean(), abs=1e-9)
-    lag = 100  # 100 ms at 1 kHz
-    assert s["rocof_max_hz_s"] == pytest.approx(np.max(np.abs(f_sys[lag:] - f_sys[:-lag])) / 0.1, rel=1e-9)
+    lag = 500
+    slope = np.abs(fs[lag:] - fs[:-lag]) / 0.5
+    assert s["rocof_max_hz_s"] == pytest.approx(slope[t[lag:] >= 0.5].max(), rel=1e-9)
+    assert s["rocof_max_instant_hz_s"] == pytest.approx(np.max(np.abs(f_sys[100:] - f_sys[:-100])) / 0.1, rel=1e-9)
+    assert m["definitions"]["nadir_window_s"] == 0.1 and m["definitions"]["rocof_window_s"] == 0.5
     g2 = np.array(d["G2_p_mw"])
     assert m["units"]["G2"]["p_peak_mw"] == pytest.approx(g2[np.argmax(np.abs(g2))], abs=1e-9)
     v5 = np.array(d["bus5_v_pu"])
@@ -159,3 +170,11 @@ def test_islands_get_their_own_metrics(tmp_path):
     # is its own, not the mixture the system figure is
     assert isl[("G1",)]["freq_nadir_hz"] == pytest.approx(m["units"]["G1"]["freq_nadir_hz"], abs=1e-9)
     assert isl[("G2", "G3")]["freq_zenith_hz"] > 60.5 and isl[("G1",)]["freq_nadir_hz"] < 59.5
+    # the system figures are the worst island's, named; the run line is per island
+    assert m["system"]["freq_nadir_hz"] == isl[("G1",)]["freq_nadir_hz"]
+    assert m["system"]["island_of_freq_nadir_hz"] == "G1"
+    assert m["system"]["freq_zenith_hz"] == isl[("G2", "G3")]["freq_zenith_hz"]
+    assert "island of G1: nadir" in r.stdout and "island of G2, G3: nadir" in r.stdout
+    d = pq.read_table(tmp_path / "isl" / "timeseries.parquet").to_pydict()
+    k1 = next(x["island"] for x in m["islands"] if x["units"] == ["G1"])
+    assert np.allclose(d[f"island{k1}_freq_hz"], d["G1_freq_hz"])  # an island of one is its unit

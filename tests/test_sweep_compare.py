@@ -14,7 +14,7 @@ import yaml
 from tests.scenario_helpers import LOADSTEP, ZIGRID, write, zigrid
 
 
-def sweep_files(tmp, t_end=2.0, with_bad=True):
+def sweep_files(tmp, t_end=4.0, with_bad=True):
     base = copy.deepcopy(LOADSTEP)
     base["simulation"]["t_end"] = t_end
     write(tmp, base, "base.yaml")
@@ -55,10 +55,14 @@ def test_sweep_records_a_failing_case_and_resumes(tmp_path):
 
 
 def test_interrupted_sweep_resumes(tmp_path):
-    sw = sweep_files(tmp_path, t_end=6.0, with_bad=False)
+    # long enough cases that the second is still running when the signal comes
+    sw = sweep_files(tmp_path, t_end=40.0, with_bad=False)
     out = tmp_path / "out"
+    # SIGINT at its default in the child: a test run started in the background (nohup,
+    # `make test &`) has it ignored, and Python then installs no KeyboardInterrupt
     p = subprocess.Popen([ZIGRID, "sweep", str(sw), "--out", str(out), "--workers", "1"],
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     first = out / "summary.parquet"  # written after each finished case
     t0 = time.time()
     while not first.exists() and time.time() - t0 < 120:
@@ -75,22 +79,34 @@ def test_interrupted_sweep_resumes(tmp_path):
     assert "sw-3sg-h24: skipped (done)" in r.stderr and "sw-3sg-h10: completed (" in r.stderr
 
 
-def test_compare_passes_unchanged_and_fails_a_worse_nadir(tmp_path):
+def test_compare_is_two_sided(tmp_path):
     base = copy.deepcopy(LOADSTEP)
+    base["simulation"]["t_end"] = 8.0  # long enough to judge the slower swing of a lighter G1
     p = write(tmp_path, base, "a.yaml")
     assert zigrid("run", p, "--out", tmp_path / "a", "-q", "--no-plots").returncode == 0
     assert zigrid("run", p, "--out", tmp_path / "b", "-q", "--no-plots").returncode == 0
     r = zigrid("compare", tmp_path / "b", tmp_path / "a" / "metrics.json")
-    assert r.returncode == 0 and "no regression" in r.stdout
+    assert r.returncode == 0 and "no change beyond tolerance" in r.stdout
+    # less inertia on G1: a deeper nadir and a faster RoCoF
     worse = copy.deepcopy(base)
     worse["units"]["G1"]["params"] = {"h_s": 8.0}
-    p2 = write(tmp_path, worse, "c.yaml")
-    assert zigrid("run", p2, "--out", tmp_path / "c", "-q", "--no-plots").returncode == 0
+    assert zigrid("run", write(tmp_path, worse, "c.yaml"), "--out", tmp_path / "c", "-q", "--no-plots").returncode == 0
     r = zigrid("compare", tmp_path / "c", tmp_path / "a" / "metrics.json", "--tol-hz", "0.01")
-    assert r.returncode == 1 and "REGRESSION" in r.stdout
-    # the tolerance is honoured: a generous one lets it through
-    r = zigrid("compare", tmp_path / "c", tmp_path / "a" / "metrics.json", "--tol-hz", "5")
-    assert r.returncode == 0
+    assert r.returncode == 1
+    line = next(x for x in r.stdout.splitlines() if "system_freq_nadir_hz" in x)
+    assert "CHANGED (down)" in line
+    assert "CHANGED (up)" in next(x for x in r.stdout.splitlines() if "system_rocof_max_hz_s" in x)
+    # more inertia: a higher nadir is a change too (the gate is two-sided)
+    better = copy.deepcopy(base)
+    better["units"]["G1"]["params"] = {"h_s": 40.0}
+    assert zigrid("run", write(tmp_path, better, "d.yaml"), "--out", tmp_path / "d", "-q", "--no-plots").returncode == 0
+    r = zigrid("compare", tmp_path / "d", tmp_path / "a" / "metrics.json")
+    assert r.returncode == 1 and "CHANGED (up)" in next(x for x in r.stdout.splitlines() if "system_freq_nadir_hz" in x)
+    # tolerances are honoured, per metric
+    r = zigrid("compare", tmp_path / "c", tmp_path / "a" / "metrics.json", "--tol-hz", "5", "--tol", "rocof_max_hz_s=5")
+    assert r.returncode == 0, r.stdout
+    r = zigrid("compare", tmp_path / "c", tmp_path / "a", "--tol", "rocof=x")
+    assert r.returncode == 2 and "--tol" in r.stderr
 
 
 def test_compare_sweeps_missing_case_and_update(tmp_path):

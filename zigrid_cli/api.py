@@ -76,21 +76,25 @@ def run_scenario(rs: ResolvedScenario, out_dir: Path, *, quiet: bool = True, plo
     unit_names = [u.name for u in sim.units] + [u.name for u in sim.inverters]
     buses = [b.id for b in rs.grid.buses]
     t_first = min((a[0] for a in res.applied), default=0.0)
-    metrics = M.compute(cols, unit_names, buses, t_first, status, res.verdict.survived, res.verdict.reason)
-    if res.verdict.islands:
-        # the system frequency averages over islands that run apart: each island too
-        from zigrid_cli.solver.verdict import coi, islands
-
-        metrics["islands"] = []
-        for members, names in zip(islands(sim), res.verdict.islands):
-            f_i, _ = coi(sim, rs.grid, members)
-            sl = slice(0, sim.n_rows, every_out // rec_every if sim_cfg.waveforms else 1)
-            metrics["islands"].append({"units": names, **M.frequency_metrics(cols["time_s"], f_i[sl], t_first)})
+    v = res.verdict
+    metrics = M.compute(cols, unit_names, buses, t_first, status, v.outcome == "survived", v.reason, v.outcome)
+    if v.islands:
+        # a COI across islands that run apart means nothing: each island, and the
+        # system figures from the worst island
+        metrics["islands"] = [{"island": k, "units": names,
+                               **M.frequency_metrics(cols["time_s"], cols[f"island{k}_freq_hz"], t_first)}
+                              for k, names in enumerate(v.islands, start=1)]
+        metrics["system"] = M.worst_island(metrics["islands"], rs.grid.frequency_hz)
+    metrics["modes"] = {u: (None if md is None else {"freq_hz": md[0], "damping_ratio": md[1], "amplitude_pu": md[2]})
+                        for u, md in v.modes.items()}
+    if v.first_slip:
+        metrics["loss_of_synchronism"] = {"unit": v.first_slip[0], "t_s": v.first_slip[1]}
+    metrics["rating_warnings"] = M.rating_warnings(cols, _ratings(rs, sim))
     for name, row in M.converter_metrics(sim, rs.grid.s_base_mva).items():
         metrics["units"][name].update(row)
     metrics["run"] = {"wall_s": wall, "simulated_s": float(cols["time_s"][-1]), "dt_s": dt,
                       "real_time_factor": float(cols["time_s"][-1]) / wall if wall > 0 else None}
-    metrics["warnings"] = rs.warnings
+    metrics["warnings"] = rs.warnings + [M.warning_text(w) for w in metrics["rating_warnings"]]
 
     resolved = rs.resolved_dict()
     metrics["scenario_hash"] = resolved["hash"]
@@ -120,6 +124,17 @@ def run_scenario(rs: ResolvedScenario, out_dir: Path, *, quiet: bool = True, plo
     if plot:
         plots.draw(cols, unit_names, {u.name: u.bus for u in rs.grid.units}, buses, sc.name, out_dir / "plots")
     return RunOutcome(out_dir, metrics, wall)
+
+
+def _ratings(rs: ResolvedScenario, sim) -> dict[str, dict[str, float]]:
+    """Each unit's ratings for the rating warnings (metrics.rating_warnings)."""
+    out = {}
+    for u in sim.units:
+        out[u.name] = {"s_mva": u.rating_mva, "i_pu": 1.0}
+    for u in sim.inverters:
+        pr = u.params
+        out[u.name] = {"p_mw": pr.p_max_mw, "q_mvar": pr.q_max_mvar, "i_pu": 1.0}
+    return out
 
 
 def _clean(obj):

@@ -57,16 +57,28 @@ def run(
     if out_dir.exists() and not out_dir.is_dir():
         raise InputError("exists and is not a folder", file=out_dir, field="--out")
     outcome = run_scenario(rs, out_dir, quiet=quiet, plot=not no_plots)
-    m = outcome.metrics
-    s = m["system"]
-    fmt = lambda x, f: "n/a" if x is None else format(x, f)  # noqa: E731
-    typer.echo(
-        f"{rs.name}: {m['status']}, {'survived' if m['survived'] else 'did NOT survive'} ({m['reason']}); "
-        f"nadir {fmt(s['freq_nadir_hz'], '.3f')} Hz at {fmt(s['t_nadir_s'], '.2f')} s, "
-        f"RoCoF {fmt(s['rocof_max_hz_s'], '.2f')} Hz/s, final {fmt(s['freq_final_hz'], '.3f')} Hz; "
-        f"{m['run']['simulated_s']:g} s in {outcome.wall_s:.2f} s wall -> {out_dir}"
-    )
+    typer.echo(run_line(rs.name, outcome.metrics, outcome.wall_s, out_dir))
     raise typer.Exit(outcome.exit_code)
+
+
+def _freq_text(s: dict) -> str:
+    fmt = lambda x, f: "n/a" if x is None else format(x, f)  # noqa: E731
+    return (f"nadir {fmt(s['freq_nadir_hz'], '.3f')} Hz at {fmt(s['t_nadir_s'], '.2f')} s, "
+            f"RoCoF {fmt(s['rocof_max_hz_s'], '.2f')} Hz/s, final {fmt(s['freq_final_hz'], '.3f')} Hz")
+
+
+def run_line(name: str, m: dict, wall_s: float, out_dir: Path) -> str:
+    """The line ``zigrid run`` prints: outcome, verdict, headline frequencies (per
+    island when the grid has split), rating warnings."""
+    word = {"survived": "survived", "lost": "did NOT survive", "undetermined": "undetermined"}[m.get("verdict", "lost")]
+    if m.get("islands"):
+        freq = "; ".join(f"island of {', '.join(i['units'])}: {_freq_text(i)}" for i in m["islands"])
+    else:
+        freq = _freq_text(m["system"])
+    warn = m.get("rating_warnings") or []
+    over = f"; {len(warn)} rating warning{'s' if len(warn) > 1 else ''} ({', '.join(sorted({w['unit'] for w in warn}))})" if warn else ""
+    return (f"{name}: {m['status']}, {word} ({m['reason']}); {freq}{over}; "
+            f"{m['run']['simulated_s']:g} s in {wall_s:.2f} s wall -> {out_dir}")
 
 
 @app.command("validate")
@@ -110,7 +122,9 @@ def sweep_cmd(
     log = (lambda m: None) if quiet else (lambda m: typer.echo(m, err=True))
     rows = run_sweep(sweep, out_dir, workers, force, scheduler, log, inverter_model=_model_option(inverter_model))
     ok = sum(r["status"] == "completed" for r in rows)
-    typer.echo(f"{sw.name}: {len(rows)} cases, {ok} completed, {len(rows) - ok} not; "
+    verdicts = [r.get("verdict", "") for r in rows if r["status"] == "completed"]
+    typer.echo(f"{sw.name}: {len(rows)} cases: {verdicts.count('survived')} survived, {verdicts.count('lost')} lost, "
+               f"{verdicts.count('undetermined')} undetermined, {len(rows) - ok} failed or invalid; "
                f"{time.perf_counter() - t0:.1f} s wall -> {out_dir / 'summary.parquet'}")
     # a case that did not complete (invalid, failed, diverged) fails the sweep
     raise typer.Exit(0 if ok == len(rows) else 1)
@@ -120,13 +134,16 @@ def sweep_cmd(
 def compare_cmd(
     new: Path = typer.Argument(..., help="run folder, metrics.json, sweep folder or summary.parquet"),
     baseline: Path = typer.Argument(..., help="the stored baseline (metrics.json or summary.parquet)"),
-    tol_hz: float = typer.Option(0.01, "--tol-hz", min=0.0, help="allowed drop of a nadir, Hz"),
-    metric: Optional[list[str]] = typer.Option(None, "--metric", help="metrics to show (repeatable)"),
+    tol_hz: Optional[float] = typer.Option(None, "--tol-hz", min=0.0,
+                                           help="tolerance of the nadir, zenith and final frequency, Hz (either direction)"),
+    tol: Optional[list[str]] = typer.Option(None, "--tol", help="NAME=X: tolerance of a metric (its name or its ending; repeatable)"),
+    metric: Optional[list[str]] = typer.Option(None, "--metric", help="metrics to gate (repeatable; default: system nadir, zenith, RoCoF, final)"),
     update: bool = typer.Option(False, "--update", help="write NEW as the new baseline"),
 ) -> None:
-    """Compare metrics with a baseline; exit 1 on a regression.
+    """Compare metrics with a baseline, both ways; exit 1 if a metric moved by more
+    than its tolerance, a case stopped surviving, or one is missing.
 
-    Example: zigrid compare results/ci scenarios/ci/baseline.parquet --tol-hz 0.01
+    Example: zigrid compare results/ci scenarios/ci/baseline.parquet
     """
     from zigrid_cli import compare as C
 
@@ -134,9 +151,23 @@ def compare_cmd(
         C.update_baseline(new, baseline)
         typer.echo(f"baseline updated: {baseline}")
         return
-    lines, bad = C.compare(new, baseline, tol_hz, tuple(metric) if metric else C.DEFAULT_METRICS)
+    tols: dict[str, float] = {}
+    if tol_hz is not None:
+        tols.update({k: tol_hz for k in ("freq_nadir_hz", "freq_zenith_hz", "freq_final_hz")})
+    for item in tol or []:
+        name, eq, val = item.partition("=")
+        try:
+            x = float(val)
+            if not eq or not name or x < 0:
+                raise ValueError
+        except ValueError:
+            raise InputError(f"expected NAME=X with X >= 0, got {item!r}", field="--tol") from None
+        tols[name.strip()] = x
+    lines, bad = C.compare(new, baseline, tuple(metric) if metric else C.DEFAULT_METRICS, tols)
     typer.echo(C.render(lines))
-    typer.echo("REGRESSION" if bad else "no regression")
+    n_changed = sum(x.verdict.startswith("CHANGED") for x in lines)
+    n_reg = sum(x.verdict.startswith(("REGRESSION", "MISSING")) for x in lines)
+    typer.echo(f"{n_reg} regression(s), {n_changed} change(s) beyond tolerance" if bad else "no change beyond tolerance")
     raise typer.Exit(1 if bad else 0)
 
 
@@ -159,7 +190,8 @@ def plot_cmd(run_dir: Path = typer.Argument(..., help="a finished run's folder")
 
 
 @app.command("schema")
-def schema_cmd(sweep: bool = typer.Option(False, "--sweep", help="the sweep file's schema instead")) -> None:
+def schema_cmd(sweep: bool = typer.Option(False, "--sweep", help="the sweep file's schema instead"),
+               outputs: bool = typer.Option(False, "--outputs", help="the schema of metrics.json, every metric described")) -> None:
     """Print the JSON Schema of scenario (or sweep) files, for editors.
 
     Example: zigrid schema > scenario.schema.json
@@ -167,6 +199,11 @@ def schema_cmd(sweep: bool = typer.Option(False, "--sweep", help="the sweep file
     from zigrid_cli.schema.scenario import Scenario
     from zigrid_cli.schema.sweep import Sweep
 
+    if outputs:
+        from zigrid_cli.report.metrics import output_schema
+
+        typer.echo(json.dumps(output_schema(), indent=2))
+        return
     typer.echo(json.dumps((Sweep if sweep else Scenario).model_json_schema(), indent=2))
 
 

@@ -27,7 +27,8 @@ from zigrid_cli.io.validation import validate
 from zigrid_cli.io.yaml_loader import LineMap, load_yaml
 from zigrid_cli.schema.sweep import Sweep, cases
 
-HEADLINE = ("freq_nadir_hz", "t_nadir_s", "freq_zenith_hz", "rocof_max_hz_s", "freq_final_hz", "settling_time_s")
+HEADLINE = ("freq_nadir_hz", "t_nadir_s", "freq_zenith_hz", "rocof_max_hz_s", "freq_final_hz", "settling_time_s",
+            "freq_min_instant_hz", "freq_max_instant_hz", "rocof_max_instant_hz_s")
 UNIT_HEADLINE = ("freq_nadir_hz", "rocof_max_hz_s", "p_peak_mw", "q_peak_mvar", "i_peak_pu")
 
 
@@ -50,7 +51,11 @@ def load_sweep(path: Path) -> tuple[Sweep, list[tuple[str, dict[str, str], dict]
 
 def _row(name: str, labels: dict[str, str], status: str, wall: float, metrics: dict | None, error: str = "") -> dict[str, Any]:
     row: dict[str, Any] = {"case": name, **{f"axis_{k}": v for k, v in labels.items()}, "status": status,
-                           "survived": bool(metrics["survived"]) if metrics else False, "wall_s": wall, "error": error}
+                           "survived": bool(metrics["survived"]) if metrics else False,
+                           "verdict": (metrics.get("verdict", "") if metrics else ""), "reason": (metrics or {}).get("reason", ""),
+                           "islands": len((metrics or {}).get("islands") or []) or (1 if metrics else 0),
+                           "rating_warnings": len((metrics or {}).get("rating_warnings") or []),
+                           "wall_s": wall, "error": error}
     sysm = (metrics or {}).get("system", {})
     for k in HEADLINE:
         v = sysm.get(k)

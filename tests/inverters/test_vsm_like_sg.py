@@ -32,4 +32,6 @@ def test_vsm_nadir_like_the_sg(ieee9, ieee9_params):
     f_vsm, _ = coi(r_vsm.sim, ieee9)
     assert 60.0 - f_sg.min() > 1.0  # a deep dip: no governor on the big unit
     assert abs(f_sg.min() - f_vsm.min()) < 0.05
-    assert r_sg.verdict.survived and r_vsm.verdict.survived
+    # both keep synchronism (the VSM without a damper winding swings with less damping:
+    # its verdict may call that mode poorly damped, which is not what is compared here)
+    assert r_sg.verdict.first_slip is None and r_vsm.verdict.first_slip is None

@@ -109,6 +109,8 @@ def test_first_swing_against_andes(ieee9, ieee9_params, duration):
     r = run_study(ieee9, ieee9_params, {}, [fault(duration, reclose=None)], t_end=5.0, dt=50e-6, output_dt=2e-3)
     d = np.column_stack([r.sim.unit_state(u.name, L.DELTA) for u in r.study.units])
     pair = max(np.max(np.abs(d[:, i] - d[:, j])) for i in range(3) for j in range(i + 1, 3))
-    assert r.verdict.survived == (not ref["lost_synchronism"]), (duration, r.verdict.reason)
+    # ANDES's verdict is first-swing synchronism: compare that criterion (the damping
+    # criterion may call a stable near-critical case lost for its 2-3 % damped swing)
+    assert (r.verdict.first_slip is None) == (not ref["lost_synchronism"]), (duration, r.verdict.reason)
     if not ref["lost_synchronism"]:
         assert abs(np.degrees(pair) - ref["max_angle_diff_deg"]) < 3.0

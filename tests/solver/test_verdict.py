@@ -4,11 +4,13 @@ its sustained-oscillation criterion on synthetic signals of known damping."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from zigrid_cli.machines import layout as L
 from zigrid_cli.solver.events import LineOpenEvent
 from zigrid_cli.solver.study import run_study
-from zigrid_cli.solver.verdict import coi, islands, sustained_oscillation
+from zigrid_cli.analysis import ringdown
+from zigrid_cli.solver.verdict import coi, damping, islands
 
 
 def test_islanding_is_not_a_loss_of_synchronism(ieee9, ieee9_params):
@@ -18,6 +20,7 @@ def test_islanding_is_not_a_loss_of_synchronism(ieee9, ieee9_params):
     parts = sorted(sorted(sim.units[m].name for m in p) for p in islands(sim))
     assert parts == [["G1"], ["G2", "G3"]]
     assert r.verdict.islands and "loss of synchronism" not in r.verdict.reason
+    assert r.verdict.first_slip is None
     assert r.verdict.max_angle_from_coi_deg < 90
     # G1 alone carries buses 5 and 6 (215 MW against its 72): its island sinks; the
     # other island, with only bus 8's load, rises.
@@ -30,35 +33,53 @@ def test_islanding_is_not_a_loss_of_synchronism(ieee9, ieee9_params):
     assert d[-1] - d[0] > 360
 
 
-# --- sustained power oscillation (synthetic signals: the criterion alone) ---------
+# --- the damping criterion (synthetic signals of known damping: the criterion alone) ---
 
 
-def _t():
-    return np.arange(0.0, 10.0, 1e-3)
+def _ring(zeta, f=1.0, t_end=10.0, amp=0.3, offset=0.8):
+    t = np.arange(0.0, t_end, 1e-3)
+    wn = 2 * np.pi * f
+    return t, offset + amp * np.exp(-zeta * wn * t) * np.sin(wn * np.sqrt(1 - zeta**2) * t)
 
 
-def test_undamped_swing_is_sustained():
-    t = _t()
-    osc, swing = sustained_oscillation(t, 0.8 + 0.1 * np.sin(2 * np.pi * 1.0 * t))
-    assert osc and 0.19 < swing < 0.25  # 0.2 peak to peak; removing the fitted line adds a little
+@pytest.mark.parametrize("zeta,f", [(0.01, 1.0), (0.02, 0.8), (0.05, 1.5), (0.0, 0.5), (-0.01, 1.2)])
+def test_matrix_pencil_recovers_a_known_mode(zeta, f):
+    t, p = _ring(zeta, f)
+    p = p + 0.02 * np.sin(2 * np.pi * 60 * t) + 0.05 * np.exp(-t / 0.5)  # network ripple, a decaying offset
+    m = ringdown.modes(t, p)[0]
+    assert m.freq_hz == pytest.approx(f, rel=2e-3)
+    assert m.zeta == pytest.approx(zeta, abs=1e-3)
+    assert m.amplitude == pytest.approx(0.3, rel=0.05)
 
 
-def test_well_damped_swing_is_not():
-    t = _t()
-    zeta, wn = 0.05, 2 * np.pi * 1.0  # 5 % damping: 0.47 of the swing left after 2 s
-    p = 0.8 + 0.5 * np.exp(-zeta * wn * t) * np.sin(wn * np.sqrt(1 - zeta**2) * t)
-    assert not sustained_oscillation(t, p)[0]
+def test_lightly_damped_is_sustained_well_damped_is_not():
+    t, p = _ring(0.015)
+    assert damping(t, p, 1.0).sustained
+    t, p = _ring(0.06)
+    d = damping(t, p, 1.0)
+    assert d.judged and not d.sustained
 
 
-def test_lightly_damped_swing_is():
-    t = _t()
-    zeta, wn = 0.01, 2 * np.pi * 1.0  # 1 %: 0.88 of the swing left after 2 s
-    p = 0.8 + 0.5 * np.exp(-zeta * wn * t) * np.sin(wn * np.sqrt(1 - zeta**2) * t)
-    assert sustained_oscillation(t, p)[0]
+@pytest.mark.parametrize("t_end", [8.0, 15.0, 30.0])
+def test_the_verdict_does_not_depend_on_where_the_run_stops(t_end):
+    t, p = _ring(0.02, f=0.8, t_end=t_end)
+    d = damping(t, p, 1.0)
+    assert d.judged and d.sustained and d.mode.zeta == pytest.approx(0.02, abs=2e-3)
+
+
+def test_too_short_to_judge_is_undetermined():
+    # a 0.8 Hz swing needs 3 periods (3.75 s) after the settling: 3 s is not enough,
+    # whatever its amplitude at the end looks like
+    t, p = _ring(0.02, f=0.8, t_end=4.0)
+    d = damping(t, p, 1.0)
+    assert not d.judged and not d.sustained and d.needed_s == pytest.approx(3 / 0.8, rel=0.01)
+    t, p = _ring(0.02, f=0.8, t_end=2.5)  # under OSC_MIN_S: no fit, but it moves
+    assert not damping(t, p, 1.0).judged
 
 
 def test_a_ramp_or_a_small_ripple_is_not():
-    t = _t()
-    assert not sustained_oscillation(t, 0.2 + 0.08 * t)[0]  # a governor's recovery, 0.16 pu over 2 s
-    assert not sustained_oscillation(t, 0.8 + 0.04 * np.sin(2 * np.pi * 1.0 * t))[0]  # 8 % swing, below 10 %
-    assert not sustained_oscillation(t[t < 3.0], 0.8 + 0.2 * np.sin(2 * np.pi * t[t < 3.0]))[0]  # too short to judge
+    t = np.arange(0.0, 10.0, 1e-3)
+    assert not damping(t, 0.2 + 0.08 * t, 1.0).sustained  # a governor's recovery
+    assert not damping(t, 0.8 + 0.005 * np.sin(2 * np.pi * 1.0 * t), 1.0).sustained  # 0.5 % of rating
+    d = damping(t, 0.8 + 0.0 * t, 1.0)
+    assert d.judged and d.mode is None

@@ -1,24 +1,45 @@
 """``metrics.json``: what an engineer reads first (DESIGN.md section 1).
 
-For the system (centre-of-inertia frequency) and each unit (its frequency):
+Frequency metrics, for each island's centre-of-inertia (COI) frequency and for
+each unit's own frequency, measured as grid operators measure them (NERC- and
+ENTSO-E-style: a smoothed frequency, after the disturbance):
 
-- ``freq_nadir_hz``, ``t_nadir_s``, ``freq_zenith_hz``
-- ``rocof_max_hz_s``: largest |f(t) - f(t - 0.1 s)| / 0.1 s (a sliding 100 ms window)
-- ``freq_final_hz``: mean of the last 0.5 s
-- ``settling_time_s``: from the first event until |f - f_final| stays below 0.05 Hz
-  (null if it is still outside that band at the end)
-- per unit ``p_peak_mw``, ``q_peak_mvar``, ``i_peak_pu`` (largest magnitude, signed value)
-- per bus ``v_min_pu``, ``v_max_pu``, ``v_final_pu`` (positive-sequence RMS; final: last 0.5 s)
-- when the grid has split, ``islands``: each island's units and its own frequency
-  metrics (the ``system`` figures then average over islands that run apart)
-- per inverter unit (:func:`converter_metrics`), over the last
-  ``solver.study.HARMONIC_CYCLES`` cycles of the run at full rate: ``thd_i_pct`` (the
-  bridge current's total harmonic distortion, the largest of the three phases),
-  ``p_fund_mw``, ``q_fund_mvar`` (fundamental power the unit delivers into its bus,
-  its filter capacitor included), ``i_fund_pu`` (fundamental bridge current, pu of
-  its rating); over the whole run ``overmodulation_steps`` (steps with a phase
-  beyond the modulator's linear range, clipped), ``v_dc_min_pu``, ``v_dc_max_pu``,
-  ``i_dc_max_pu`` (DC link; 1, 1 and the bridge's DC current with an ideal source)
+- ``freq_nadir_hz``, ``t_nadir_s``, ``freq_zenith_hz``, ``t_zenith_s``: the lowest and
+  highest frequency after the first event, of the frequency smoothed by a trailing
+  ``NADIR_WINDOW_S`` (100 ms) moving mean;
+- ``rocof_max_hz_s``: the largest |f_s(t) − f_s(t − T)| / T with T = ``ROCOF_WINDOW_S``
+  (500 ms) on that smoothed frequency, over windows ending after the first event;
+- ``freq_min_instant_hz``, ``t_min_instant_s``, ``freq_max_instant_hz``,
+  ``rocof_max_instant_hz_s`` (|Δf| over 100 ms): the same on the unsmoothed
+  frequency over the whole run, where a controller's 10 ms dip at a fault stays visible;
+- ``freq_final_hz``: mean of the last 0.5 s;
+- ``settling_time_s``: from the first event until |f − f_final| stays below 0.05 Hz
+  (null if it is still outside that band at the end).
+
+``system`` holds the COI figures of the whole grid while it is one island. When
+the grid has split (``islands``: each island's units and its own figures), a COI
+across islands that run apart means nothing: ``system`` then holds the worst
+island's figure of each metric (lowest nadir, highest zenith, largest RoCoF, the
+final frequency farthest from nominal, the longest settling) and names it in
+``system.island_of_<metric>``.
+
+Per unit: ``p_peak_mw``, ``q_peak_mvar``, ``i_peak_pu`` (largest magnitude, signed
+value; P and Q at the point of connection). ``rating_warnings``: a unit above its
+rating by more than ``RATING_MARGIN`` for longer than ``RATING_TIME_S`` (continuously):
+apparent power (SG: its MVA; inverter: P against ``p_max_mw``, Q against
+``q_max_mvar``) and current (1 pu of the unit's rating), with the peak, how far
+and how long.
+
+Per bus ``v_min_pu``, ``v_max_pu``, ``v_final_pu`` (positive-sequence RMS; final: last 0.5 s).
+
+Per inverter unit (:func:`converter_metrics`), over the last
+``solver.study.HARMONIC_CYCLES`` cycles of the run at full rate: ``thd_i_pct`` (the
+bridge current's total harmonic distortion, the largest of the three phases),
+``p_fund_mw``, ``q_fund_mvar`` (fundamental power the unit delivers into its bus,
+its filter capacitor included), ``i_fund_pu`` (fundamental bridge current, pu of
+its rating); over the whole run ``overmodulation_steps`` (steps with a phase
+beyond the modulator's linear range, clipped), ``v_dc_min_pu``, ``v_dc_max_pu``,
+``i_dc_max_pu`` (DC link; 1, 1 and the bridge's DC current with an ideal source).
 """
 
 from __future__ import annotations
@@ -27,38 +48,112 @@ import math
 
 import numpy as np
 
-ROCOF_WINDOW_S = 0.1
+NADIR_WINDOW_S = 0.1
+ROCOF_WINDOW_S = 0.5
+INSTANT_ROCOF_WINDOW_S = 0.1
 FINAL_WINDOW_S = 0.5
 SETTLE_BAND_HZ = 0.05
+RATING_MARGIN = 0.01
+RATING_TIME_S = 0.1
+
+FREQ_KEYS = ("freq_nadir_hz", "t_nadir_s", "freq_zenith_hz", "t_zenith_s", "rocof_max_hz_s", "freq_final_hz",
+             "settling_time_s", "freq_min_instant_hz", "t_min_instant_s", "freq_max_instant_hz", "rocof_max_instant_hz_s")
+
+
+def definitions() -> dict:
+    """The windows and thresholds behind the metrics, written into metrics.json."""
+    return {"nadir_zenith": f"trailing {NADIR_WINDOW_S * 1e3:g} ms moving mean of the frequency, after the first event",
+            "rocof": f"largest mean slope over {ROCOF_WINDOW_S * 1e3:g} ms of that smoothed frequency, windows ending "
+                     "after the first event",
+            "instant": f"unsmoothed frequency over the whole run; its RoCoF over {INSTANT_ROCOF_WINDOW_S * 1e3:g} ms",
+            "final": f"mean of the last {FINAL_WINDOW_S:g} s", "settling": f"band +-{SETTLE_BAND_HZ:g} Hz about the final value",
+            "rating": f"above rating by more than {100 * RATING_MARGIN:g} % for more than {RATING_TIME_S:g} s continuously",
+            "nadir_window_s": NADIR_WINDOW_S, "rocof_window_s": ROCOF_WINDOW_S}
 
 
 def _num(x: float) -> float | None:
     return None if x is None or not math.isfinite(x) else float(x)
 
 
+def moving_mean(t: np.ndarray, x: np.ndarray, window: float) -> np.ndarray:
+    """Trailing mean of ``x`` over ``window`` seconds (over what there is at the start)."""
+    c = np.concatenate(([0.0], np.cumsum(x)))
+    dt = float(np.median(np.diff(t))) if t.size > 1 else 1.0
+    n = max(1, int(round(window / dt)))
+    k = np.arange(1, x.size + 1)
+    lo = np.maximum(0, k - n)
+    return (c[k] - c[lo]) / (k - lo)
+
+
+def _slope_max(t: np.ndarray, f: np.ndarray, window: float, after: np.ndarray) -> float:
+    dt = float(np.median(np.diff(t))) if t.size > 1 else 1.0
+    lag = max(1, int(round(window / dt)))
+    if f.size <= lag:
+        return 0.0
+    d = np.abs(f[lag:] - f[:-lag]) / (lag * dt)
+    d = d[after[lag:]]
+    return float(np.max(d)) if d.size else 0.0
+
+
 def frequency_metrics(t: np.ndarray, f: np.ndarray, t_first_event: float) -> dict:
     ok = np.isfinite(f)
     t, f = t[ok], f[ok]
     if f.size == 0:
-        return {k: None for k in ("freq_nadir_hz", "t_nadir_s", "freq_zenith_hz", "rocof_max_hz_s", "freq_final_hz", "settling_time_s")}
-    k = int(np.argmin(f))
-    dt = float(np.median(np.diff(t))) if t.size > 1 else 1.0
-    lag = max(1, int(round(ROCOF_WINDOW_S / dt)))
-    rocof = float(np.max(np.abs(f[lag:] - f[:-lag])) / (lag * dt)) if f.size > lag else 0.0
+        return {k: None for k in FREQ_KEYS}
+    after = t >= t_first_event
+    if not after.any():
+        after = np.ones_like(after)
+    fs = moving_mean(t, f, NADIR_WINDOW_S)
+    ia = np.flatnonzero(after)
+    kn, kz = ia[int(np.argmin(fs[ia]))], ia[int(np.argmax(fs[ia]))]
     final = float(np.mean(f[t >= t[-1] - FINAL_WINDOW_S]))
     out = np.flatnonzero((np.abs(f - final) >= SETTLE_BAND_HZ) & (t >= t_first_event))
     if out.size and out[-1] == t.size - 1:
         settling = None  # still outside the band at the end: it never settled
     else:
         settling = float(t[out[-1]] - t_first_event) if out.size else 0.0
+    ki = int(np.argmin(f))
     return {
-        "freq_nadir_hz": _num(f[k]),
-        "t_nadir_s": _num(t[k]),
-        "freq_zenith_hz": _num(np.max(f)),
-        "rocof_max_hz_s": _num(rocof),
+        "freq_nadir_hz": _num(fs[kn]),
+        "t_nadir_s": _num(t[kn]),
+        "freq_zenith_hz": _num(fs[kz]),
+        "t_zenith_s": _num(t[kz]),
+        "rocof_max_hz_s": _num(_slope_max(t, fs, ROCOF_WINDOW_S, after)),
         "freq_final_hz": _num(final),
         "settling_time_s": _num(settling),
+        "freq_min_instant_hz": _num(f[ki]),
+        "t_min_instant_s": _num(t[ki]),
+        "freq_max_instant_hz": _num(np.max(f)),
+        "rocof_max_instant_hz_s": _num(_slope_max(t, f, INSTANT_ROCOF_WINDOW_S, np.ones(t.size, bool))),
     }
+
+
+def worst_island(islands: list[dict], f_n: float) -> dict:
+    """The system figures of a split grid: each metric from its worst island."""
+    rule = {"freq_nadir_hz": ("min", "t_nadir_s"), "freq_zenith_hz": ("max", "t_zenith_s"),
+            "rocof_max_hz_s": ("max", None), "freq_final_hz": ("dev", None), "settling_time_s": ("max", None),
+            "freq_min_instant_hz": ("min", "t_min_instant_s"), "freq_max_instant_hz": ("max", None),
+            "rocof_max_instant_hz_s": ("max", None)}
+    out: dict = {}
+    for key, (how, tkey) in rule.items():
+        vals = [(isl[key], i) for i, isl in enumerate(islands) if isl.get(key) is not None]
+        if key == "settling_time_s" and any(isl.get(key) is None for isl in islands):
+            out[key] = None  # an island that never settled: the system has not
+            continue
+        if not vals:
+            out[key] = None
+            continue
+        if how == "min":
+            v, i = min(vals)
+        elif how == "max":
+            v, i = max(vals)
+        else:
+            v, i = max(vals, key=lambda p: abs(p[0] - f_n))
+        out[key] = v
+        if tkey:
+            out[tkey] = islands[i][tkey]
+        out[f"island_of_{key}"] = ", ".join(islands[i]["units"])
+    return {k: out.get(k) for k in FREQ_KEYS} | {k: v for k, v in out.items() if k.startswith("island_of_")}
 
 
 def _peak(x: np.ndarray) -> float | None:
@@ -67,8 +162,46 @@ def _peak(x: np.ndarray) -> float | None:
     return _num(x[int(np.argmax(np.abs(x)))])
 
 
+def _longest_run(t: np.ndarray, over: np.ndarray) -> tuple[float, float]:
+    """(duration, start) of the longest continuous stretch where ``over`` holds."""
+    if not over.any():
+        return 0.0, math.nan
+    d = np.diff(np.concatenate(([0], over.astype(np.int8), [0])))
+    starts, ends = np.flatnonzero(d == 1), np.flatnonzero(d == -1) - 1
+    dt = float(np.median(np.diff(t))) if t.size > 1 else 0.0
+    dur = t[ends] - t[starts] + dt
+    k = int(np.argmax(dur))
+    return float(dur[k]), float(t[starts[k]])
+
+
+def rating_warnings(cols: dict[str, np.ndarray], ratings: dict[str, dict[str, float]]) -> list[dict]:
+    """Units above a rating (see the module docstring). ``ratings[u]`` maps a
+    quantity (``s_mva``, ``p_mw``, ``q_mvar``, ``i_pu``) to its rating."""
+    t = cols["time_s"]
+    out = []
+    for u, r in ratings.items():
+        p, q = cols[f"{u}_p_mw"], cols[f"{u}_q_mvar"]
+        series = {"s_mva": np.hypot(p, q), "p_mw": p, "q_mvar": np.abs(q), "i_pu": np.abs(cols[f"{u}_i_pu"])}
+        for qty, rating in r.items():
+            x = series[qty]
+            over = x > rating * (1.0 + RATING_MARGIN)
+            dur, start = _longest_run(t, over)
+            if dur > RATING_TIME_S:
+                peak = float(np.max(x))
+                out.append({"unit": u, "quantity": qty, "rating": rating, "peak": peak,
+                            "over_pct": 100.0 * (peak / rating - 1.0), "duration_s": dur, "t_start_s": start})
+    return out
+
+
+def warning_text(w: dict) -> str:
+    name = {"s_mva": "apparent power", "p_mw": "active power", "q_mvar": "reactive power", "i_pu": "current"}[w["quantity"]]
+    unit = {"s_mva": "MVA", "p_mw": "MW", "q_mvar": "Mvar", "i_pu": "pu"}[w["quantity"]]
+    return (f"{w['unit']} above its {name} rating ({w['rating']:.4g} {unit}) for {w['duration_s']:.2f} s from "
+            f"t = {w['t_start_s']:.2f} s, peak {w['peak']:.4g} {unit} (+{w['over_pct']:.0f} %)")
+
+
 def compute(cols: dict[str, np.ndarray], unit_names: list[str], buses: list[int], t_first_event: float,
-            status: str, survived: bool, reason: str) -> dict:
+            status: str, survived: bool, reason: str, outcome: str | None = None) -> dict:
     t = cols["time_s"]
     last = t >= t[-1] - FINAL_WINDOW_S
     units = {}
@@ -83,10 +216,12 @@ def compute(cols: dict[str, np.ndarray], unit_names: list[str], buses: list[int]
     return {
         "status": status,
         "survived": bool(survived),
+        "verdict": outcome or ("survived" if survived else "lost"),
         "reason": reason,
         "system": frequency_metrics(t, cols["system_freq_hz"], t_first_event),
         "units": units,
         "buses": bus,
+        "definitions": definitions(),
     }
 
 
@@ -120,3 +255,51 @@ def converter_metrics(sim, s_base_mva: float) -> dict[str, dict]:
                        i_fund_pu=_num(float(np.mean(np.abs(ip))) / u.sr))
         out[u.name] = row
     return out
+
+
+_FREQ_DESC = {
+    "freq_nadir_hz": "lowest frequency after the first event, of a trailing 100 ms moving mean (Hz)",
+    "t_nadir_s": "time of that nadir (s)",
+    "freq_zenith_hz": "highest frequency after the first event, of the same 100 ms moving mean (Hz)",
+    "t_zenith_s": "time of that zenith (s)",
+    "rocof_max_hz_s": "largest |change| of the 100 ms mean over 500 ms, divided by 500 ms, windows ending after the first event (Hz/s)",
+    "freq_final_hz": "mean over the last 0.5 s (Hz)",
+    "settling_time_s": "from the first event until |f - final| stays below 0.05 Hz; null if never (s)",
+    "freq_min_instant_hz": "lowest unsmoothed frequency over the whole run (Hz)",
+    "t_min_instant_s": "time of that minimum (s)",
+    "freq_max_instant_hz": "highest unsmoothed frequency over the whole run (Hz)",
+    "rocof_max_instant_hz_s": "largest |change| of the unsmoothed frequency over 100 ms, divided by 100 ms (Hz/s)",
+}
+
+
+def output_schema() -> dict:
+    """A JSON Schema of ``metrics.json`` with a description of every field (``zigrid schema --outputs``)."""
+    freq = {"type": "object", "properties": {k: {"type": ["number", "null"], "description": v} for k, v in _FREQ_DESC.items()}}
+    unit = {"type": "object", "description": "a unit's own frequency metrics, its peaks and (inverters) its converter's",
+            "properties": {**freq["properties"],
+                           "p_peak_mw": {"type": ["number", "null"], "description": "largest |P| injected at the unit's bus, signed (MW)"},
+                           "q_peak_mvar": {"type": ["number", "null"], "description": "largest |Q| injected at the unit's bus, signed (Mvar)"},
+                           "i_peak_pu": {"type": ["number", "null"], "description": "largest current, pu of the unit's rating"}}}
+    return {
+        "$schema": "https://json-schema.org/draft/2020-12/schema", "title": "zigrid metrics.json", "type": "object",
+        "properties": {
+            "status": {"enum": ["completed", "diverged", "interrupted"], "description": "how the run ended"},
+            "verdict": {"enum": ["survived", "lost", "undetermined"],
+                        "description": "lost: loss of synchronism (a unit 180 deg from its island's COI), final frequency "
+                                       "outside 57-63 Hz, a bus below 0.5 pu, or a mode of a unit's power in 0.2-4 Hz "
+                                       "damped below 3 %; undetermined: the run is too short to judge a swing still going on"},
+            "survived": {"type": "boolean", "description": "verdict == 'survived'"},
+            "reason": {"type": "string", "description": "why, with the island, the unit or bus, and the time"},
+            "system": {**freq, "description": "COI frequency of the grid; when split, each metric from the worst island "
+                                              "(named in island_of_<metric>)"},
+            "islands": {"type": "array", "items": freq, "description": "when the grid has split: each island's units and COI metrics"},
+            "units": {"type": "object", "additionalProperties": unit},
+            "buses": {"type": "object", "description": "per bus: v_min_pu, v_max_pu, v_final_pu (positive-sequence RMS)"},
+            "modes": {"type": "object", "description": "per unit: the least damped significant mode of its power after the "
+                                                       "last event (freq_hz, damping_ratio, amplitude_pu), or null"},
+            "loss_of_synchronism": {"type": "object", "description": "the first unit to pass 180 deg and when (t_s)"},
+            "rating_warnings": {"type": "array", "description": "a unit above a rating by more than 1 % for more than "
+                                                                "0.1 s: unit, quantity, rating, peak, over_pct, duration_s, t_start_s"},
+            "definitions": {"type": "object", "description": "the windows and thresholds behind these metrics"},
+        },
+    }

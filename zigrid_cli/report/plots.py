@@ -26,7 +26,13 @@ def draw(cols: dict[str, np.ndarray], unit_names: list[str], unit_buses: dict[st
     fig, ax = plt.subplots(figsize=(8, 4.5))
     for u in unit_names:
         ax.plot(t, cols[f"{u}_freq_hz"], label=u)
-    ax.plot(t, cols["system_freq_hz"], "k--", lw=1, label="system (COI)")
+    isl = sorted((c for c in cols if c.startswith("island") and c.endswith("_freq_hz")), key=lambda c: int(c[6:-8]))
+    if isl:
+        # a split grid: each island's COI, not one figure across islands that run apart
+        for k, c in enumerate(isl):
+            ax.plot(t, cols[c], ls="--", lw=1.2, color=f"0.{2 + 3 * (k % 3)}", label=f"island {c[6:-8]} (COI)")
+    else:
+        ax.plot(t, cols["system_freq_hz"], "k--", lw=1, label="system (COI)")
     ax.set(xlabel="time (s)", ylabel="frequency (Hz)", title=f"{title}: unit frequencies")
     ax.grid(alpha=0.3)
     ax.legend()

@@ -5,6 +5,17 @@ bus voltages are positive-sequence RMS over a one-cycle window (``measure.positi
 a unit's current ``<U>_i_pu`` is on its own rating. A tripped unit has P, Q and I
 zero and frequency NaN (its rotor is no longer simulated) from the trip on.
 
+``<U>_p_mw`` and ``<U>_q_mvar`` are what the unit injects into its bus (the power
+flow's quantities). An inverter's control measures at its bridge current, inside
+its LC filter: those are ``<U>_p_ctrl_mw`` and ``<U>_q_ctrl_mvar``; the injection
+adds the filter capacitor's reactive power, ``Q = Q_ctrl + B_f |v|²`` (``|v|`` the
+amplitude of the bus voltage's space vector; the capacitor's active power
+``C |v| d|v|/dt`` is left out, below 0.1 % of rating outside the first
+milliseconds of a fault).
+
+When the grid has split, ``island<k>_freq_hz`` is the COI frequency of each island
+(numbered as in ``metrics.json``), ``system_freq_hz`` stays the COI over all.
+
 Inverter units also have ``<U>_p_cycle_mw`` and ``<U>_q_cycle_mvar`` (P and Q averaged
 over the last fundamental cycle, from their running integrals at full rate: free
 of the PWM ripple a switching bridge puts on the instantaneous values), and their
@@ -20,9 +31,11 @@ from zigrid_cli.inverters import layout as IL
 from zigrid_cli.machines import layout as L
 from zigrid_cli.report.pll import pll_frequency_hz
 from zigrid_cli.solver.measure import positive_sequence_rms
-from zigrid_cli.solver.verdict import coi
+from zigrid_cli.solver.verdict import coi, islands
 
 UNITS = {"_freq_hz": "Hz", "_p_mw": "MW", "_q_mvar": "Mvar", "_i_pu": "pu of the unit's rating",
+         "_p_ctrl_mw": "MW (the control's measurement, inside the filter)",
+         "_q_ctrl_mvar": "Mvar (the control's measurement, inside the filter)",
          "_p_cycle_mw": "MW (mean over the last cycle)", "_q_cycle_mvar": "Mvar (mean over the last cycle)",
          "_vdc_pu": "pu of the nominal DC voltage", "_idc_pu": "pu of the unit's rating / nominal DC voltage",
          "_v_pu": "pu of the bus nominal voltage", "_v_kv": "kV (line-to-line RMS)", "time_s": "s"}
@@ -71,12 +84,19 @@ def build(result, every: int = 1) -> dict[str, np.ndarray]:
         on = ia[:, m, IL.ON] > 0
         sr = u.sr * sb
         cols[f"{u.name}_freq_hz"] = np.where(on, grid.frequency_hz * ia[:, m, IL.FREQ_PU], np.nan)
+        # the filter capacitor's reactive power at the bus, pu of the rating
+        v2 = _space_vector_sq(sim.rec.v[rows][:, list(u.nodes)])
+        qc = u.params.filter.b_pu * v2
         cols[f"{u.name}_p_mw"] = np.where(on, ia[:, m, IL.P] * sr, 0.0)
-        cols[f"{u.name}_q_mvar"] = np.where(on, ia[:, m, IL.Q] * sr, 0.0)
+        cols[f"{u.name}_q_mvar"] = np.where(on, (ia[:, m, IL.Q] + qc) * sr, 0.0)
+        cols[f"{u.name}_p_ctrl_mw"] = np.where(on, ia[:, m, IL.P] * sr, 0.0)
+        cols[f"{u.name}_q_ctrl_mvar"] = np.where(on, ia[:, m, IL.Q] * sr, 0.0)
         cols[f"{u.name}_i_pu"] = np.where(on, ia[:, m, IL.I_PU], 0.0)
         period = 1.0 / grid.frequency_hz
+        qc_int = np.concatenate(([0.0], np.cumsum(0.5 * (qc[1:] + qc[:-1]) * np.diff(t))))
         cols[f"{u.name}_p_cycle_mw"] = np.where(on, _cycle_mean(t, ia[:, m, IL.E_P], period) * sr, 0.0)
-        cols[f"{u.name}_q_cycle_mvar"] = np.where(on, _cycle_mean(t, ia[:, m, IL.E_Q], period) * sr, 0.0)
+        cols[f"{u.name}_q_cycle_mvar"] = np.where(
+            on, (_cycle_mean(t, ia[:, m, IL.E_Q], period) + _cycle_mean(t, qc_int, period)) * sr, 0.0)
         cols[f"{u.name}_vdc_pu"] = ia[:, m, IL.VDC]
         cols[f"{u.name}_idc_pu"] = ia[:, m, IL.IDC]
         cols[f"{u.name}_alpha"] = ia[:, m, IL.ALPHA]
@@ -90,4 +110,16 @@ def build(result, every: int = 1) -> dict[str, np.ndarray]:
         cols[f"bus{bus.id}_freq_hz"] = pll_frequency_hz(abc, ts, grid.frequency_hz)
     f_sys, _ = coi(sim, grid)
     cols["system_freq_hz"] = f_sys[rows]
+    parts = islands(sim) if len(sim.units) + len(sim.inverters) else []
+    if len(parts) > 1:
+        for k, members in enumerate(parts, start=1):
+            cols[f"island{k}_freq_hz"] = coi(sim, grid, members)[0][rows]
     return cols
+
+
+def _space_vector_sq(abc: np.ndarray) -> np.ndarray:
+    """|v|² of the amplitude-invariant space vector of phase values (rows x 3)."""
+    a, b, c = abc[:, 0], abc[:, 1], abc[:, 2]
+    alpha = (2.0 * a - b - c) / 3.0
+    beta = (b - c) / np.sqrt(3.0)
+    return alpha * alpha + beta * beta

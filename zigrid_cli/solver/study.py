@@ -94,7 +94,8 @@ def run_study(
         go(t_end)
     except KeyboardInterrupt:
         sim.status = "interrupted"
-    return StudyResult(grid, pf, study, sim, judge(sim, grid), applied)
+    t_last = max((t for t, _ in applied), default=0.0)
+    return StudyResult(grid, pf, study, sim, judge(sim, grid, t_last), applied)
 
 
 def coi_frequency_hz(sim: Simulation, grid: Grid) -> np.ndarray:
