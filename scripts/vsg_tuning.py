@@ -4,8 +4,8 @@ The single-inverter system of zigrid_cli.analysis.vsg_smib (a 100 MW unit, its
 filter and transformer, a line to a stiff bus; the line 1x and 4x the 9-bus
 line 4-5 impedance for a strong and a weak grid), linearised at:
 
-- inside the limits with a fixed α (α_min > 0 when a user asks for it): the
-  electromechanical mode set by 2H = τ_ω/α and D = 1/α;
+- inside the limits with a fixed α (α_min = 0.005 by default, 0 the isochronous
+  option): the electromechanical mode set by 2H = τ_ω/α and D = 1/α;
 - on the upper limit, the grid 0.1 / 0.3 Hz low (a deficit: the paper's case),
   with 60 MW more load at the HV bus: the γ loop that holds P at P_max.
 
@@ -43,8 +43,9 @@ def fmt_ev(e: complex) -> str:
     return f"{e.real:.2f}" if abs(e.imag) < 1e-9 else f"{e.real:.2f} ± j{abs(e.imag):.2f}"
 
 
-def ninebus_limit_event():
-    """3-IBR 9-bus, +90 MW: unit 3's peak power, final power and α peak (the figures of item 8)."""
+def ninebus_limit_event(alpha_min: float | None = None):
+    """3-IBR 9-bus, +90 MW: unit 3's peak power, final power and α peak (the figures of
+    items 5 and 7), with the default α_min or the one given."""
     from zigrid_cli.grid import load_grid
     from zigrid_cli.grid.units import load_unit_params
     from zigrid_cli.inverters import layout as L
@@ -53,7 +54,11 @@ def ninebus_limit_event():
 
     g = load_grid("ieee9")
     ev = [LoadStepEvent(1.0, b, 0.3, 0.0001, f"ls{b}") for b in (5, 6, 8)]
-    r = run_study(g, load_unit_params(g), {"G1": "ibr", "G2": "ibr", "G3": "ibr"}, ev, t_end=10.0, dt=50e-6, output_dt=5e-3)
+    params = load_unit_params(g)
+    if alpha_min is not None:
+        for n in ("G1", "G2", "G3"):
+            params[n].ibr.control = DynamicVsgParams(alpha_min=alpha_min)
+    r = run_study(g, params, {"G1": "ibr", "G2": "ibr", "G3": "ibr"}, ev, t_end=10.0, dt=50e-6, output_dt=5e-3)
     p = r.sim.inverter_alg("G3", L.P)
     return float(p.max()), float(p[-1]) * 100.0, float(r.sim.inverter_alg("G3", L.ALPHA).max())
 
@@ -66,15 +71,16 @@ def main() -> None:
                        z_inf=1e-3j, tau_omega=d.tau_omega, alpha_min=d.alpha_min, alpha_max=d.alpha_max, c_alpha=d.c_alpha,
                        c_theta=d.c_theta, c_omega=d.c_omega, tau_gamma=d.tau_gamma)
         s0, x0 = base.equilibrium_inside(0.9, 1.02)
-        ev = s0.eigenvalues(x0)
+        ev = s0.with_(alpha_min=0.0).eigenvalues(x0)
         z, e = zeta(ev)
         e0, n0 = slowest(ev)
-        lines.append(f"| {grid} | inside, α = α_min = 0 (the default) | 0.9000 | {fmt_ev(e)} | {z:.3f} | "
+        lines.append(f"| {grid} | inside, α = α_min = 0 (the isochronous option) | 0.9000 | {fmt_ev(e)} | {z:.3f} | "
                      f"{fmt_ev(e0)} ({n0} zero: the free angle) |")
         for a in (0.005, 0.01, 0.02):
             ev = s0.with_(alpha_min=a, alpha_max=max(a, d.alpha_max)).eigenvalues(x0)
             z, e = zeta(ev)
-            lines.append(f"| {grid} | inside, α = {a} (H = {d.tau_omega / (2 * a):.0f} s, D = {1 / a:.0f} pu) | 0.9000 | "
+            tag = " (the default α_min)" if a == d.alpha_min else ""
+            lines.append(f"| {grid} | inside, α = {a}{tag} (H = {d.tau_omega / (2 * a):.0f} s, D = {1 / a:.0f} pu) | 0.9000 | "
                          f"{fmt_ev(e)} | {z:.3f} | {fmt_ev(slowest(ev)[0])} |")
         for wg in (-0.1 / 60, -0.3 / 60):
             s = s0.with_(y_load=0.6, w_inf=wg)
@@ -86,6 +92,7 @@ def main() -> None:
             lines.append(f"| {grid} | on P_max, grid {wg * 60:+.1f} Hz | {xe[0]:.4f} (γ {xe[6]:.4f}, α {s.alpha(xe[6]):.4f}) | "
                          f"{fmt_ev(e)} | {z:.3f} | {fmt_ev(slowest(ev)[0])}{stable} |")
     p_peak, p_end_mw, a_peak = ninebus_limit_event()
+    p_peak0, p_end0_mw, _ = ninebus_limit_event(0.0)
     OUT.parent.mkdir(exist_ok=True)
     OUT.write_text(f"""# Dynamic VSG: how the defaults were chosen
 
@@ -97,7 +104,8 @@ c_ω = {d.c_omega} pu/pu, τ_γ = {d.tau_gamma} s; voltage PI c_P = 0.2, c_I = 2
 1. **τ_ω and the α range** are fixed by the inertia and damping the issue asks
    for while a limit is active: H = τ_ω/(2α) from 100 to 25 s and D = 1/α from
    200 to 50 pu give τ_ω = 2H/D = 1 s and α from 0.005 to 0.02.
-2. **The electromechanical mode inside the limits** (only when α_min > 0) has
+2. **The electromechanical mode inside the limits** (α_min > 0, the default
+   0.005 being the paper's Table II: H = 100 s, D = 200 pu) has
    σ ≈ −1/(2τ_ω) and ζ ≈ 1/(2√(τ_ω α K ω_b)): 0.07–0.25 below. The c's cannot
    change it (γ = 0 there); this is the price DESIGN.md names for α_min > 0.
 3. **On a limit**, linearising the paper's equations gives a loop in which c_ω
@@ -124,13 +132,15 @@ c_ω = {d.c_omega} pu/pu, τ_γ = {d.tau_gamma} s; voltage PI c_P = 0.2, c_I = 2
    (`tests/inverters/test_voltage_pi.py`). Its mechanism is not analysed (the loop gain of the filtered voltage at 1.4 kHz is
    small, so the measurement path alone does not explain it); the phasor model
    below cannot have it.
-7. On a bus that stays at 60 Hz there is no attracting point on P_max: the
-   equilibria are every P ≤ P_max with γ = 0 (α_min = 0), and the unit stops
-   wherever its angle drift ends — below P_max, sometimes below P_ref (9-bus,
-   3 IBR, +90 MW, computed here: unit 3 peaks at {100 * p_peak:.1f} % and ends at {p_end_mw:.1f} MW, its P_ref
-   being 85 MW). The paper's
-   convergence proof assumes a power deficit (ω_S < 0), where the tests
-   (`tests/inverters/test_power_limits.py`) show the output settling at the limit.
+7. **Why α_min > 0 by default.** With α_min = 0 (isochronous units), on a bus
+   that stays at 60 Hz there is no attracting point on P_max: the equilibria are
+   every P ≤ P_max with γ = 0, and the unit stops wherever its angle drift ends —
+   below P_max, sometimes below P_ref (9-bus, 3 IBR, +90 MW, computed here: unit 3
+   peaks at {100 * p_peak0:.1f} % and ends at {p_end0_mw:.1f} MW, its P_ref being 85 MW). With the
+   default α_min = {d.alpha_min:g} the units share the deficit by droop and the grid
+   settles below 60 Hz, where the paper's convergence proof holds (ω_S < 0): unit 3
+   peaks at {100 * p_peak:.1f} % and ends at {p_end_mw:.1f} MW, on its limit
+   (`tests/inverters/test_power_limits.py`, `test_dynamic_inertia.py`).
 
 | grid | operating point | P (pu of rating) | least-damped eigenvalue (1/s) | ζ | slowest eigenvalue (1/s) |
 |---|---|---|---|---|---|

@@ -30,6 +30,7 @@ from tests.inverters.test_smib_small_signal import GRID, XINF
 from zigrid_cli.analysis.inner_loops import poles, worst_pole
 from zigrid_cli.grid.units import SourceParams, UnitParams
 from zigrid_cli.inverters import layout as L
+from zigrid_cli.inverters.controls.dynamic_vsg import DynamicVsgParams
 from zigrid_cli.inverters.inner.cascaded import CascadedParams
 from zigrid_cli.inverters.unit import IbrParams
 from zigrid_cli.solver.events import FaultEvent, LoadStepEvent
@@ -45,7 +46,10 @@ def gains(c: CascadedParams) -> dict:
 def emt_envelope(c: CascadedParams, step_pu: float, from_end: bool) -> tuple[np.ndarray, np.ndarray]:
     """Peak |Δi_d| over successive 20 ms windows after a load step at 0.05 s, Δ from the
     value at the end (a settling run) or at the start (a growing one)."""
-    ib = IbrParams(p_max_mw=100.0, q_max_mvar=100.0, inner="cascaded", cascaded=c)
+    # α_min = 0: the outer law holds its angle, so the loops are what moves (the
+    # linear model they are checked against has no outer loop)
+    ib = IbrParams(p_max_mw=100.0, q_max_mvar=100.0, inner="cascaded", cascaded=c,
+                   control=DynamicVsgParams(alpha_min=0.0))
     params = {"G1": UnitParams(rating_mva=100.0, source=SourceParams(x_pu=0.1), ibr=ib),
               "INF": UnitParams(rating_mva=1e4, source=SourceParams(x_pu=XINF))}
     r = run_study(GRID, params, {"G1": "ibr", "INF": "source"}, [LoadStepEvent(0.05, 2, step_pu, 0.0, "s")],

@@ -53,3 +53,23 @@ def test_alpha_moves_between_its_bounds(ieee9, ieee9_params, alpha_min, ends_on_
         assert np.all(np.abs(a3[end] - alpha_min) < 1e-6)
     for n in ("G1", "G2"):
         assert np.all(r.sim.inverter_alg(n, L.ALPHA) == alpha_min)
+
+
+def test_default_alpha_min_holds_a_unit_on_its_limit(ieee9, ieee9_params):
+    """The default α_min (0.005, the paper's finite inertia and damping): 120 MW of
+    new load at buses 6 and 8 asks unit 3 (85 of 100 MW) for more than its P_max;
+    it settles on P_max within 1 % and the other two share the rest. With α_min = 0
+    nothing restores unit 3's angle once its share is pushed back inside the limit
+    (it was found ending near 65 MW)."""
+    params = copy.deepcopy(ieee9_params)
+    for n in ("G1", "G2", "G3"):
+        params[n].ibr.control = DynamicVsgParams()
+    assert params["G3"].ibr.control.alpha_min > 0
+    ev = [LoadStepEvent(1.0, b, 0.6, 0.0001, f"ls{b}") for b in (6, 8)]
+    r = run_study(ieee9, params, {"G1": "ibr", "G2": "ibr", "G3": "ibr"}, ev, t_end=10.0, dt=50e-6, output_dt=5e-3)
+    t = r.sim.t()
+    end, before = t > 9.0, t < 1.0
+    p = {n: r.sim.inverter_alg(n, L.P) for n in ("G1", "G2", "G3")}
+    assert np.all(np.abs(p["G3"][end] - 1.0) < 0.01)
+    for n in ("G1", "G2"):
+        assert p[n][end].mean() > p[n][before].mean() + 0.05  # the others take the rest

@@ -13,8 +13,8 @@ which is the paper's setting (a power deficit or surplus, Section II).
 
 Independent check of the settling point: the paper's stationary-point equations
 with θ following the grid (dθ/dt = ω_b ω_g): ω − c_ω γ = ω_g and
-ω = α (P_ref − P), α = c_α |γ|, P = P_lim + γ, hence
-γ (c_ω + c_α |P_ref − P_lim − γ|) = −ω_g (sign of γ that of the excess).
+ω = α (P_ref − P), α = clip(α_min + c_α |γ|, α_min, α_max), P = P_lim + γ, hence
+c_ω γ − α(γ) (P_ref − P_lim − γ) = −ω_g.
 """
 
 from __future__ import annotations
@@ -85,10 +85,13 @@ CASES = {
 
 
 def settled_gamma(ctrl: DynamicVsgParams, w_g: float, p_ref: float, p_lim: float) -> float:
-    """Solve γ (c_ω + c_α |p_ref − p_lim − γ|) = −w_g for γ (the stationary point above)."""
+    """Solve c_ω γ − α(γ) (p_ref − p_lim − γ) = −w_g for γ (the stationary point above)."""
     from scipy.optimize import brentq
 
-    f = lambda g: g * (ctrl.c_omega + ctrl.c_alpha * abs(p_ref - p_lim - g)) + w_g  # noqa: E731
+    def alpha(g):
+        return min(max(ctrl.alpha_min + ctrl.c_alpha * abs(g), ctrl.alpha_min), ctrl.alpha_max)
+
+    f = lambda g: ctrl.c_omega * g - alpha(g) * (p_ref - p_lim - g) + w_g  # noqa: E731
     return brentq(f, -0.5, 0.5)
 
 

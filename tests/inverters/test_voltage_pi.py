@@ -23,9 +23,18 @@ def test_proportional_gain(ieee9, ieee9_params, c_p, grows):
         for n in ("G1", "G2", "G3"):
             params[n].ibr.c_p = c_p
     ev = [LoadStepEvent(1.0, b, 0.3, 0.0001, f"ls{b}") for b in (5, 6, 8)]
-    r = run_study(ieee9, params, {"G1": "ibr", "G2": "ibr", "G3": "ibr"}, ev, t_end=4.0, dt=50e-6, output_dt=1e-3)
+    r = run_study(ieee9, params, {"G1": "ibr", "G2": "ibr", "G3": "ibr"}, ev, t_end=4.0, dt=50e-6, output_dt=50e-6)
     t = r.sim.t()
-    swing = max(np.ptp(r.sim.inverter_alg(n, L.P)[t > 3.0]) for n in ("G1", "G2", "G3"))  # pu of each rating
+    # the swing above 100 Hz (the power less its 5 ms moving mean), pu of each rating:
+    # the electromechanical settling after the step is not what is judged here
+    k = np.ones(100) / 100
+
+    w = (t > 3.0) & (t < 3.99)  # clear of the convolution's edge
+
+    def hf(p):
+        return p[w] - np.convolve(p, k, mode="same")[w]
+
+    swing = max(np.ptp(hf(r.sim.inverter_alg(n, L.P))) for n in ("G1", "G2", "G3"))
     if grows:
         assert swing > 1.0
     else:

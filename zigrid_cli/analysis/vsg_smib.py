@@ -51,7 +51,7 @@ class SmibVsg:
     c_p: float = 0.2
     c_i: float = 20.0
     tau_omega: float = 1.0
-    alpha_min: float = 0.0
+    alpha_min: float = 0.005
     alpha_max: float = 0.02
     c_alpha: float = 1.0
     c_theta: float = 3.0

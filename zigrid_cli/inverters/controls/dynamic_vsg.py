@@ -11,14 +11,18 @@ frame, ``ω_b`` the rated angular frequency (rad/s)::
     α         = clip(α_min + c_α |γ|, α_min, α_max)
     f_unit    = f_n (1 + ω − c_ω γ)
 
-Virtual inertia 2H = τ_ω/α and damping D = 1/α while α > 0. With α_min = 0 (the
-default, the paper's equations literally) the unit inside its limits is an
-isochronous voltage source. ``|γ|`` in α is DESIGN.md's resolution of the
+Virtual inertia 2H = τ_ω/α and damping D = 1/α. The default α ∈ [0.005, 0.02]
+with τ_ω = 1 s is the paper's Table II (inverter inertia 25-100, damping 50-200,
+both finite): inside its limits the unit is a VSG with 2H = 200 s and D = 200 pu,
+so units share a lasting deficit by droop and a unit whose demand exceeds P_max
+settles on it. α_min = 0 is the isochronous option (the grid returns to rated
+frequency, but nothing restores the angles of units whose share was pushed
+back inside their limits). ``|γ|`` in α is DESIGN.md's resolution of the
 paper's α = c_α γ (whose sign would push the power the wrong way at P_min).
 
 Defaults and why (eigenvalues in docs/vsg-tuning.md, from ``analysis/vsg_smib.py``):
-τ_ω = 1 s and α ∈ [0, 0.02] give 2H = τ_ω/α ≥ 50 s and D = 1/α ≥ 50 pu while a
-limit is active; c_θ = 3 damps the loop that holds a limit (ζ ≥ 0.5, strong to
+τ_ω = 1 s and α ∈ [0.005, 0.02] give 2H = τ_ω/α ∈ [50, 200] s and D = 1/α ∈
+[50, 200] pu; c_θ = 3 damps the loop that holds a limit (ζ ≥ 0.5, strong to
 weak grid); c_ω = 0.3 keeps the settled excess over P_max, about
 |ω_grid| / (c_ω + c_α (P_max − P_ref)), within 1 % for grids up to ~0.25 Hz off;
 c_α = 1 lets α reach α_max at a 2 % excess.
@@ -39,7 +43,8 @@ class DynamicVsgParams(BaseModel):
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     control: Literal["dynamic_vsg"] = "dynamic_vsg"
     tau_omega: float = Field(default=1.0, gt=0, description="VSG time constant, s")
-    alpha_min: float = Field(default=0.0, ge=0, description="lower bound of alpha (0: isochronous inside the limits)")
+    alpha_min: float = Field(default=0.005, ge=0, description="lower bound of alpha: 2H = tau/alpha <= 200 s, "
+                             "the paper's Table II (0: isochronous inside the limits)")
     alpha_max: float = Field(default=0.02, gt=0, description="upper bound of alpha: 2H = tau/alpha >= 50 s")
     c_alpha: float = Field(default=1.0, ge=0, description="alpha per pu of gamma")
     c_theta: float = Field(default=3.0, ge=0, description="angle shift per pu of gamma, rad")
