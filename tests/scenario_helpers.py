@@ -16,7 +16,7 @@ LOADSTEP = {
     "grid": "ieee9",
     "units": {"G1": {"kind": "sg"}, "G2": {"kind": "sg"}, "G3": {"kind": "sg"}},
     "events": [{"type": "load_step", "bus": b, "at": 0.5, "p_mw": 30, "q_mvar": 0.01} for b in (5, 6, 8)],
-    "simulation": {"t_end": 4.0, "dt": 50e-6, "output_rate_hz": 1000},
+    "simulation": {"t_end": 6.5, "dt": 50e-6, "output_rate_hz": 1000},
 }
 
 

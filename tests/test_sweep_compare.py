@@ -14,7 +14,7 @@ import yaml
 from tests.scenario_helpers import LOADSTEP, ZIGRID, write, zigrid
 
 
-def sweep_files(tmp, t_end=4.0, with_bad=True):
+def sweep_files(tmp, t_end=6.5, with_bad=True):
     base = copy.deepcopy(LOADSTEP)
     base["simulation"]["t_end"] = t_end
     write(tmp, base, "base.yaml")

@@ -11,10 +11,10 @@ axes:
     3ibr-cascaded: {units: {G1: {kind: ibr, control: dynamic_vsg, params: {inner: cascaded}}, G2: {kind: ibr, control: dynamic_vsg, params: {inner: cascaded}}, G3: {kind: ibr, control: dynamic_vsg, params: {inner: cascaded}}}}
   event:
     loadstep:
-      simulation: {t_end: 6.0}
+      simulation: {t_end: 8.0}
     fault15ms:
       events: [{type: fault, line: "5-7", at: 1.0, duration: 0.015, phases: abcg, resistance_ohm: 0.01, location: 0.5, reclose_after: 0.5}]
-      simulation: {t_end: 6.0}
+      simulation: {t_end: 8.0}
     trip-g3:  # not a paper event: a short trip case for the gate
       events: [{type: unit_trip, unit: G3, at: 1.0}]
-      simulation: {t_end: 6.0}
+      simulation: {t_end: 8.0}

@@ -10,7 +10,7 @@ from zigrid_cli.machines import layout as L
 from zigrid_cli.solver.events import LineOpenEvent
 from zigrid_cli.solver.study import run_study
 from zigrid_cli.analysis import ringdown
-from zigrid_cli.solver.verdict import coi, damping, islands
+from zigrid_cli.solver.verdict import OSC_MIN_S, coi, damping, islands
 
 
 def test_islanding_is_not_a_loss_of_synchronism(ieee9, ieee9_params):
@@ -68,13 +68,14 @@ def test_the_verdict_does_not_depend_on_where_the_run_stops(t_end):
 
 
 def test_too_short_to_judge_is_undetermined():
-    # a 0.8 Hz swing needs 3 periods (3.75 s) after the settling: 3 s is not enough,
+    # a 0.3 Hz swing needs 3 periods (10 s) after the settling: 7 s is not enough,
     # whatever its amplitude at the end looks like
-    t, p = _ring(0.02, f=0.8, t_end=4.0)
+    t, p = _ring(0.02, f=0.3, t_end=8.0)
     d = damping(t, p, 1.0)
-    assert not d.judged and not d.sustained and d.needed_s == pytest.approx(3 / 0.8, rel=0.01)
-    t, p = _ring(0.02, f=0.8, t_end=2.5)  # under OSC_MIN_S: no fit, but it moves
-    assert not damping(t, p, 1.0).judged
+    assert not d.judged and not d.sustained and d.needed_s == pytest.approx(3 / 0.3, rel=0.01)
+    t, p = _ring(0.02, f=0.8, t_end=4.0)  # under OSC_MIN_S (5 s): no fit, but it moves
+    d = damping(t, p, 1.0)
+    assert not d.judged and d.needed_s == OSC_MIN_S
 
 
 def test_a_ramp_or_a_small_ripple_is_not():

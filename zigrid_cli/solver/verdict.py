@@ -48,7 +48,7 @@ OSC_AMP_PU = 0.02
 ZETA_MIN = 0.03
 OSC_CYCLES = 3.0
 ZETA_WELL = 0.10  # a mode damped this well is judged from one period
-OSC_MIN_S = 2.0
+OSC_MIN_S = 5.0  # shorter windows split close modes (found on the 3-SG fault: 1.35 Hz read as 1 % damped from 4 s, 4.8 % from 5 s on)
 
 
 @dataclass(frozen=True)
