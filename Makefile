@@ -5,7 +5,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: all setup test demo bench ci-compare report tuning clean
+.PHONY: all setup test demo bench ci-compare report tuning validate clean
 
 all: test
 
@@ -27,10 +27,11 @@ demo: $(STAMP)
 	  code=$$?; [ $$code -le 1 ] || exit $$code
 	@echo "results in results/sg3-fault300ms/ (metrics.json, timeseries.parquet, plots/)"
 
-# The CI regression gate: short all-SG cases against the committed baseline.
+# The CI regression gate: short cases of four mixes against the committed baseline,
+# two-sided (examples/ci/zigrid-gate.yml runs the same two commands).
 ci-compare: $(STAMP)
 	$(VENV)/bin/zigrid sweep scenarios/ci/sweep.yaml --out results/ci --force --quiet
-	$(VENV)/bin/zigrid compare results/ci scenarios/ci/baseline.parquet --tol-hz 0.01
+	$(VENV)/bin/zigrid compare results/ci scenarios/ci/baseline.parquet
 
 report: $(STAMP)
 	$(VENV)/bin/zigrid sweep scenarios/paper/matrix.yaml --out results/matrix --workers 2 --quiet
@@ -38,6 +39,10 @@ report: $(STAMP)
 
 tuning: $(STAMP)
 	$(PY) scripts/vsg_tuning.py
+
+# docs/validation.md: zigrid against pandapower, ANDES, closed forms and phasor calculations
+validate: $(STAMP)
+	$(PY) scripts/validation_report.py
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench.py
