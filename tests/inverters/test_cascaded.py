@@ -13,10 +13,14 @@
   wind up: after clearing ξ stays within 0.1 pu of its pre-fault value and the
   terminal voltage under 1.1 pu (without the hold after the limit releases, ξ
   reaches 1.32 and the voltage 1.14 pu).
-- A single-phase-to-ground fault: the bridge has no zero-sequence path (its EMFs
-  follow the terminal's zero-sequence voltage), but the dq loops regulate the
-  positive sequence only, so the negative-sequence current takes the phase
-  currents to 1.09 I_max: a strict xfail.
+- Every fault type (ag, bc, bcg, abcg; 300 ms on line 5-7): no phase current of a
+  unit's bridge exceeds 1.05 I_max at any step, the limit is reached, and the grid
+  survives. The limit on the instantaneous dq vector bounds each phase of the
+  reference, negative sequence included; what took the phases to 1.09 I_max in the
+  ag fault (1.07 in bcg) was the zero-sequence current that the bridge's one-step-
+  late floating neutral leaked (0.09 I_max, with |i_αβ| at 1.005 I_max), which the
+  cascaded units now feed back (inner/cascaded.py): measured 1.009, 0.996, 1.018,
+  1.003 I_max in ag, bc, bcg, abcg, and |i_0| ≤ 0.017 I_max.
 """
 
 from __future__ import annotations
@@ -95,15 +99,24 @@ def test_current_within_limit_during_300ms_fault(ieee9, ieee9_params):
         i_max = params[n].ibr.cascaded.i_max_pu
         assert np.abs(i[t < 1.0] - i[0]).max() < 1e-6  # steady before the fault
         assert i[(t > 1.0) & (t < 1.3)].max() > i_max  # the fault does push it to the limit ...
-        assert iph.max() <= 1.05 * i_max, (n, iph.max())  # ... which holds (measured: 1.005 I_max at most)
+        assert iph.max() <= 1.05 * i_max, (n, iph.max())  # ... which holds (measured: 1.003 I_max at most)
         xi, vf = r.sim.inverter_state(n, L.XI), r.sim.inverter_state(n, L.VF)
         assert xi.max() - xi[0] < 0.1, (n, xi.max())  # no windup of the outer voltage PI (1.085 at most)
         assert vf[t > 1.3].max() < 1.1, (n, vf[t > 1.3].max())  # 1.07 at most
     assert r.verdict.survived, r.verdict.reason
 
 
-@pytest.mark.xfail(strict=True, reason="the dq loops do not regulate the negative sequence: phase currents reach 1.09 I_max")
-def test_current_within_limit_single_phase_fault(ieee9, ieee9_params):
-    params, r = fault_run(ieee9, ieee9_params, "ag")
+@pytest.mark.parametrize("phases", ["ag", "bc", "bcg", "abcg"])
+def test_phase_currents_within_limit_in_every_fault_type(ieee9, ieee9_params, phases):
+    params, r = fault_run(ieee9, ieee9_params, phases)
+    t = r.sim.t()
+    fault = (t > 1.0) & (t < 1.3)
     for n in ("G1", "G2", "G3"):
-        assert r.sim.inverter_alg(n, L.I_PH).max() <= 1.05 * params[n].ibr.cascaded.i_max_pu
+        i_max = params[n].ibr.cascaded.i_max_pu
+        assert r.sim.inverter_alg(n, L.LIMITED)[fault].max() == 1.0, n  # the fault pushes it to the limit ...
+        iph = r.sim.inverter_alg(n, L.I_PH)  # the largest phase current, every step
+        assert iph.max() <= 1.05 * i_max, (n, iph.max() / i_max)  # ... which holds (1.018 I_max at most, bcg)
+        # the bridge's zero sequence, fed back: 0.09 I_max with the plain lagged neutral (ag)
+        i0 = np.abs(r.sim.inverter_alg(n, L.I0))
+        assert i0.max() <= 0.02 * i_max, (n, i0.max() / i_max)  # 0.017 I_max at most (ag)
+    assert r.verdict.survived, r.verdict.reason

@@ -19,7 +19,11 @@ voltage is the outer control's set point,
 The two-level bridge of a three-wire converter has no zero-sequence path: its
 phase branches here go to ground, so each phase EMF also carries the terminal's
 zero-sequence voltage of the step before (a floating neutral, one step late),
-which keeps the zero-sequence current near zero in unbalanced ground faults.
+which keeps the zero-sequence current small in unbalanced ground faults, not
+zero: the step's lag leaves ``i_0 ≈ ω_b h |v_0| / x_f`` (0.19 |v_0| pu of the
+rating at 50 µs; 0.11 pu in a phase-to-ground fault on line 5-7 of the 9-bus
+system). Cascaded units, whose phase currents are limited, also feed i_0 back
+into that EMF (``inner/cascaded.py``); the others keep the plain lagged neutral.
 
 Measurements at the filter terminal (the unit's bus), from the bridge current (so
 P and Q include the filter capacitor's) and the bus voltage (amplitude-invariant
@@ -307,6 +311,10 @@ def _measure(Q, m, B, ibr, inode, d, v, h, casc, sampled):
     B[m, L.V0] = (v[inode[m, 0]] + v[inode[m, 1]] + v[inode[m, 2]]) / 3.0
     cr, ci = 0.0, 0.0
     if casc is not None:
+        if Q[m, L.INNER] == L.INNER_CASCADED:
+            # the one-step-late neutral leaks a zero-sequence current that a three-wire
+            # bridge cannot carry, into phases the current limit must hold
+            B[m, L.V0] = cascaded.neutral(Q, m, B, B[m, L.V0], -(ia + ib_ + ic) / 3.0)
         if Q[m, L.INNER] == L.INNER_CASCADED and casc[m, 0] >= 0:
             cr, ci = alpha_beta(d[casc[m, 0], I], d[casc[m, 1], I], d[casc[m, 2], I])
     if sampled:

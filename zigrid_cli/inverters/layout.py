@@ -22,6 +22,7 @@ from __future__ import annotations
     KQ, QREF,  # Q-V droop: V_ref,eff = V_ref - k_q (Q_f - Q_ref)
     INNER,  # INNER_* code
     KPV, KIV, KPI, KII, IMAX, KAW, KFF, THOLD,  # cascaded inner control
+    RN,  # cascaded: the bridge neutral's zero-sequence current feedback, pu on the rating (inner/cascaded.py)
     XF, BF,  # filter reactance and capacitor susceptance, pu on the rating
     # converter (inverters/converter/): model, DC voltage, PWM, control sampling
     MODEL,  # MODEL_* code
@@ -41,7 +42,7 @@ from __future__ import annotations
     KFF_DC,  # feed-forward of the bridge's DC current into the source's reference (0..1)
     PDC,  # DC power at the operating point (the bridge's, filter losses included), pu of S_r
     N_PAR,
-) = range(50)
+) = range(51)
 
 # States Y[m, :]
 (
@@ -57,7 +58,9 @@ from __future__ import annotations
     IOD, IOQ,  # cascaded: output current (bridge minus capacitor), dq
     IRD, IRQ, LIMITED,  # cascaded: current reference after the limiter; 1 while it limits
     HOLD,  # cascaded: time left (s) for which the outer voltage PI still holds after the limit released
-    V0,  # zero-sequence terminal voltage of the last step (the bridge follows it: no zero-sequence path)
+    V0,  # zero-sequence EMF of the bridge's floating neutral: the terminal's zero-sequence voltage of the
+    # last step (the bridge follows it: no zero-sequence path); cascaded units: minus R_n i_0 (inner/cascaded.py)
+    I0,  # zero-sequence bridge current (out of the bridge) of the last step, pu of the rating
     I_PH,  # largest instantaneous phase current of the bridge, pu of the rating's amplitude
     # converter stage
     REF_A, REF_B, REF_C,  # modulating voltages held by the control (phase, pu; third harmonic included)
@@ -74,7 +77,7 @@ from __future__ import annotations
     AV_VR, AV_VI, AV_IR, AV_II, AV_CR, AV_CI, AV_T,  # sampled control: integrals over the interval (v, i, i_cap; time)
     PV_VR, PV_VI, PV_IR, PV_II, PV_CR, PV_CI, PV_T,  # the same over the interval before (half_carrier: the window is both)
     N_ALG,
-) = range(63)
+) = range(64)
 
 INNER_DIRECT = 0
 INNER_CASCADED = 1

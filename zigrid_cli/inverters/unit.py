@@ -37,7 +37,7 @@ from zigrid_cli.inverters.dc_link import DcLinkParams
 from zigrid_cli.inverters.controls.dynamic_vsg import DynamicVsgParams
 from zigrid_cli.inverters.controls.vsm import VsmParams
 from zigrid_cli.inverters.inner import INNER
-from zigrid_cli.inverters.inner.cascaded import CascadedParams
+from zigrid_cli.inverters.inner.cascaded import CascadedParams, neutral_resistance
 from zigrid_cli.inverters.kernel import Inverters
 from zigrid_cli.network.builder import PHASES, NetworkBuilder
 
@@ -156,7 +156,7 @@ def init_inverters(units: list[IbrUnit], iv: Inverters, i_out: list[complex], v:
     currents (phase-a phasors of the discrete steady state, system base); ``wb``
     the rated angular frequency."""
     for m, u in enumerate(units):
-        _init_control(m, u, iv, i_out[m], v[m], i_cap[m])
+        _init_control(m, u, iv, i_out[m], v[m], i_cap[m], wb)
         _init_converter(m, u, iv, i_out[m], wb)
 
 
@@ -178,7 +178,7 @@ def _init_converter(m: int, u: IbrUnit, iv: Inverters, i_out: complex, wb: float
         iv.YP[m] = iv.Y[m]
 
 
-def _init_control(m: int, u: IbrUnit, iv: Inverters, i_out: complex, v: complex, i_cap: complex) -> None:
+def _init_control(m: int, u: IbrUnit, iv: Inverters, i_out: complex, v: complex, i_cap: complex, wb: float) -> None:
     Q, Y, B = iv.Q, iv.Y, iv.B
     s = v * i_out.conjugate() / u.sr
     if not Q[m, L.PMIN] - 1e-9 <= s.real <= Q[m, L.PMAX] + 1e-9:
@@ -203,6 +203,7 @@ def _init_control(m: int, u: IbrUnit, iv: Inverters, i_out: complex, v: complex,
         if abs(i_out) / u.sr > Q[m, L.IMAX]:
             raise SimulationError(f"unit {u.name}: the power flow asks {abs(i_out) / u.sr:.2f} pu of current, "
                                   f"above its limit I_max = {Q[m, L.IMAX]:g} pu")
+        Q[m, L.RN] = neutral_resistance(Q[m, L.XF], wb, float(iv.hp[0]))  # hp[0]: the run's step
         rot = cmath.exp(-1j * cmath.phase(ref))
         vdq, idq, edq = v * rot, i_out * rot / u.sr, u.emf * rot
         io = idq - i_cap * rot / u.sr

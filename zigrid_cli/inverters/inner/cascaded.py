@@ -18,6 +18,45 @@ fault, and ξ would wind up on the low voltage meanwhile.
 The measured v, i, i_o are those of the last solved step, a one-step delay as a
 sampled controller has.
 
+What the limit holds: it acts at every control step on the instantaneous dq
+vector, so it bounds the reference's space vector, |i*_αβ| = |i*| ≤ I_max, and with
+it each phase of the reference, i*_k = Re(i* e^{j(φ − 2πk/3)}) ≤ |i*| ≤ I_max, in any
+fault: an unbalanced fault's negative sequence is a 2ω ripple of i*_u in this
+frame and is clipped with the rest (in the 9-bus system with three units, a
+300 ms fault on line 5-7: |i_αβ| ≤ 1.03 I_max in ag, bc, bcg and abcg faults).
+What it leaves out:
+
+- the current loop's tracking error: the limit is on the reference, and the
+  current follows it at ≈ 4000 rad/s one step late, so the phases overshoot I_max
+  by a few per cent in the first milliseconds of a fault (1.03 I_max above);
+- the negative sequence is not regulated: it is what the dq loops let through,
+  and while the limit clips the 2ω ripple the current is distorted (harmonics);
+- the circle is conservative: a limit on the phase peaks would let |i| reach
+  2/√3 I_max where the vector points between two phases; d and q are scaled
+  together (no priority of reactive current);
+- the zero sequence, which the bridge of a three-wire converter cannot carry, is
+  the bridge model's, below.
+
+Zero sequence: the bridge's phase branches go to ground and their EMFs carry the
+terminal's zero-sequence voltage v_0 of the step before (kernel.py), a floating
+neutral one step h late that leaks i_0 ≈ ω_b h |v_0| / x_f: in a phase-to-ground
+fault on line 5-7, 0.1 pu, which took the phase currents to 1.09 I_max while
+|i_αβ| stayed at 1.005 I_max. Cascaded units feed the bridge's zero-sequence
+current (out of the bridge) back into that common EMF::
+
+    e_0 = v_0 − R_n i_0,    R_n = κ x_f / (ω_b h),  κ = 0.5
+
+a resistance in the zero sequence only (the positive and negative sequences have
+no i_0 and do not see it), scaled to the step: with the one-step delay the loop
+of the filter inductor alone, i_0' − i_0 = −(κ/2)(i_0 + i_0,prev) (trapezoidal), has
+poles |z| = √(κ/2) = 0.5 and is stable for κ < 2 (h is the run's step; a shorter
+one lowers κ). The leak becomes |i_0| ≈ ω_b h |v_0| / R_n = (ω_b h)² |v_0| / (κ x_f),
+second order in h: 0.007 |v_0| pu at 50 µs, 26 times less (measured in the ag
+fault: 0.087 → 0.004 I_max while it lasts, 0.017 I_max at most at its switching
+instants). This is the model's emulation of the floating neutral, not a loop a
+converter has; the direct inner control keeps the plain lagged neutral (its
+results unchanged).
+
 Gains (defaults) and why: current loop ≈ k_pi ω_b/x_f = 4000 rad/s; voltage loop
 k_pv = 1, k_iv = 20 /s; output-current feed-forward k_ff = 0.9. A discrete-time
 linear model of these loops with the filter, a grid impedance and the one-step
@@ -82,6 +121,25 @@ def derivs(Q, m, Y, B, vset, out):
     out[m, L.ZVQ] = Q[m, L.KIV] * (-B[m, L.VQ]) + Q[m, L.KAW] * (irq - uq)
     out[m, L.ZID] = Q[m, L.KII] * (ird - B[m, L.ID])
     out[m, L.ZIQ] = Q[m, L.KII] * (irq - B[m, L.IQ])
+
+
+#: the neutral feedback as a fraction of the filter inductor's L_f / h (poles |z| = √(κ/2))
+K_NEUTRAL = 0.5
+
+
+def neutral_resistance(x_f: float, wb: float, h: float) -> float:
+    """R_n = κ x_f / (ω_b h), pu on the rating (``x_f`` on the rating, ``h`` the run's step)."""
+    return K_NEUTRAL * x_f / (wb * h)
+
+
+@jit_inline
+def neutral(Q, m, B, v0, i0):
+    """The zero-sequence EMF of the bridge for the next step, e_0 = v_0 − R_n i_0; ``v0``
+    the terminal's zero-sequence voltage, ``i0`` the bridge's zero-sequence current
+    out of the bridge (system pu)."""
+    sr = Q[m, L.SR]
+    B[m, L.I0] = i0 / sr
+    return v0 - (Q[m, L.RN] / sr) * i0  # R_n is on the rating: on the system base R_n / S_r
 
 
 @jit_inline
