@@ -37,6 +37,7 @@ def test_sweep_records_a_failing_case_and_resumes(tmp_path):
     out = tmp_path / "out"
     r = zigrid("sweep", sw, "--out", out, "--workers", "2")
     assert r.returncode == 1, r.stderr  # the sweep finished, and says that a case did not
+    assert "2 survived, 0 lost, 0 undetermined, 2 failed or invalid" in r.stdout, r.stdout
     rows = {x["case"]: x for x in summary(out / "summary.parquet")}
     assert set(rows) == {"sw-3sg-h24", "sw-3sg-h10", "sw-bad-h24", "sw-bad-h10"}
     assert rows["sw-3sg-h24"]["status"] == "completed" and rows["sw-3sg-h10"]["status"] == "completed"

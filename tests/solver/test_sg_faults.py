@@ -75,6 +75,14 @@ def test_300ms_fault_loses_synchronism(ieee9, ieee9_params, eeac_cct):
     d1 = sim.unit_state("G1", L.DELTA)
     for name in eeac_cct[1]:
         assert np.max(sim.unit_state(name, L.DELTA) - d1) > np.pi, name
+    # the loss is dated at the first 180-degree crossing from the COI, not at the
+    # largest angle (which keeps growing as the unit slips poles)
+    unit, t_slip = r.verdict.first_slip
+    t = sim.t()
+    _, coi_angle = coi(sim, ieee9)
+    dev = np.degrees(np.abs(sim.unit_state(unit, L.DELTA) - coi_angle))
+    assert t_slip == pytest.approx(t[np.argmax(dev > 180.0)], abs=1e-9)
+    assert t_slip < t[np.argmax(dev)] - 0.5 and np.all(dev[t < t_slip] <= 180.0)
 
 
 def test_step_convergence_of_the_load_step_nadir(ieee9, ieee9_params):
