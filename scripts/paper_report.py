@@ -1,5 +1,5 @@
 """Write docs/paper-reproduction.md (and its figures) from a sweep of
-scenarios/paper/matrix.yaml: each finding of DESIGN.md sec. 5 beside what zigrid
+scenarios/paper/matrix.yaml: each finding of the paper's study (sec. IV) beside what zigrid
 gives, marked reproduced / differs. Every number in the page is read from the
 sweep's files here; the page is not edited by hand.
 
@@ -10,7 +10,6 @@ sweep's files here; the page is not edited by hand.
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 import matplotlib
@@ -297,7 +296,7 @@ def main(root: Path, previous: Path | None = None) -> None:
         il.survived and v8 > 0.9 and 0.3 < min(v5, v6) < 0.75,
         "" if il.survived and v8 > 0.9 and 0.3 < min(v5, v6) < 0.75 else
         "G1 alone in the 5-6 island has more load than P_max and, with inner control 'direct', holds its voltage: the "
-        "load cannot fall, γ settles at the excess and the unit's frequency moves by c_ω γ (DESIGN.md's single-unit "
+        "load cannot fall, γ settles at the excess and the unit's frequency moves by c_ω γ (a single-unit island "
         "island); the paper's converter sags the voltage instead, which sheds constant-impedance load")
 
     # the same findings with the current-limited inner control (not the paper's converter control)

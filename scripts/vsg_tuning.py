@@ -107,7 +107,7 @@ c_ω = {d.c_omega} pu/pu, τ_γ = {d.tau_gamma} s; voltage PI c_P = 0.2, c_I = 2
 2. **The electromechanical mode inside the limits** (α_min > 0, the default
    0.005 being the paper's Table II: H = 100 s, D = 200 pu) has
    σ ≈ −1/(2τ_ω) and ζ ≈ 1/(2√(τ_ω α K ω_b)): 0.07–0.25 below. The c's cannot
-   change it (γ = 0 there); this is the price DESIGN.md names for α_min > 0.
+   change it (γ = 0 there); this is the price of α_min > 0.
 3. **On a limit**, linearising the paper's equations gives a loop in which c_ω
    acts as an integral gain on the excess power (θ drifts at ω_b c_ω γ) and c_θ
    as a proportional one that lowers the effective synchronising coefficient

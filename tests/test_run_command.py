@@ -1,4 +1,4 @@
-"""``zigrid run`` through its real entry point: the output contract of DESIGN.md sec. 1,
+"""``zigrid run`` through its real entry point: the output contract of the README,
 metrics recomputed here from the Parquet, determinism, and divergence."""
 
 from __future__ import annotations

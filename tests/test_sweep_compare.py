@@ -8,6 +8,7 @@ import subprocess
 import time
 
 import pyarrow.parquet as pq
+import pytest
 import numpy as np
 import yaml
 
@@ -141,3 +142,54 @@ def test_compare_refuses_unrelated_runs_and_unknown_metrics(tmp_path):
     assert r.returncode == 2 and "compares scenario 'other'" in r.stderr
     r = zigrid("compare", tmp_path / "a", tmp_path / "a", "--metric", "nadir")
     assert r.returncode == 2 and "--metric nadir: unknown metric" in r.stderr
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_a_pool_sweep_stops_cleanly(tmp_path, sig):
+    """Ctrl-C or SIGTERM on a sweep with two workers: it exits 130 within 2 s, the
+    queued cases are cancelled and the running ones stopped (no case finishes after
+    the exit), what finished is in the summary, and a rerun resumes."""
+    base = copy.deepcopy(LOADSTEP)
+    base["simulation"]["t_end"] = 30.0
+    write(tmp_path, base, "base.yaml")
+    sweep = {"name": "st", "base": "base.yaml",
+             "axes": {"h": {f"h{h}": {"units": {"G1": {"params": {"h_s": float(h)}}}} for h in (10, 14, 18, 22, 26, 30)}}}
+    sw = write(tmp_path, sweep, "sweep.yaml")
+    out = tmp_path / "out"
+    p = subprocess.Popen([ZIGRID, "sweep", str(sw), "--out", str(out), "--workers", "2"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    first = out / "summary.parquet"
+    t0 = time.time()
+    while not first.exists() and time.time() - t0 < 300:
+        time.sleep(0.05)
+    assert first.exists()
+    p.send_signal(sig)
+    t_sig = time.time()
+    _, err = p.communicate(timeout=60)
+    assert time.time() - t_sig < 2.0, err
+    assert p.returncode == 130, err
+    done = {x["case"] for x in summary(first)}
+
+    def finished():
+        return {d.name for d in out.iterdir() if (d / "metrics.json").exists()}
+
+    at_exit = finished()
+    # a case may have written its files just before the signal and not yet reached
+    # the summary; nothing finishes after the exit
+    assert 1 <= len(done) < 6 and done <= at_exit
+    time.sleep(3.0)
+    assert finished() == at_exit
+    r = zigrid("sweep", sw, "--out", out, "--workers", "2")
+    assert r.returncode == 0 and r.stderr.count("skipped (done)") == len(at_exit), r.stderr
+
+
+def test_a_patch_that_changes_a_units_kind_replaces_it():
+    from zigrid_cli.schema.sweep import merge
+
+    base = {"units": {"G1": {"kind": "ibr", "control": "dynamic_vsg", "params": {"inner": "cascaded"}}, "G2": {"kind": "sg"}}}
+    out = merge(base, {"units": {"G1": {"kind": "sg"}}})
+    assert out["units"]["G1"] == {"kind": "sg"} and out["units"]["G2"] == {"kind": "sg"}
+    # the same kind: a patch of its parameters merges as before
+    out = merge(base, {"units": {"G1": {"kind": "ibr", "params": {"k_q": 0.05}}}})
+    assert out["units"]["G1"]["control"] == "dynamic_vsg" and out["units"]["G1"]["params"] == {"inner": "cascaded", "k_q": 0.05}

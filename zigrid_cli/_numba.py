@@ -63,3 +63,11 @@ else:
 
     def jit_inline(fn: Callable[..., Any]) -> Callable[..., Any]:
         return numba.njit(cache=True, fastmath=False, error_model="numpy", inline="always", _nrt=False)(fn)
+
+
+def kernels_cached() -> bool:
+    """Whether the time loop has been compiled into this version's cache (a first
+    run compiles it, which takes about a minute on a laptop)."""
+    if NO_JIT:
+        return True
+    return any(Path(os.environ["NUMBA_CACHE_DIR"]).glob("solver_*/kernel.advance-*.nbi"))

@@ -35,7 +35,7 @@ def _model_option(value: str | None) -> str | None:
 
 @app.command("run")
 def run(
-    scenario: Path = typer.Argument(..., help="scenario YAML"),
+    scenario: Path = typer.Argument(..., help="scenario YAML, or a built-in name (zigrid scenarios)"),
     out: Optional[Path] = typer.Option(None, "--out", help="output folder (default results/<scenario name>/)"),
     t_end: Optional[float] = typer.Option(None, "--t-end", help="simulated time, s (overrides the file)"),
     dt: Optional[float] = typer.Option(None, "--dt", help="network step, s (overrides the file)"),
@@ -50,12 +50,16 @@ def run(
     from zigrid_cli.api import run_scenario
     from zigrid_cli.schema.load import load_scenario
 
+    from zigrid_cli.configs import scenario_path
+
+    scenario = scenario_path(scenario)
     rs = load_scenario(scenario, t_end=t_end, dt=dt, inverter_model=_model_option(inverter_model))
     for w in rs.warnings:
         _warn(w)
     out_dir = out or Path("results") / rs.name
     if out_dir.exists() and not out_dir.is_dir():
         raise InputError("exists and is not a folder", file=out_dir, field="--out")
+    _compile_notice(quiet)
     outcome = run_scenario(rs, out_dir, quiet=quiet, plot=not no_plots)
     typer.echo(run_line(rs.name, outcome.metrics, outcome.wall_s, out_dir))
     raise typer.Exit(outcome.exit_code)
@@ -83,7 +87,7 @@ def run_line(name: str, m: dict, wall_s: float, out_dir: Path) -> str:
 
 @app.command("validate")
 def validate_cmd(
-    scenario: Path = typer.Argument(..., help="scenario YAML"),
+    scenario: Path = typer.Argument(..., help="scenario YAML, or a built-in name (zigrid scenarios)"),
     t_end: Optional[float] = typer.Option(None, "--t-end", help="simulated time, s"),
 ) -> None:
     """Check a scenario without running it.
@@ -92,6 +96,9 @@ def validate_cmd(
     """
     from zigrid_cli.schema.load import load_scenario
 
+    from zigrid_cli.configs import scenario_path
+
+    scenario = scenario_path(scenario)
     rs = load_scenario(scenario, t_end=t_end)
     for w in rs.warnings:
         _warn(w)
@@ -102,7 +109,7 @@ def validate_cmd(
 
 @app.command("sweep")
 def sweep_cmd(
-    sweep: Path = typer.Argument(..., help="sweep YAML"),
+    sweep: Path = typer.Argument(..., help="sweep YAML, or a built-in name (paper/matrix, ci/sweep)"),
     out: Optional[Path] = typer.Option(None, "--out", help="output folder (default results/<sweep name>/)"),
     workers: Optional[int] = typer.Option(None, "--workers", min=1, help="processes (default: all cores)"),
     scheduler: Optional[str] = typer.Option(None, "--scheduler", help="address of a Dask distributed scheduler"),
@@ -116,10 +123,14 @@ def sweep_cmd(
     """
     from zigrid_cli.sweep import load_sweep, run_sweep
 
+    from zigrid_cli.configs import scenario_path
+
+    sweep = scenario_path(sweep)
     sw, cases, _, _ = load_sweep(sweep)
     out_dir = out or Path("results") / sw.name
     t0 = time.perf_counter()
     log = (lambda m: None) if quiet else (lambda m: typer.echo(m, err=True))
+    _compile_notice(quiet)
     rows = run_sweep(sweep, out_dir, workers, force, scheduler, log, inverter_model=_model_option(inverter_model))
     ok = sum(r["status"] == "completed" for r in rows)
     verdicts = [r.get("verdict", "") for r in rows if r["status"] == "completed"]
@@ -187,6 +198,20 @@ def plot_cmd(run_dir: Path = typer.Argument(..., help="a finished run's folder")
         raise InputError(f"cannot read this run's timeseries.parquet: {exc}", file=run_dir / "timeseries.parquet") from None
     for p in paths:
         typer.echo(str(p))
+
+
+@app.command("scenarios")
+def scenarios_cmd() -> None:
+    """List the built-in scenarios and sweeps (run them by name).
+
+    Example: zigrid run paper/3ibr-fault300ms
+    """
+    from zigrid_cli.configs import builtin_scenarios, scenarios_dir
+
+    for name in builtin_scenarios():
+        first = (scenarios_dir() / f"{name}.yaml").read_text().splitlines()[:1]
+        about = first[0].lstrip("# ").strip() if first and first[0].startswith("#") else ""
+        typer.echo(f"{name:<36} {about}")
 
 
 @app.command("schema")
@@ -263,7 +288,22 @@ def powerflow(grid: str = typer.Argument("ieee9", help="built-in grid name or pa
         typer.echo(f"{u.name}: P {s.real:8.3f} MW  Q {s.imag:8.3f} Mvar")
 
 
+def _compile_notice(quiet: bool) -> None:
+    from zigrid_cli._numba import kernels_cached
+
+    if not quiet and not kernels_cached():
+        typer.echo("zigrid: compiling the kernels (first run of this version only, about a minute; cached "
+                   "under ~/.cache/zigrid)", err=True)
+
+
+def _terminate(signum, frame) -> None:
+    raise KeyboardInterrupt  # SIGTERM stops a run or a sweep as Ctrl-C does
+
+
 def main() -> None:
+    import signal
+
+    signal.signal(signal.SIGTERM, _terminate)
     try:
         code = app(standalone_mode=False)
         sys.exit(code or 0)

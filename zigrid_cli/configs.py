@@ -1,20 +1,32 @@
-"""Where the data of ``configs/`` is found.
+"""Where zigrid's data is found: grids, unit parameter sets, built-in scenarios.
 
-The repository's ``configs/`` folder (grids, unit parameter sets) is used from an
-editable install or a checkout; ``ZIGRID_CONFIGS`` points elsewhere.
+The data ships inside the package (``zigrid_cli/data/``, package data of the
+wheel; a checkout links ``configs/`` and ``scenarios/`` at its root to it), found
+through :mod:`importlib.resources`, so an installed zigrid works from any folder.
+``ZIGRID_CONFIGS`` points the grids and unit sets elsewhere.
 """
 
 from __future__ import annotations
 
 import os
+from importlib import resources
 from pathlib import Path
+
+
+def data_dir() -> Path:
+    # the package is installed as files (wheel or editable), never zipped
+    return Path(str(resources.files("zigrid_cli") / "data"))
 
 
 def configs_dir() -> Path:
     env = os.environ.get("ZIGRID_CONFIGS")
     if env:
         return Path(env)
-    return Path(__file__).resolve().parents[1] / "configs"
+    return data_dir() / "configs"
+
+
+def scenarios_dir() -> Path:
+    return data_dir() / "scenarios"
 
 
 def grid_path(name_or_path: str | Path) -> Path:
@@ -23,3 +35,19 @@ def grid_path(name_or_path: str | Path) -> Path:
     if p.suffix in (".yaml", ".yml") or p.exists():
         return p
     return configs_dir() / "grids" / f"{name_or_path}.yaml"
+
+
+def builtin_scenarios() -> list[str]:
+    """Names of the shipped scenario and sweep files (``paper/3ibr-fault300ms``, ...)."""
+    root = scenarios_dir()
+    return sorted(str(p.relative_to(root).with_suffix("")) for p in root.rglob("*.yaml"))
+
+
+def scenario_path(name_or_path: str | Path) -> Path:
+    """A scenario file: a path, or a built-in name (``paper/3ibr-fault300ms``) when no
+    such file exists."""
+    p = Path(name_or_path)
+    if p.exists() or p.is_absolute():
+        return p
+    cand = scenarios_dir() / (p if p.suffix in (".yaml", ".yml") else p.with_name(p.name + ".yaml"))
+    return cand if cand.exists() else p

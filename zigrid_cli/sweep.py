@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import time
 import traceback
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -140,7 +141,16 @@ def run_sweep(path: Path, out_dir: Path, workers: int | None, force: bool, sched
     return [rows[n] for n in order]
 
 
+def _worker_signals() -> None:
+    # pool workers leave Ctrl-C to the parent, which cancels the queue and stops them;
+    # the parent's SIGTERM ends a worker at once (no half-written case: files are atomic)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
 def _dispatch(args, workers, scheduler, record) -> None:
+    """Run the cases; on KeyboardInterrupt (Ctrl-C, or SIGTERM through the CLI) the
+    queued cases are cancelled and the running ones stopped before it propagates."""
     if scheduler:
         try:
             from dask.distributed import Client, as_completed as das_completed
@@ -148,22 +158,37 @@ def _dispatch(args, workers, scheduler, record) -> None:
             raise InputError("--scheduler needs dask.distributed (pip install 'dask[distributed]')", field="--scheduler") from None
         client = Client(scheduler)
         futs = [client.submit(run_case, *a, pure=False) for a in args]
-        for f in das_completed(futs):
+        try:
+            for f in das_completed(futs):
+                record(f.result())
+        except KeyboardInterrupt:
+            client.cancel(futs)
+            raise
+        finally:
+            client.close()
+        return
+    n = workers or os.cpu_count() or 1
+    if n == 1:
+        for a in args:
+            row = run_case(*a)
+            record(row)
+            if row["status"] == "interrupted":
+                raise KeyboardInterrupt
+        return
+    ex = ProcessPoolExecutor(max_workers=n, initializer=_worker_signals)
+    futs = [ex.submit(run_case, *a) for a in args]
+    try:
+        for f in as_completed(futs):
             record(f.result())
-        client.close()
-    else:
-        n = workers or os.cpu_count() or 1
-        if n == 1:
-            for a in args:
-                row = run_case(*a)
-                record(row)
-                if row["status"] == "interrupted":
-                    raise KeyboardInterrupt
-        else:
-            with ProcessPoolExecutor(max_workers=n) as ex:
-                futs = [ex.submit(run_case, *a) for a in args]
-                for f in as_completed(futs):
-                    record(f.result())
+    except KeyboardInterrupt:
+        for f in futs:
+            f.cancel()
+        # the running cases are stopped, not waited for (their folders keep no metrics.json)
+        for proc in list(getattr(ex, "_processes", {}).values()):
+            proc.terminate()
+        ex.shutdown(wait=False, cancel_futures=True)
+        raise
+    ex.shutdown()
 
 
 def plot_summary(out_dir: Path, rows: list[dict], axes: list[str]) -> None:

@@ -1,4 +1,4 @@
-"""Every unit mix starts flat (DESIGN.md sec. 5 mixes; issue 5's flat-start check):
+"""Every unit mix starts flat (the study matrix's mixes; issue 5's flat-start check):
 frequencies within 1e-4 Hz of 60 Hz and bus voltages within 1e-4 pu of the power
 flow over 2 s, with each control law on the inverters, and with each inner control
 (``direct``, ``cascaded``) under the paper's dynamic VSG."""

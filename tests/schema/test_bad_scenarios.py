@@ -64,6 +64,7 @@ CASES = [
     ("unknown-bus", doc_with(events=[{"type": "load_step", "bus": 42, "at": 1.0, "p_mw": 30}]), "events[0].bus", "unknown bus 42"),
     ("trip-unknown-unit", doc_with(events=[{"type": "unit_trip", "unit": "G9", "at": 1.0}]), "events[0].unit", "unknown unit G9"),
     ("trip-off-unit", doc_with(units__G3={"kind": "off"}, events=[{"type": "unit_trip", "unit": "G3", "at": 1.0}]), "events[0].unit", "is off"),
+    ("param-typo", doc_with(units__G1={"kind": "sg", "params": {"h_ss": 5.0}}), "units.G1.params.h_ss", "did you mean h_s?"),
     ("fault-longer-than-run", doc_with(events=[{"type": "fault", "line": "5-7", "at": 1.0, "duration": 8.0}]), "events[0].at", "after t_end"),
     ("fault-negative-duration", doc_with(events=[{"type": "fault", "line": "5-7", "at": 1.0, "duration": -0.1}]), "events[0].duration", "greater than 0"),
     ("fault-no-place", doc_with(events=[{"type": "fault", "at": 1.0, "duration": 0.1}]), "events[0]", "exactly one of line or bus"),

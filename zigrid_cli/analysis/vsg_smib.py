@@ -3,7 +3,7 @@
 The quasi-static counterpart of the EMT unit (``inverters/``), written separately
 from it: the network and the filter are algebraic at rated frequency (their
 electromagnetic modes, > 300 rad/s, are left out), the control is the same set of
-equations (DESIGN.md sec. 3, per unit on the unit's rating ``S_r``)::
+equations (docs/models.md, per unit on the unit's rating ``S_r``)::
 
     τ_m dP_f/dt = P − P_f,   τ_m dQ_f/dt = Q − Q_f,   τ_m dV_f/dt = |V_t| − V_f
     dξ/dt = c_I (V_ref − V_f),     V_set = c_P (V_ref − V_f) + ξ

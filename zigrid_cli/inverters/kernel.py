@@ -31,7 +31,7 @@ space vectors), filtered with τ_m::
 
     P = Re(v i*) / S_r,  Q = Im(v i*) / S_r,  V = |v|;   τ_m dx_f/dt = x − x_f
 
-Voltage control (PI, DESIGN.md): V_set = c_P (V_ref,eff − V_f) + ξ,  dξ/dt = c_I (V_ref,eff − V_f),
+Voltage control (PI): V_set = c_P (V_ref,eff − V_f) + ξ,  dξ/dt = c_I (V_ref,eff − V_f),
 with the optional Q-V droop V_ref,eff = V_ref − k_q (Q_f − Q_ref) (k_q = 0: none); ξ
 holds while the modulator clips and the error would push it further (anti-windup).
 

@@ -1,7 +1,7 @@
 """A grid-forming inverter unit (two-level converter, averaged or switching), its
 network branch and its initialisation.
 
-Circuit (DESIGN.md sec. 3): DC side (``dc_link.py``: ideal, or a capacitor fed by a
+Circuit (docs/models.md): DC side (``dc_link.py``: ideal, or a capacitor fed by a
 limited source) -> bridge (``converter/``: averaged or switching) -> R_f + L_f ->
 the unit's bus, where the shunt filter capacitor C_f sits -> the unit's step-up
 transformer (the grid's).

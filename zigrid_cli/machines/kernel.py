@@ -45,7 +45,7 @@ from collections import namedtuple
 
 import numpy as np
 
-from zigrid_cli._numba import jit, jit_inline
+from zigrid_cli._numba import jit_inline
 from zigrid_cli.network.columns import I
 from zigrid_cli.network.frames import alpha_beta, set_emf_abc
 from zigrid_cli.machines.layout import (

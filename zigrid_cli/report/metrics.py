@@ -1,4 +1,4 @@
-"""``metrics.json``: what an engineer reads first (DESIGN.md section 1).
+"""``metrics.json``: what an engineer reads first (the user contract; README, `zigrid schema --outputs`).
 
 Frequency metrics, for each island's centre-of-inertia (COI) frequency and for
 each unit's own frequency, measured as grid operators measure them (NERC- and

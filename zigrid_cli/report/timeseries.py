@@ -1,4 +1,4 @@
-"""The columns of ``timeseries.parquet`` (DESIGN.md section 1), from a finished run.
+"""The columns of ``timeseries.parquet`` (the user contract; README), from a finished run.
 
 Units in the names; per unit on the system base unless the name says otherwise;
 bus voltages are positive-sequence RMS over a one-cycle window (``measure.positive_sequence_rms``);

@@ -212,6 +212,17 @@ def _nice_step(dt_max: float, conv) -> str:
     return f"{half / n:.6g}"
 
 
+def _did_you_mean(key: str, known) -> str:
+    """', did you mean X?' for the nearest known names, or a list of a few of them."""
+    import difflib
+
+    known = sorted(set(known))
+    near = difflib.get_close_matches(key, known, n=3, cutoff=0.6)
+    if near:
+        return f" (did you mean {' or '.join(near)}?)"
+    return f" (known: {', '.join(known[:12])}{', ...' if len(known) > 12 else ''})"
+
+
 def _apply_params(base: UnitParams, overrides: dict[str, Any], fail) -> UnitParams:
     """Overrides by nested block (``machine: {h_s: 5}``) or by a flat name that is
     found in exactly one block of the unit's synchronous-machine data."""
@@ -224,14 +235,14 @@ def _apply_params(base: UnitParams, overrides: dict[str, Any], fail) -> UnitPara
             if isinstance(value, dict) and isinstance(sg[key], dict):
                 for k2 in value:
                     if k2 not in sg[key]:
-                        fail((key, k2), f"unknown parameter of the {key}")
+                        fail((key, k2), f"unknown parameter of the {key}" + _did_you_mean(k2, sg[key]))
                 sg[key] = {**sg[key], **value}
             else:
                 sg[key] = value
             continue
         owners = [b for b, fields in blocks.items() if key in fields]
         if not owners:
-            fail((key,), "unknown parameter")
+            fail((key,), "unknown parameter" + _did_you_mean(key, [*sg, *(f for v in blocks.values() for f in v)]))
         if len(owners) > 1:
             fail((key,), f"ambiguous parameter (in {', '.join(owners)}): give it as {owners[0]}: {{{key}: ...}}")
         sg[owners[0]][key] = value
@@ -254,12 +265,13 @@ def _apply_ibr_params(base: UnitParams, overrides: dict[str, Any], fail) -> Unit
         elif key in blocks and isinstance(value, dict):
             for k2 in value:
                 if k2 not in blocks[key]:
-                    fail((key, k2), f"unknown parameter of the {key}")
+                    fail((key, k2), f"unknown parameter of the {key}" + _did_you_mean(k2, blocks[key]))
             ibr[key] = {**ibr[key], **value}
         else:
             owners = [b for b, fields in blocks.items() if key in fields and key != "control"]
             if not owners:
-                fail((key,), "unknown parameter")
+                fail((key,), "unknown parameter" + _did_you_mean(key, [*(k for k, v in ibr.items() if not isinstance(v, dict)),
+                                                                        *(f for v in blocks.values() for f in v)]))
             ibr[owners[0]][key] = value
     try:
         return base.model_copy(update={"ibr": type(base.ibr).model_validate(ibr)})

@@ -1,4 +1,4 @@
-"""Scenario file schema (DESIGN.md section 1): every key, its unit, range and default.
+"""Scenario file schema (the user contract; README): every key, its unit, range and default.
 
 Times in s, powers in MW/Mvar, resistances in ohm (converted to per unit on the
 nominal voltage of the faulted bus or line). The JSON Schema (``zigrid schema``)

@@ -35,11 +35,17 @@ class Sweep(_Strict):
     )
 
 
-def merge(base: Any, patch: Any) -> Any:
+def merge(base: Any, patch: Any, path: tuple = ()) -> Any:
+    """A patch merged into a scenario document: mappings merge key by key, anything
+    else replaces. One exception: a patch that sets a unit's ``kind`` replaces that
+    unit's entry (an ``sg`` patch on a base ``ibr`` unit must not inherit its
+    ``control`` and inverter ``params``)."""
     if isinstance(base, dict) and isinstance(patch, dict):
+        if len(path) == 2 and path[0] == "units" and "kind" in patch and patch.get("kind") != base.get("kind"):
+            return copy.deepcopy(patch)
         out = dict(base)
         for k, v in patch.items():
-            out[k] = merge(base.get(k), v) if k in base else copy.deepcopy(v)
+            out[k] = merge(base.get(k), v, path + (k,)) if k in base else copy.deepcopy(v)
         return out
     return copy.deepcopy(patch)
 

@@ -138,7 +138,7 @@ def unit_series(sim, grid: Grid) -> tuple[list[str], np.ndarray, np.ndarray, np.
 
     Weights: a synchronous unit its stored energy H S_base; a VSM inverter its
     virtual H S_r; an inverter whose control has no fixed inertia (dynamic VSG,
-    droop) its rating times 1 s (DESIGN.md: "weighted by rating where a control
+    droop) its rating times 1 s ("weighted by rating where a control
     has no inertia")."""
     n = sim.n_rows
     names, f, ang, on, w = [], [], [], [], []

@@ -3,7 +3,7 @@
 
 What
 ----
-Builds the IEEE 9-bus system of /work/shared/DESIGN.md section 4 (Sauer-Pai
+Builds the IEEE 9-bus system of configs/grids/ieee9.yaml and configs/units/ieee9.yaml (Sauer-Pai
 numbering, 60 Hz, 100 MVA base) programmatically, writes it as two ANDES JSON
 case files beside this script (``andes_ieee9_loadstep.json``,
 ``andes_ieee9_trip_g3.json``; they differ only in the event devices), loads
@@ -163,7 +163,7 @@ T_FINAL = 15.0
 T_DROOP = 120.0
 
 # --------------------------------------------------------------------------
-# Data (DESIGN.md section 4)
+# Data (configs/grids/ieee9.yaml, configs/units/ieee9.yaml)
 # --------------------------------------------------------------------------
 BUSES = [  # idx, kV
     (1, 16.5), (2, 18.0), (3, 13.8),
@@ -537,7 +537,7 @@ def main():
     andes.config_logger(stream_level=30)
     vpf = pf_bus_voltages()
     summary = dict(
-        description='ANDES phasor-domain reference, IEEE 9-bus (DESIGN.md s.4); '
+        description='ANDES phasor-domain reference, IEEE 9-bus (configs/grids/ieee9.yaml); '
                     'see make_andes_ieee9.py docstring for modelling choices',
         andes_version=andes.__version__, python=sys.version.split()[0],
         integration=dict(method='trapezoid', h_s=H_STEP, fixed_step=True, tf_s=T_FINAL,

@@ -1,4 +1,4 @@
-"""The paper's VSG with dynamic inertia and damping (DESIGN.md sec. 3).
+"""The paper's VSG with dynamic inertia and damping (docs/models.md).
 
 Per unit on the unit's rating; ``P_out`` the filtered terminal power, ``ω`` the
 per-unit frequency deviation, ``θ`` the angle relative to the rated-frequency
@@ -17,7 +17,7 @@ both finite): inside its limits the unit is a VSG with 2H = 200 s and D = 200 pu
 so units share a lasting deficit by droop and a unit whose demand exceeds P_max
 settles on it. α_min = 0 is the isochronous option (the grid returns to rated
 frequency, but nothing restores the angles of units whose share was pushed
-back inside their limits). ``|γ|`` in α is DESIGN.md's resolution of the
+back inside their limits). ``|γ|`` in α is our resolution of the
 paper's α = c_α γ (whose sign would push the power the wrong way at P_min).
 
 Defaults and why (eigenvalues in docs/vsg-tuning.md, from ``analysis/vsg_smib.py``):

@@ -1,4 +1,4 @@
-"""Cascaded dq voltage and current control with a current limit (DESIGN.md sec. 3).
+"""Cascaded dq voltage and current control with a current limit (docs/models.md).
 
 Frame: d axis at φ = ω_b t + θ_set (the outer law's angle), so the filter-voltage
 reference is ``v* = V_set + j0``. Per unit on the unit's rating; ``v`` the filter

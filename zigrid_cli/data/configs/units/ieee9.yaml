@@ -2,7 +2,7 @@
 # unless a field says otherwise. Sources:
 # - machines: Sauer & Pai 1998, table 7.3 (two-axis data: H, Xd, X'd, Xq, X'q, Xl,
 #   T'd0, T'q0). The subtransient data of the sixth-order model are typical values,
-#   NOT published ones (DESIGN.md sec. 4): X''d = X''q = Xl + 0.6 (X'd - Xl),
+#   NOT published ones: X''d = X''q = Xl + 0.6 (X'd - Xl),
 #   T''d0 = 0.03 s, T''q0 = 0.05 s; R_a = 0, D = 0.
 # - exciters: IEEE Type 1, Sauer & Pai's data, with T_R = 0.02 s and the
 #   saturation S_E = 0.0039 exp(1.555 Efd).

@@ -1,5 +1,5 @@
-# The study matrix of the paper (sec. IV; DESIGN.md sec. 5): four unit mixes times
-# five events. The inverters run the paper's dynamic VSG (DESIGN.md defaults) with
+# The study matrix of the paper (sec. IV; docs/paper-reproduction.md): four unit mixes times
+# five events. The inverters run the paper's dynamic VSG (docs/models.md defaults) with
 # the averaged converter and inner control 'direct' (the paper's); the extra mix
 # 3ibr-cascaded runs the same with the cascaded, current-limited inner control; the -switching
 # mixes run the paper's inverter mixes with the switching converter at 5 us. The single files

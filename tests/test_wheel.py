@@ -1,0 +1,50 @@
+"""The package as a user installs it: a wheel built from this checkout, installed
+into its own folder (not editable), then ``zigrid`` run from an unrelated folder on
+a built-in scenario by name. The grid and unit data must come from the installed
+package (importlib.resources), not from this checkout."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_wheel_installs_and_runs_a_builtin_scenario(tmp_path):
+    wheels = tmp_path / "wheels"
+    # built from a copy (setuptools writes build/ into the source tree), in an isolated
+    # environment with the build backend pyproject.toml names
+    src = tmp_path / "src"
+    shutil.copytree(ROOT, src, symlinks=True,
+                    ignore=shutil.ignore_patterns(".venv", ".git", "results", "build", "*.egg-info", "__pycache__", ".pytest_cache"))
+    cmd = [sys.executable, "-m", "pip", "wheel", "--no-deps", "--quiet", "-w", str(wheels), str(src)]
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    (whl,) = wheels.glob("zigrid-*.whl")
+    names = zipfile.ZipFile(whl).namelist()
+    assert "zigrid_cli/data/configs/grids/ieee9.yaml" in names
+    assert "zigrid_cli/data/scenarios/paper/3ibr-fault300ms.yaml" in names
+    site = tmp_path / "site"
+    r = subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "--quiet", "--target", str(site), str(whl)],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    away = tmp_path / "elsewhere"
+    away.mkdir()
+    env = {**os.environ, "PYTHONPATH": str(site)}
+    env.pop("ZIGRID_CONFIGS", None)
+    where = subprocess.run([sys.executable, "-c", "import zigrid_cli, zigrid_cli.configs as c; print(zigrid_cli.__file__); print(c.configs_dir())"],
+                           capture_output=True, text=True, cwd=away, env=env)
+    mod, cfg = where.stdout.split()
+    assert mod.startswith(str(site)) and cfg.startswith(str(site)), where.stdout
+    run = [sys.executable, "-c", "import sys; from zigrid_cli.cli import main; sys.exit(main())",
+           "run", "paper/sg3-loadstep", "--t-end", "1.5", "--out", "out", "-q", "--no-plots"]
+    r = subprocess.run(run, capture_output=True, text=True, cwd=away, env=env, timeout=600)
+    assert r.returncode == 0, r.stdout + r.stderr
+    m = json.loads((away / "out" / "metrics.json").read_text())
+    assert m["status"] == "completed" and m["system"]["freq_nadir_hz"] < 59.9  # the load step happened
