@@ -70,6 +70,7 @@ def test_300ms_fault_loses_synchronism(ieee9, ieee9_params, eeac_cct):
     r = run_study(ieee9, ieee9_params, {}, [fault(0.300)], t_end=4.0, dt=50e-6, output_dt=2e-3)
     assert not r.verdict.survived
     assert "loss of synchronism" in r.verdict.reason
+    assert "oscillation" not in r.verdict.reason  # pole slips are not a mode to judge
     # The critical cluster the equal-area analysis names (G2, G3) pulls away from G1.
     sim = r.sim
     d1 = sim.unit_state("G1", L.DELTA)

@@ -14,7 +14,8 @@ unit or bus and the time.
 - Frequency: the mean of the last 0.5 s of an island's COI frequency outside 57-63 Hz.
 - Voltage collapse: a bus whose positive-sequence RMS voltage averaged over the
   last 0.5 s is below 0.5 pu (the paper counts an island at 0.52 pu as surviving).
-- Damping: the modes of each in-service unit's active power (pu of its rating)
+- Damping (not judged in an island that lost synchronism: its pole slips are not
+  a mode): the modes of each in-service unit's active power (pu of its rating)
   from ``OSC_SETTLE_S`` after the last event to the end, by the matrix pencil
   (``analysis/ringdown.py``). A mode in 0.2-4 Hz (the electromechanical band) whose amplitude at the start of
   that window is at least ``OSC_AMP_PU`` and whose damping ratio is below
@@ -228,6 +229,7 @@ def judge(sim, grid: Grid, t_last_event: float = 0.0) -> Verdict:
     parts = islands(sim) if names else []
     split = len(parts) > 1
     where = {}
+    slipped = set()  # islands that lost synchronism: their pole slips are not judged as a mode
     for members in parts:
         label = _island_label(names, members, split)
         for m in members:
@@ -245,6 +247,7 @@ def judge(sim, grid: Grid, t_last_event: float = 0.0) -> Verdict:
             j = int(np.argmax(dev[k]))
             v.survived = False
             v.first_slip = (names[members[j]], float(t[k]))
+            slipped.add(label)
             v.reasons.append(f"loss of synchronism: {names[members[j]]} passes 180 deg from the COI of its island "
                              f"at t = {t[k]:.3f} s ({label})")
         ff = float(np.mean(fi[last]))
@@ -257,7 +260,7 @@ def judge(sim, grid: Grid, t_last_event: float = 0.0) -> Verdict:
     t_from = t_last_event + OSC_SETTLE_S
     osc, und = [], []
     for name, p, on in unit_power_pu(sim, grid):
-        if not on[-1]:
+        if not on[-1] or where.get(name, "whole grid") in slipped:
             continue
         d = damping(t, np.where(on, p, 0.0), t_from)
         v.modes[name] = None if d.mode is None else (d.mode.freq_hz, d.mode.zeta, d.mode.amplitude)
