@@ -193,3 +193,26 @@ def test_a_patch_that_changes_a_units_kind_replaces_it():
     # the same kind: a patch of its parameters merges as before
     out = merge(base, {"units": {"G1": {"kind": "ibr", "params": {"k_q": 0.05}}}})
     assert out["units"]["G1"]["control"] == "dynamic_vsg" and out["units"]["G1"]["params"] == {"inner": "cascaded", "k_q": 0.05}
+
+
+def test_resume_redoes_results_of_other_code_and_summary_reads(tmp_path):
+    base = copy.deepcopy(LOADSTEP)
+    write(tmp_path, base, "base.yaml")
+    sw = write(tmp_path, {"name": "one", "base": "base.yaml", "axes": {"h": {"h24": {}}}}, "sweep.yaml")
+    out = tmp_path / "out"
+    assert zigrid("sweep", sw, "--out", out, "--workers", "1").returncode == 0
+    r = zigrid("sweep", sw, "--out", out, "--workers", "1")
+    assert "one-h24: skipped (done)" in r.stderr
+    # a result stamped by other code (an older zigrid) is computed again, not reused
+    mj = out / "one-h24" / "metrics.json"
+    m = __import__("json").loads(mj.read_text())
+    m["code_hash"] = "0000000000000000"
+    mj.write_text(__import__("json").dumps(m))
+    r = zigrid("sweep", sw, "--out", out, "--workers", "1")
+    assert "one-h24: completed (" in r.stderr, r.stderr
+    r = zigrid("summary", out, "--format", "csv")
+    assert r.returncode == 0, r.stderr
+    head, row = r.stdout.strip().splitlines()
+    assert head.startswith("case,h,status,verdict,nadir_hz") and row.startswith("one-h24,h24,completed,survived,")
+    nadir = float(row.split(",")[4])
+    assert abs(nadir - summary(out / "summary.parquet")[0]["system_freq_nadir_hz"]) < 5e-4

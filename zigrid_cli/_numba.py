@@ -38,9 +38,13 @@ def _source_hash() -> str:
     return h.hexdigest()[:16]
 
 
+#: a hash of zigrid's code: names the kernel cache, and stamps results (a sweep
+#: resumes only cases computed by the same code)
+SOURCE_HASH = _source_hash()
+
 if "NUMBA_CACHE_DIR" not in os.environ:
     base = Path(os.environ.get("ZIGRID_CACHE_DIR", Path.home() / ".cache" / "zigrid" / "numba"))
-    os.environ["NUMBA_CACHE_DIR"] = str(base / _source_hash())
+    os.environ["NUMBA_CACHE_DIR"] = str(base / SOURCE_HASH)
 
 NO_JIT = os.environ.get("ZIGRID_NO_JIT", "") not in ("", "0")
 

@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from zigrid_cli._numba import SOURCE_HASH
 from zigrid_cli.io import results as R
 from zigrid_cli.report import metrics as M
 from zigrid_cli.report import plots
@@ -98,6 +99,7 @@ def run_scenario(rs: ResolvedScenario, out_dir: Path, *, quiet: bool = True, plo
 
     resolved = rs.resolved_dict()
     metrics["scenario_hash"] = resolved["hash"]
+    metrics["code_hash"] = SOURCE_HASH
     metrics["scenario"] = sc.name
     resolved_text = yaml.safe_dump(resolved, sort_keys=False)
     meta = {"zigrid.units": json.dumps({c: TS.column_unit(c) for c in cols}), "zigrid.scenario": resolved_text,

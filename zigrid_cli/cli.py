@@ -182,6 +182,25 @@ def compare_cmd(
     raise typer.Exit(1 if bad else 0)
 
 
+@app.command("summary")
+def summary_cmd(
+    sweep_dir: Path = typer.Argument(..., help="a sweep's output folder (its summary.parquet) or the file"),
+    fmt: str = typer.Option("table", "--format", help="table | markdown | csv"),
+) -> None:
+    """A sweep's summary as a table: case, axes, verdict, nadir, RoCoF, final, peaks.
+
+    Example: zigrid summary results/matrix --format markdown > matrix.md
+    """
+    from zigrid_cli.sweep import summary_table
+
+    src = sweep_dir / "summary.parquet" if sweep_dir.is_dir() else sweep_dir
+    if not src.exists():
+        raise InputError("no summary.parquet here (not a sweep folder)", file=sweep_dir)
+    if fmt not in ("table", "markdown", "csv"):
+        raise InputError(f"unknown format {fmt!r} (table, markdown or csv)", field="--format")
+    typer.echo(summary_table(src, fmt))
+
+
 @app.command("plot")
 def plot_cmd(run_dir: Path = typer.Argument(..., help="a finished run's folder")) -> None:
     """Redraw the plots of a finished run.

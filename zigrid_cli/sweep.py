@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from zigrid_cli._numba import SOURCE_HASH
 from zigrid_cli.errors import InputError, ZigridError
 from zigrid_cli.io import results as R
 from zigrid_cli.io.validation import validate
@@ -85,7 +86,8 @@ def run_case(name: str, labels: dict[str, str], doc: dict, base_path: str, out_d
         done = out / "metrics.json"
         if not force and done.exists():
             old = json.loads(done.read_text())
-            if old.get("scenario_hash") == h and old.get("status") in ("completed", "diverged"):
+            # the same scenario computed by the same code: a result of an older zigrid is redone
+            if old.get("scenario_hash") == h and old.get("code_hash") == SOURCE_HASH and old.get("status") in ("completed", "diverged"):
                 return {**_row(name, labels, old["status"], old.get("run", {}).get("wall_s", 0.0), old), "skipped": True}
         outcome = run_scenario(rs, out, quiet=True)
         m = outcome.metrics
@@ -189,6 +191,49 @@ def _dispatch(args, workers, scheduler, record) -> None:
         ex.shutdown(wait=False, cancel_futures=True)
         raise
     ex.shutdown()
+
+
+def summary_table(path: Path, fmt: str = "table") -> str:
+    """A summary Parquet as text: ``table`` (aligned columns), ``markdown`` or ``csv``.
+    Columns: the case, its axes, status and verdict, the system nadir, RoCoF and
+    final frequency, the largest unit P and Q peaks, the rating warnings."""
+    import csv
+    import io
+
+    try:
+        cols, _ = R.read_parquet(path)
+    except Exception as exc:
+        raise InputError(f"not a readable summary Parquet: {exc}", file=path) from None
+    if "case" not in cols:
+        raise InputError("not a sweep summary (no 'case' column)", file=path)
+    n = len(cols["case"])
+
+    def peak(suffix: str, i: int) -> float:
+        vals = [cols[k][i] for k in cols if k.endswith(suffix) and np.isfinite(cols[k][i])]
+        return max(vals, key=abs) if vals else float("nan")
+
+    head = ["case", *[k for k in cols if k.startswith("axis_")], "status", "verdict", "nadir_hz", "rocof_hz_s",
+            "final_hz", "p_peak_mw", "q_peak_mvar", "rating_warnings"]
+    rows = []
+    for i in range(n):
+        num = lambda k: cols[k][i] if k in cols else float("nan")  # noqa: E731
+        rows.append([str(cols["case"][i]), *[str(cols[k][i]) for k in cols if k.startswith("axis_")],
+                     str(cols["status"][i]), str(cols["verdict"][i]) if "verdict" in cols else "",
+                     f"{num('system_freq_nadir_hz'):.3f}", f"{num('system_rocof_max_hz_s'):.3f}",
+                     f"{num('system_freq_final_hz'):.3f}", f"{peak('_p_peak_mw', i):.1f}", f"{peak('_q_peak_mvar', i):.1f}",
+                     f"{num('rating_warnings'):.0f}" if "rating_warnings" in cols else ""])
+    head = [h.removeprefix("axis_") for h in head]
+    if fmt == "csv":
+        buf = io.StringIO()
+        w = csv.writer(buf, lineterminator="\n")
+        w.writerow(head)
+        w.writerows(rows)
+        return buf.getvalue().rstrip("\n")
+    if fmt == "markdown":
+        return "\n".join(["| " + " | ".join(head) + " |", "|" + "---|" * len(head)] + ["| " + " | ".join(r) + " |" for r in rows])
+    width = [max(len(h), *(len(r[j]) for r in rows)) if rows else len(h) for j, h in enumerate(head)]
+    line = lambda r: "  ".join(c.ljust(w) for c, w in zip(r, width)).rstrip()  # noqa: E731
+    return "\n".join([line(head)] + [line(r) for r in rows])
 
 
 def plot_summary(out_dir: Path, rows: list[dict], axes: list[str]) -> None:
