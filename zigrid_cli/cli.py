@@ -151,8 +151,10 @@ def compare_cmd(
     metric: Optional[list[str]] = typer.Option(None, "--metric", help="metrics to gate (repeatable; default: system nadir, zenith, RoCoF, final)"),
     update: bool = typer.Option(False, "--update", help="write NEW as the new baseline"),
 ) -> None:
-    """Compare metrics with a baseline, both ways; exit 1 if a metric moved by more
-    than its tolerance, a case stopped surviving, or one is missing.
+    """Compare metrics with a baseline, both ways; exit 1 on a change or a regression.
+
+    A change: a gated metric moved beyond its tolerance (either way). A regression:
+    a case stopped surviving, or is missing.
 
     Example: zigrid compare results/ci scenarios/ci/baseline.parquet
     """
