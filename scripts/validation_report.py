@@ -38,7 +38,7 @@ from zigrid_cli.grid.units import SourceParams, load_unit_params  # noqa: E402
 from zigrid_cli.powerflow.newton import solve_power_flow  # noqa: E402
 from zigrid_cli.solver import Simulation  # noqa: E402
 from zigrid_cli.solver.events import FaultEvent, LineOpenEvent, LoadStepEvent  # noqa: E402
-from zigrid_cli.solver.grid_network import FaultSpec, build_grid_network  # noqa: E402
+from zigrid_cli.solver.grid_network import build_grid_network  # noqa: E402
 from zigrid_cli.solver.measure import fundamental  # noqa: E402
 from zigrid_cli.solver.study import run_study  # noqa: E402
 from zigrid_cli.solver.verdict import coi, islands  # noqa: E402
@@ -182,7 +182,7 @@ def sec_powerflow(grid, pf) -> Section:
 # 2. Bolted fault at bus 7
 # ---------------------------------------------------------------------------
 def sec_fault(grid, pf, params) -> Section:
-    from tests.solver.test_fault import R_FAULT, phasor_fault_current
+    from tests.solver.test_fault import R_FAULT, bolted_fault_run, phasor_fault_current
 
     s = Section(
         "2. Bolted three-phase fault at bus 7",
@@ -203,11 +203,7 @@ def sec_fault(grid, pf, params) -> Section:
     dt = 20e-6
 
     def source_run(src):
-        net = build_grid_network(grid, pf, src, faults=(FaultSpec("F7", "abcg", R_FAULT, bus=7),))
-        sim = Simulation(net, dt, t_max=0.5, record_branches=["F7.a", "F7.b", "F7.c"])
-        sim.advance_to(0.1)
-        sim.close("F7")
-        sim.advance_to(0.5)
+        sim = bolted_fault_run(grid, pf, src, dt)
         t = sim.t()
         late = t >= 0.3
         return [abs(fundamental(sim.branch_i(f"F7.{ph}")[late], t[late], sim.omega)) for ph in "abc"], \
@@ -460,7 +456,7 @@ def sec_islanding(grid, params) -> Section:
 # ---------------------------------------------------------------------------
 def sec_closed_form(grid, pf, params) -> Section:
     from tests.solver.test_closed_form import rl_energisation, rlc_ringing
-    from tests.solver.test_invariants import run_small
+    from tests.solver.test_invariants import kcl_residual, run_small
 
     s = Section(
         "4. Closed-form circuits and conservation",
@@ -504,22 +500,8 @@ def sec_closed_form(grid, pf, params) -> Section:
 
     # Kirchhoff's current law through a fault (test_kcl_at_every_node_through_a_fault)
     sources = {k: v.source for k, v in params.items()}
-    net = build_grid_network(grid, pf, sources, faults=(FaultSpec("F", "bcg", 0.01, bus=5),))
-    sim = Simulation(net, 50e-6, t_max=0.1, record_branches=list(net.branch_names))
-    sim.advance_to(0.02)
-    sim.close("F")
-    sim.advance_to(0.05)
-    sim.open("F", immediate=True)
-    sim.advance_to(0.1)
-    i = sim.rec.i[: sim.n_rows]
-    resid = np.zeros((sim.n_rows, net.n_nodes))
-    for k in range(net.n_branches):
-        if net.f[k] >= 0:
-            resid[:, net.f[k]] += net.wf[k] * i[:, k]
-        if net.t[k] >= 0:
-            resid[:, net.t[k]] += net.wt[k] * i[:, k]
-    scale = float(np.max(np.abs(i)))
-    rel = float(np.max(np.abs(resid))) / scale
+    resid, scale = kcl_residual(grid, pf, sources)
+    rel = resid / scale
     s.rows.append(bound_row("9-bus, b-c-ground fault at bus 5 on and off: largest KCL residual / largest current",
                             "Kirchhoff's current law (exactly 0)", rel, 1e-9,
                             diff=f"largest current {scale:.1f} pu"))
@@ -627,10 +609,9 @@ def sec_convergence(grid, params) -> Section:
 # 6. The switching converter
 # ---------------------------------------------------------------------------
 def sec_converter() -> Section:
-    from tests.inverters.converter import circuit as C
     from tests.inverters.converter.test_edges import _errors, _run
-    from tests.inverters.converter.test_harmonics import F_SW, analytic_ripple
-    from zigrid_cli.inverters import layout as L
+    from tests.inverters.converter.test_energy_and_dead_time import energy_audit
+    from tests.inverters.converter.test_harmonics import ripple_errors
 
     s = Section(
         "6. The switching converter (two-level bridge, sine-triangle PWM at 5 kHz)",
@@ -650,27 +631,8 @@ def sec_converter() -> Section:
         "the filter capacitor's ~1 % voltage ripple).",
     )
     # (a) energy audit (test_dc_energy_in_is_ac_energy_out_plus_losses)
-    dt, r_pu, x_pu = 2e-6, 0.01, 0.15
-    res = C.run(dt, 0.1 + 3 / C.F1, C.params(b_pu=0.05, r_pu=r_pu, x_pu=x_pu), capture_cycles=3)
-    sim = res.sim
-    t, x = sim.captured()
-    v, i_out = x[:, 0:3], -x[:, 3:6]
-    tr = sim.t()
-    e_dc = sim.inverter_alg("G1", L.E_DC)
-    period = 1.0 / 5000.0
-    t1 = math.ceil((t[0] + 1e-9) / period) * period
-    t2 = t1 + 10 * round(((t[-1] - t1) / period) // 10) * period
-    r1, r2 = (int(np.argmin(np.abs(tr - tt))) for tt in (t1, t2))
-    k1, k2 = (int(np.argmin(np.abs(t - tt))) for tt in (t1, t2))
-    sl = slice(k1, k2 + 1)
-    p_bus = (2.0 / 3.0) * np.sum(v[sl] * i_out[sl], axis=1)
-    loss = (2.0 / 3.0) * r_pu * np.sum(i_out[sl] ** 2, axis=1)
-    l_sys = x_pu / C.W
-    stored = (1.0 / 3.0) * l_sys * (np.sum(i_out[k2] ** 2) - np.sum(i_out[k1] ** 2))
-    ac = float(np.trapezoid(p_bus, t[sl]) + np.trapezoid(loss, t[sl]) + stored)
-    dc = float(e_dc[r2] - e_dc[r1])
-    aligned = abs(tr[r1] - t1) < 1e-9 and abs(tr[r2] - t2) < 1e-9
-    s.rows.append(rel_row(f"energy into the bus + filter losses + Δ(½ L i²) over {round((t2 - t1) / period)} "
+    dc, ac, aligned, n_periods = energy_audit()
+    s.rows.append(rel_row(f"energy into the bus + filter losses + Δ(½ L i²) over {n_periods} "
                           "carrier periods (pu·s)", "energy drawn from the DC side (∫ v_dc i_dc)", dc, ac, 1e-3, 6))
     if not aligned:
         s.rows[-1].ok = False
@@ -703,19 +665,7 @@ def sec_converter() -> Section:
                    "uses 10, 5, 2 and 1 µs.")
 
     # (c) ripple per half carrier period against the closed form (test_ripple_matches_the_closed_form_per_half_period)
-    dt, x_pu = 2e-6, 0.15
-    res = C.run(dt, 0.1 + 2 / C.F1, C.params(f_sw_hz=F_SW, x_pu=x_pu, b_pu=0.1), capture_cycles=2)
-    t, i = C.bridge_current(res)
-    ana = analytic_ripple(t, res, x_pu, 3.0)
-    half = 0.5 / F_SW
-    e, pp = [], []
-    for ta, pp_ana in ana:
-        sel = (t >= ta - 1e-12) & (t <= ta + half + 1e-12)
-        ts, ia = t[sel], i[sel, 0]
-        chord = ia[0] + (ia[-1] - ia[0]) * (ts - ts[0]) / (ts[-1] - ts[0])
-        pp.append(pp_ana)
-        e.append(abs(np.ptp(ia - chord) - pp_ana))
-    e, pp = np.array(e), np.array(pp)
+    e, pp = ripple_errors()
     big = float(np.max(e / np.max(pp)))
     rms = float(np.sqrt(np.mean(e**2)) / np.sqrt(np.mean(pp**2)))
     s.rows.append(bound_row(f"peak-to-peak ripple per half carrier period ({len(pp)} of them): largest error / "

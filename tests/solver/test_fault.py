@@ -47,13 +47,19 @@ def phasor_fault_current(grid, pf, sources, bus, r_fault):
     return v[idx[bus]] / r_fault
 
 
-def test_bolted_fault_bus7(ieee9, ieee9_pf, ieee9_sources):
-    net = build_grid_network(ieee9, ieee9_pf, ieee9_sources, faults=(FaultSpec("F7", "abcg", R_FAULT, bus=7),))
-    dt = 20e-6
+def bolted_fault_run(grid, pf, sources, dt: float = 20e-6):
+    """The EMT run of the bolted fault at bus 7 (on at 0.1 s, to 0.5 s), its
+    fault-branch currents recorded."""
+    net = build_grid_network(grid, pf, sources, faults=(FaultSpec("F7", "abcg", R_FAULT, bus=7),))
     sim = Simulation(net, dt, t_max=0.5, record_branches=["F7.a", "F7.b", "F7.c"])
     sim.advance_to(0.1)
     sim.close("F7")
     sim.advance_to(0.5)
+    return sim
+
+
+def test_bolted_fault_bus7(ieee9, ieee9_pf, ieee9_sources):
+    sim = bolted_fault_run(ieee9, ieee9_pf, ieee9_sources)
     t = sim.t()
     late = t >= 0.3
     ref = abs(phasor_fault_current(ieee9, ieee9_pf, ieee9_sources, 7, R_FAULT))

@@ -17,10 +17,10 @@ def all_branches(net):
     return [n for n in net.branch_names]
 
 
-def test_kcl_at_every_node_through_a_fault(ieee9, ieee9_pf, ieee9_sources):
-    """Sum of branch currents leaving each node is zero at every step, also while a
-    fault is on and after it is removed (weights included: w_f i leaves f)."""
-    net = build_grid_network(ieee9, ieee9_pf, ieee9_sources, faults=(FaultSpec("F", "bcg", 0.01, bus=5),))
+def kcl_residual(grid, pf, sources) -> tuple[float, float]:
+    """(largest KCL residual over nodes and steps, largest branch current) of the
+    9-bus network through a b-c-ground fault at bus 5, on at 20 ms, off at 50 ms."""
+    net = build_grid_network(grid, pf, sources, faults=(FaultSpec("F", "bcg", 0.01, bus=5),))
     sim = Simulation(net, 50e-6, t_max=0.1, record_branches=all_branches(net))
     sim.advance_to(0.02)
     sim.close("F")
@@ -34,9 +34,15 @@ def test_kcl_at_every_node_through_a_fault(ieee9, ieee9_pf, ieee9_sources):
             resid[:, net.f[k]] += net.wf[k] * i[:, k]
         if net.t[k] >= 0:
             resid[:, net.t[k]] += net.wt[k] * i[:, k]
-    scale = np.max(np.abs(i))
+    return float(np.max(np.abs(resid))), float(np.max(np.abs(i)))
+
+
+def test_kcl_at_every_node_through_a_fault(ieee9, ieee9_pf, ieee9_sources):
+    """Sum of branch currents leaving each node is zero at every step, also while a
+    fault is on and after it is removed (weights included: w_f i leaves f)."""
+    resid, scale = kcl_residual(ieee9, ieee9_pf, ieee9_sources)
     assert scale > 5  # the fault current is there
-    assert np.max(np.abs(resid)) < 1e-9 * scale
+    assert resid < 1e-9 * scale
 
 
 def test_energy_balance_over_a_cycle(ieee9, ieee9_pf, ieee9_sources):

@@ -26,8 +26,10 @@ from zigrid_cli.inverters import layout as L
 from zigrid_cli.report.harmonics import fundamental, whole_cycles
 
 
-def test_dc_energy_in_is_ac_energy_out_plus_losses():
-    dt, r_pu, x_pu = 2e-6, 0.01, 0.15
+def energy_audit(dt: float = 2e-6, r_pu: float = 0.01, x_pu: float = 0.15):
+    """(DC energy drawn, AC energy into the bus + filter losses + change of the
+    inductor's energy, whether the window is on recorded rows, carrier periods in it)
+    over whole carrier periods of the last three cycles, pu s."""
     res = C.run(dt, 0.1 + 3 / C.F1, C.params(b_pu=0.05, r_pu=r_pu, x_pu=x_pu), capture_cycles=3)
     sim = res.sim
     t, x = sim.captured()
@@ -39,7 +41,7 @@ def test_dc_energy_in_is_ac_energy_out_plus_losses():
     t1 = math.ceil((t[0] + 1e-9) / period) * period
     t2 = t1 + 10 * round(((t[-1] - t1) / period) // 10) * period
     r1, r2 = (int(np.argmin(np.abs(tr - tt))) for tt in (t1, t2))
-    assert abs(tr[r1] - t1) < 1e-9 and abs(tr[r2] - t2) < 1e-9
+    aligned = abs(tr[r1] - t1) < 1e-9 and abs(tr[r2] - t2) < 1e-9
     k1, k2 = (int(np.argmin(np.abs(t - tt))) for tt in (t1, t2))
     sl = slice(k1, k2 + 1)
     p_bus = (2.0 / 3.0) * np.sum(v[sl] * i_out[sl], axis=1)
@@ -48,6 +50,12 @@ def test_dc_energy_in_is_ac_energy_out_plus_losses():
     stored = (1.0 / 3.0) * l_sys * (np.sum(i_out[k2] ** 2) - np.sum(i_out[k1] ** 2))
     ac = np.trapezoid(p_bus, t[sl]) + np.trapezoid(loss, t[sl]) + stored
     dc = e_dc[r2] - e_dc[r1]
+    return float(dc), float(ac), aligned, round((t2 - t1) / period)
+
+
+def test_dc_energy_in_is_ac_energy_out_plus_losses():
+    dc, ac, aligned, _ = energy_audit()
+    assert aligned
     assert dc > 0
     assert abs(dc - ac) < 1e-3 * dc, (dc, ac)
 

@@ -85,9 +85,9 @@ def analytic_ripple(t_samples, res, x_sys, vdc):
     return out
 
 
-def test_ripple_matches_the_closed_form_per_half_period():
-    dt = 2e-6
-    x_pu = 0.15  # on the 100 MW rating = the system base here
+def ripple_errors(dt: float = 2e-6, x_pu: float = 0.15) -> tuple[np.ndarray, np.ndarray]:
+    """(|simulated − closed-form| peak-to-peak ripple, closed-form ripple) per half
+    carrier period of phase a (x_pu on the 100 MW rating = the system base here)."""
     res = C.run(dt, 0.1 + 2 / C.F1, C.params(f_sw_hz=F_SW, x_pu=x_pu, b_pu=0.1), capture_cycles=2)
     t, i = C.bridge_current(res)
     ana = analytic_ripple(t, res, x_pu, 3.0)
@@ -100,7 +100,11 @@ def test_ripple_matches_the_closed_form_per_half_period():
         pp_sim = np.ptp(ia - chord)
         pps.append(pp_ana)
         errs.append(abs(pp_sim - pp_ana))
-    errs, pps = np.array(errs), np.array(pps)
+    return np.array(errs), np.array(pps)
+
+
+def test_ripple_matches_the_closed_form_per_half_period():
+    errs, pps = ripple_errors()
     assert len(pps) >= 60
     assert np.max(errs / np.max(pps)) < 0.05
     # RMS over the window of the per-half-period ripple, within 2 %
