@@ -5,7 +5,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: all setup test demo bench ci-compare report tuning validate clean
+.PHONY: all setup test demo bench ci-compare report benchmark-tayyebi tuning validate clean
 
 all: test
 
@@ -36,6 +36,16 @@ ci-compare: $(STAMP)
 report: $(STAMP)
 	$(VENV)/bin/zigrid sweep scenarios/paper/matrix.yaml --out results/matrix --workers 2 --quiet
 	$(PY) scripts/paper_report.py results/matrix
+
+# docs/benchmarks.md, "Tayyebi et al. 2020: findings": the benchmark's sweep, its DC-limit
+# case and the time-step check, then the page section and its figures
+benchmark-tayyebi: $(STAMP)
+	$(VENV)/bin/zigrid sweep scenarios/benchmarks/tayyebi2020/sweep.yaml --out results/tayyebi2020 --workers 2 --quiet; \
+	  code=$$?; [ $$code -le 1 ] || exit $$code
+	$(VENV)/bin/zigrid sweep scenarios/benchmarks/tayyebi2020/sweep-dclimit.yaml --out results/tayyebi2020-dclimit --workers 2 --quiet; \
+	  code=$$?; [ $$code -le 1 ] || exit $$code
+	$(VENV)/bin/zigrid sweep scenarios/benchmarks/tayyebi2020/sweep-halfstep.yaml --out results/tayyebi2020-halfstep --workers 2 --quiet
+	$(PY) scripts/tayyebi2020_report.py results/tayyebi2020
 
 tuning: $(STAMP)
 	$(PY) scripts/vsg_tuning.py
