@@ -100,7 +100,7 @@ def test_current_within_limit_during_300ms_fault(ieee9, ieee9_params):
     for n in ("G1", "G2", "G3"):
         i = r.sim.inverter_alg(n, L.I_PU)  # |i_αβ|
         iph = r.sim.inverter_alg(n, L.I_PH)  # the largest phase current, every step
-        i_max = params[n].ibr.cascaded.i_max_pu
+        i_max = params[n].ibr.current_limit.i_max_pu
         assert np.abs(i[t < 1.0] - i[0]).max() < 1e-6  # steady before the fault
         assert i[(t > 1.0) & (t < 1.3)].max() > i_max  # the fault does push it to the limit ...
         assert iph.max() <= 1.05 * i_max, (n, iph.max())  # ... which holds (measured: 1.003 I_max at most)
@@ -116,7 +116,7 @@ def test_phase_currents_within_limit_in_every_fault_type(ieee9, ieee9_params, ph
     t = r.sim.t()
     fault = (t > 1.0) & (t < 1.3)
     for n in ("G1", "G2", "G3"):
-        i_max = params[n].ibr.cascaded.i_max_pu
+        i_max = params[n].ibr.current_limit.i_max_pu
         assert r.sim.inverter_alg(n, L.LIMITED)[fault].max() == 1.0, n  # the fault pushes it to the limit ...
         iph = r.sim.inverter_alg(n, L.I_PH)  # the largest phase current, every step
         assert iph.max() <= 1.05 * i_max, (n, iph.max() / i_max)  # ... which holds (1.018 I_max at most, bcg)

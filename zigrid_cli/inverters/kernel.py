@@ -80,7 +80,7 @@ from collections import namedtuple
 import numpy as np
 
 from zigrid_cli._numba import jit, jit_inline
-from zigrid_cli.inverters import dc_link
+from zigrid_cli.inverters import current_limit, dc_link
 from zigrid_cli.inverters import layout as L
 from zigrid_cli.inverters.controls import droop, dvoc, dynamic_vsg, matching, vsm
 from zigrid_cli.inverters.converter import averaged, modulator, switching
@@ -111,8 +111,12 @@ def _vset(Q, m, Y):
 def _derivs(Q, m, Y, wb, out, B, casc):
     """Derivatives of unit m's states at Y[m] into out[m]; returns θ_set."""
     tm = Q[m, L.TAU_M]
-    out[m, L.PF] = (B[m, L.P] - Y[m, L.PF]) / tm
-    out[m, L.QF] = (B[m, L.Q] - Y[m, L.QF]) / tm
+    p, q = B[m, L.P], B[m, L.Q]
+    if casc is not None:
+        # magnitude_feedback: the outer loop also sees the clipped excess's power (current_limit.py)
+        p, q = p + B[m, L.P_FB], q + B[m, L.Q_FB]
+    out[m, L.PF] = (p - Y[m, L.PF]) / tm
+    out[m, L.QF] = (q - Y[m, L.QF]) / tm
     out[m, L.VF] = (B[m, L.V] - Y[m, L.VF]) / tm
     vset, err = _vset(Q, m, Y)
     out[m, L.XI] = Q[m, L.CI] * err
@@ -121,10 +125,10 @@ def _derivs(Q, m, Y, wb, out, B, casc):
     if casc is not None:
         if Q[m, L.INNER] == L.INNER_CASCADED:
             cascaded.derivs(Q, m, Y, B, vset, out)
-            if B[m, L.LIMITED] != 0.0 or B[m, L.HOLD] > 0.0:
-                # conditional integration: the outer PI holds while the current is limited and for
-                # T_hold after, while the voltage loop's integrator unwinds (else ξ winds up then)
-                out[m, L.XI] = 0.0
+        if B[m, L.LIMITED] != 0.0 or B[m, L.HOLD] > 0.0:
+            # conditional integration: the outer PI holds while the current is limited and for
+            # T_hold after, while the voltage loop's integrator unwinds (else ξ winds up then)
+            out[m, L.XI] = 0.0
     c = Q[m, L.CONTROL]
     if c == L.CONTROL_DYNAMIC_VSG:
         return dynamic_vsg.derivs(Q, m, Y, wb, out, B)
@@ -145,6 +149,9 @@ def _bridge_reference(Q, m, Y, B, vset, c, s_, casc):
     if casc is not None:
         if Q[m, L.INNER] == L.INNER_CASCADED:
             ed, eq = cascaded.bridge_voltage(Q, m, Y, B, vset)
+            er, ei = ed * c - eq * s_, ed * s_ + eq * c
+        elif Q[m, L.LIM_MODE] != L.LIMIT_NONE:
+            ed, eq = current_limit.direct_emf(Q, m, Y, B, vset)  # direct, limited
             er, ei = ed * c - eq * s_, ed * s_ + eq * c
     return er, ei
 
@@ -297,7 +304,12 @@ def _control_measure(Q, m, B, vsr, vsi, isr, isi, cr, ci, h, casc):
     if casc is not None:
         if Q[m, L.INNER] == L.INNER_CASCADED:
             cascaded.measure(m, B, vsr, vsi, isr / sr, isi / sr, cr / sr, ci / sr)
-            B[m, L.HOLD] = Q[m, L.THOLD] if B[m, L.LIMITED] != 0.0 else max(0.0, B[m, L.HOLD] - h)
+        elif Q[m, L.LIM_MODE] != L.LIMIT_NONE:
+            # direct, limited: terminal voltage and bridge current in this step's frame
+            c, s_ = B[m, L.COS_T], B[m, L.SIN_T]
+            B[m, L.VD], B[m, L.VQ] = vsr * c + vsi * s_, vsi * c - vsr * s_
+            B[m, L.ID], B[m, L.IQ] = (isr * c + isi * s_) / sr, (isi * c - isr * s_) / sr
+        B[m, L.HOLD] = Q[m, L.THOLD] if B[m, L.LIMITED] != 0.0 else max(0.0, B[m, L.HOLD] - h)
 
 
 @jit_inline
@@ -319,7 +331,8 @@ def _measure(Q, m, B, ibr, inode, d, v, h, casc, sampled):
     B[m, L.V0] = (v[inode[m, 0]] + v[inode[m, 1]] + v[inode[m, 2]]) / 3.0
     cr, ci = 0.0, 0.0
     if casc is not None:
-        if Q[m, L.INNER] == L.INNER_CASCADED:
+        current_limit.track_magnitude(Q, m, B, h)
+        if Q[m, L.INNER] == L.INNER_CASCADED or Q[m, L.LIM_MODE] != L.LIMIT_NONE:
             # the one-step-late neutral leaks a zero-sequence current that a three-wire
             # bridge cannot carry, into phases the current limit must hold
             B[m, L.V0] = cascaded.neutral(Q, m, B, B[m, L.V0], -(ia + ib_ + ic) / 3.0)
@@ -334,8 +347,7 @@ def _measure(Q, m, B, ibr, inode, d, v, h, casc, sampled):
         B[m, L.AV_CI] += h * ci
         B[m, L.AV_T] += h
         if casc is not None:
-            if Q[m, L.INNER] == L.INNER_CASCADED:
-                B[m, L.HOLD] = max(0.0, B[m, L.HOLD] - h)
+            B[m, L.HOLD] = max(0.0, B[m, L.HOLD] - h)
     else:
         _control_measure(Q, m, B, vsr, vsi, isr, isi, cr, ci, h, casc)
 

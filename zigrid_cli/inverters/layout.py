@@ -23,7 +23,7 @@ from __future__ import annotations
     INNER,  # INNER_* code
     KPV, KIV, KPI, KII, IMAX, KAW, KFF, THOLD,  # cascaded inner control
     RN,  # cascaded: the bridge neutral's zero-sequence current feedback, pu on the rating (inner/cascaded.py)
-    XF, BF,  # filter reactance and capacitor susceptance, pu on the rating
+    XF, BF, RF,  # filter reactance, capacitor susceptance and resistance, pu on the rating
     # converter (inverters/converter/): model, DC voltage, PWM, control sampling
     MODEL,  # MODEL_* code
     VDC_N,  # nominal DC voltage, pu of the AC phase peak at the unit's bus
@@ -43,8 +43,13 @@ from __future__ import annotations
     PDC,  # DC power at the operating point (the bridge's, filter losses included), pu of S_r
     K_THETA,  # matching control: ω = 1 + k_θ (v_dc − 1), pu frequency per pu DC voltage
     ETA, ALPHA_VOC, VSTAR,  # dVOC: η (pu frequency per pu power), α (pu), v* the oscillator's voltage set point (pu)
+    # current limit (inverters/current_limit.py; IMAX above)
+    LIM_MODE,  # LIMIT_* code
+    K_FACTOR, V_K,  # reactive-current priority: K (pu/pu), the voltage below which it injects (pu)
+    K_FB,  # magnitude_feedback: gain of the clipped excess's power into the outer loop
+    RV_MAX, XV_MAX, I_TH, TAU_V,  # virtual impedance at I_max (pu), its threshold (pu), its current filter (s)
     N_PAR,
-) = range(55)
+) = range(64)
 
 # States Y[m, :] (XI: the voltage PI's integrator; for dVOC the oscillator's voltage magnitude)
 (
@@ -56,9 +61,9 @@ from __future__ import annotations
 # Algebraic values B[m, :]
 (
     P, Q, V, ALPHA, VSET, THSET, FREQ_PU, I_PU, COS_T, SIN_T, ON,
-    VD, VQ, ID, IQ,  # cascaded: terminal voltage, bridge current in the control's dq frame (rating pu)
+    VD, VQ, ID, IQ,  # cascaded: terminal voltage, bridge current in the control's dq frame (rating pu); ID, IQ also for a direct unit's virtual impedance
     IOD, IOQ,  # cascaded: output current (bridge minus capacitor), dq
-    IRD, IRQ, LIMITED,  # cascaded: current reference after the limiter; 1 while it limits
+    IRD, IRQ, LIMITED,  # cascaded: current reference after the limiter; 1 while a current limit acts (any inner control)
     HOLD,  # cascaded: time left (s) for which the outer voltage PI still holds after the limit released
     V0,  # zero-sequence EMF of the bridge's floating neutral: the terminal's zero-sequence voltage of the
     # last step (the bridge follows it: no zero-sequence path); cascaded units: minus R_n i_0 (inner/cascaded.py)
@@ -78,8 +83,14 @@ from __future__ import annotations
     P_INST, Q_INST,  # instantaneous P and Q at the terminal at the last step (for E_P, E_Q)
     AV_VR, AV_VI, AV_IR, AV_II, AV_CR, AV_CI, AV_T,  # sampled control: integrals over the interval (v, i, i_cap; time)
     PV_VR, PV_VI, PV_IR, PV_II, PV_CR, PV_CI, PV_T,  # the same over the interval before (half_carrier: the window is both)
+    # current limit (inverters/current_limit.py)
+    P_FB, Q_FB,  # magnitude_feedback: the clipped excess's P and Q added to the outer loop's measurement (rating pu)
+    IMAG_F,  # virtual_impedance: the filtered bridge-current magnitude (rating pu)
+    VI_S,  # virtual_impedance: how far it is engaged, (|i|_f − I_th)/(I_max − I_th) (0: not)
+    IUD, IUQ,  # cascaded: the current reference before the limit (dq, rating pu)
+    VDF, VQF,  # direct, limited: the terminal voltage (dq) through a 2 ms filter (current_limit.py)
     N_ALG,
-) = range(64)
+) = range(72)
 
 INNER_DIRECT = 0
 INNER_CASCADED = 1
@@ -99,6 +110,12 @@ SAMPLING_HALF_CARRIER = 2
 
 EDGES_EXACT = 0
 EDGES_STEP_GRID = 1
+
+LIMIT_NONE = 0
+LIMIT_CIRCULAR = 1
+LIMIT_PER_AXIS = 2
+LIMIT_MAGNITUDE_FB = 3
+LIMIT_VIRTUAL_IMPEDANCE = 4
 
 DCLINK_IDEAL = 0
 DCLINK_CAPACITOR = 1

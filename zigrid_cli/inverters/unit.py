@@ -33,6 +33,7 @@ from zigrid_cli.inverters import layout as L
 from zigrid_cli.inverters.controls import NEEDS_DC_CAPACITOR
 from zigrid_cli.inverters.controls.droop import DroopParams
 from zigrid_cli.inverters.converter import ConverterParams
+from zigrid_cli.inverters.current_limit import CurrentLimitParams
 from zigrid_cli.inverters.converter.modulator import references
 from zigrid_cli.inverters.dc_link import DcLinkParams
 from zigrid_cli.inverters.controls.dvoc import DvocParams
@@ -80,6 +81,7 @@ class IbrParams(BaseModel):
                                       "or 'cascaded' (dq voltage and current loops, current limit)",
         json_schema_extra={"unit": "-"})
     cascaded: CascadedParams = Field(default_factory=CascadedParams, description="the cascaded inner control (inner: cascaded)")
+    current_limit: CurrentLimitParams = Field(default_factory=CurrentLimitParams, description="how the unit limits its current")
     converter: ConverterParams = Field(default_factory=ConverterParams, description="the converter (bridge) model")
     dc_link: DcLinkParams = Field(default_factory=DcLinkParams, description="the DC side")
     control: ControlParams = Field(default_factory=DynamicVsgParams, description="the outer control law (the unit's control:)")
@@ -88,6 +90,7 @@ class IbrParams(BaseModel):
     def _limits(self) -> "IbrParams":
         if self.p_min_mw >= self.p_max_mw:
             raise ValueError("p_min_mw must be below p_max_mw")
+        self.current_limit.check(self.inner)
         return self
 
     @property
@@ -155,8 +158,9 @@ def pack_inverters(units: list[IbrUnit], comp_of: np.ndarray, s_base_mva: float,
         Q[m, L.INNER] = INNER[p.inner]
         cp = p.cascaded
         Q[m, L.KPV], Q[m, L.KIV], Q[m, L.KPI], Q[m, L.KII] = cp.kp_v, cp.ki_v, cp.kp_i, cp.ki_i
-        Q[m, L.IMAX], Q[m, L.KAW], Q[m, L.KFF], Q[m, L.THOLD] = cp.i_max_pu, cp.k_aw, cp.k_ff, cp.hold_s
-        Q[m, L.XF], Q[m, L.BF] = p.filter.x_pu, p.filter.b_pu
+        Q[m, L.KAW], Q[m, L.KFF] = cp.k_aw, cp.k_ff
+        p.current_limit.pack(Q[m], p.inner)
+        Q[m, L.XF], Q[m, L.BF], Q[m, L.RF] = p.filter.x_pu, p.filter.b_pu, p.filter.r_pu
         p.converter.pack(Q[m], p.model)
         p.dc_link.pack(Q[m])
     br = np.array([[comp_of[k] for k in u.branches] for u in units], dtype=np.int64).reshape(n, 3)
@@ -201,6 +205,18 @@ def _init_converter(m: int, u: IbrUnit, iv: Inverters, i_out: complex, wb: float
         iv.YP[m] = iv.Y[m]
 
 
+def _check_limit(u: IbrUnit, q: np.ndarray, i_pre: float) -> None:
+    """A limit at or below the pre-fault current would act from the first step: no steady start."""
+    mode = q[L.LIM_MODE]
+    if mode == L.LIMIT_NONE:
+        return
+    what, lim = ("i_th_pu", q[L.I_TH]) if mode == L.LIMIT_VIRTUAL_IMPEDANCE else ("i_max_pu", q[L.IMAX])
+    if i_pre >= lim:
+        raise InputError(f"unit {u.name}: the power flow asks {i_pre:.3f} pu of current, at or above the limit's "
+                         f"{lim:g} pu: the limit must lie above the pre-fault current",
+                         field=f"units.{u.name}.params.current_limit.{what}")
+
+
 def _init_control(m: int, u: IbrUnit, iv: Inverters, i_out: complex, v: complex, i_cap: complex, wb: float) -> None:
     Q, Y, B = iv.Q, iv.Y, iv.B
     s = v * i_out.conjugate() / u.sr
@@ -223,11 +239,16 @@ def _init_control(m: int, u: IbrUnit, iv: Inverters, i_out: complex, v: complex,
     B[m, L.P_INST], B[m, L.Q_INST] = s.real, s.imag
     B[m, L.VSET], B[m, L.THSET] = abs(ref), cmath.phase(ref)
     B[m, L.I_PH] = abs(i_out) / u.sr  # the peak over a cycle (the instantaneous max varies by 13 %)
-    if cas:
-        if abs(i_out) / u.sr > Q[m, L.IMAX]:
-            raise SimulationError(f"unit {u.name}: the power flow asks {abs(i_out) / u.sr:.2f} pu of current, "
-                                  f"above its limit I_max = {Q[m, L.IMAX]:g} pu")
+    _check_limit(u, Q[m], abs(i_out) / u.sr)
+    if cas or Q[m, L.LIM_MODE] != L.LIMIT_NONE:
         Q[m, L.RN] = neutral_resistance(Q[m, L.XF], wb, float(iv.hp[0]))  # hp[0]: the run's step
+    B[m, L.IMAG_F] = abs(i_out) / u.sr
+    if not cas and Q[m, L.LIM_MODE] != L.LIMIT_NONE:
+        rot = cmath.exp(-1j * cmath.phase(ref))
+        idq, vdq = i_out * rot / u.sr, v * rot
+        B[m, L.ID], B[m, L.IQ], B[m, L.VD], B[m, L.VQ] = idq.real, idq.imag, vdq.real, vdq.imag
+        B[m, L.VDF], B[m, L.VQF] = vdq.real, vdq.imag
+    if cas:
         rot = cmath.exp(-1j * cmath.phase(ref))
         vdq, idq, edq = v * rot, i_out * rot / u.sr, u.emf * rot
         io = idq - i_cap * rot / u.sr

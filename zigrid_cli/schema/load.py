@@ -328,7 +328,7 @@ def _apply_ibr_params(base: UnitParams, overrides: dict[str, Any], fail) -> Unit
     """Inverter overrides: a field of the unit (p_max_mw, c_p, ...), of its filter or of
     its control law, by flat name or as a nested block."""
     ibr = base.ibr.model_dump()
-    blocks = {b: ibr[b] for b in ("filter", "cascaded", "converter", "dc_link", "control")}
+    blocks = {b: ibr[b] for b in ("filter", "cascaded", "current_limit", "converter", "dc_link", "control")}
     for key, value in overrides.items():
         if key in ibr and not isinstance(ibr[key], dict):
             ibr[key] = value
@@ -342,6 +342,10 @@ def _apply_ibr_params(base: UnitParams, overrides: dict[str, Any], fail) -> Unit
             if not owners:
                 fail((key,), "unknown parameter" + _did_you_mean(key, [*(k for k, v in ibr.items() if not isinstance(v, dict)),
                                                                         *(f for v in blocks.values() for f in v)]))
+            if len(owners) > 1:
+                # i_max_pu, k_ff: the same name in two blocks (the AC current limit, the DC source)
+                fail((key,), f"ambiguous: {key} is a parameter of {' and '.join(owners)}; give it inside its block, "
+                     f"e.g. {owners[0]}: {{{key}: ...}}")
             ibr[owners[0]][key] = value
     try:
         return base.model_copy(update={"ibr": type(base.ibr).model_validate(ibr)})

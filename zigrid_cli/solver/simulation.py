@@ -101,7 +101,9 @@ class Simulation:
         n = net.n_nodes
         idx = np.array([net.branch(b) for b in record_branches], dtype=np.int64)
         # a cascaded inverter measures its filter capacitor's own current: keep it unmerged
-        cascaded = [u for u in self.inverters if u.params.inner == "cascaded"]
+        # the cascaded loops and the current limits are compiled in only when a unit has them
+        cascaded = [u for u in self.inverters if u.params.inner == "cascaded"
+                    or u.params.current_limit.resolved_mode(u.params.inner) != "none"]
         apart = set(idx.tolist()) | {k for u in cascaded for k in u.caps}
         self.plan = plan_merge(net, self._nominal(self.dt), apart, ground=n)
         cmap = self.plan.comp_of

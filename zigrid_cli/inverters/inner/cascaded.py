@@ -7,18 +7,19 @@ minus filter capacitor, as an output-current sensor measures it), ``b_f``, ``x_f
 the filter susceptance and reactance at rated frequency::
 
     i*_u    = k_ff i_o + j b_f v* + k_pv (v* − v) + ζ_v      (feed-forward + PI)
-    i*      = i*_u · min(1, I_max / |i*_u|)                  (limit on the magnitude)
+    i*      = limit(i*_u)                                   (current_limit.py; default circular:
+                                                              i*_u · min(1, I_max / |i*_u|))
     dζ_v/dt = k_iv (v* − v) + k_aw (i* − i*_u)               (back-calculation anti-windup)
     e       = v + j x_f i + k_pi (i* − i) + ζ_i              (bridge voltage: feed-forward,
     dζ_i/dt = k_ii (i* − i)                                   decoupling, PI)
 
-While the current is limited, and for T_hold (0.1 s) after, the outer voltage PI
+While the current is limited, and for T_hold (``current_limit.hold_s``, 0.1 s) after, the outer voltage PI
 holds its integral ξ: the voltage loop's ζ_v takes that long to unwind after a
 fault, and ξ would wind up on the low voltage meanwhile.
 The measured v, i, i_o are those of the last solved step, a one-step delay as a
 sampled controller has.
 
-What the limit holds: it acts at every control step on the instantaneous dq
+What the circular limit holds (the default; the other modes: ``current_limit.py``): it acts at every control step on the instantaneous dq
 vector, so it bounds the reference's space vector, |i*_αβ| = |i*| ≤ I_max, and with
 it each phase of the reference, i*_k = Re(i* e^{j(φ − 2πk/3)}) ≤ |i*| ≤ I_max, in any
 fault: an unbalanced fault's negative sequence is a 2ω ripple of i*_u in this
@@ -67,11 +68,11 @@ with k_pv = 0.1 has a pole at +41 /s (13.5 Hz), which the EMT shows as well.
 
 from __future__ import annotations
 
-import math
 
 from pydantic import BaseModel, ConfigDict, Field
 
 from zigrid_cli._numba import jit_inline, unlikely
+from zigrid_cli.inverters import current_limit
 from zigrid_cli.inverters import layout as L
 
 
@@ -88,33 +89,24 @@ class CascadedParams(BaseModel):
                         json_schema_extra={"unit": "pu/pu"})
     ki_i: float = Field(default=20.0, ge=0, description="current PI: integral gain, pu voltage per pu current and s",
                         json_schema_extra={"unit": "1/s"})
-    i_max_pu: float = Field(default=1.2, gt=0, description="limit of the bridge current's magnitude, on the rating",
-                            json_schema_extra={"unit": "pu"})
     k_aw: float = Field(default=200.0, ge=0, description="anti-windup back-calculation gain",
                         json_schema_extra={"unit": "1/s"})
     k_ff: float = Field(default=0.9, ge=0, le=1, description="output-current feed-forward gain of the voltage loop",
                         json_schema_extra={"unit": "-"})
-    hold_s: float = Field(default=0.1, ge=0, description="the outer voltage PI is held this long after the current limit releases",
-                          json_schema_extra={"unit": "s"})
 
 
 @jit_inline
 def current_reference(Q, m, Y, B, vset):
     """(i*_d, i*_q, i*_ud, i*_uq): the limited and the unlimited current reference."""
     ed, eq = vset - B[m, L.VD], -B[m, L.VQ]
+    if unlikely(Q[m, L.LIM_MODE] == L.LIMIT_VIRTUAL_IMPEDANCE):
+        dd, dq = current_limit.vi_drop(Q, m, B, B[m, L.IOD], B[m, L.IOQ])  # v* − Z_v i_o is the loop's reference
+        ed, eq = ed - dd, eq - dq
     kf = Q[m, L.KFF]
     ud = kf * B[m, L.IOD] + Q[m, L.KPV] * ed + Y[m, L.ZVD]
     uq = kf * B[m, L.IOQ] + Q[m, L.BF] * vset + Q[m, L.KPV] * eq + Y[m, L.ZVQ]
-    mag = math.sqrt(ud * ud + uq * uq)
-    k = 1.0
-    # ``unlikely``: a branch, not a select. Compiled as a function of its own (and
-    # inlined by LLVM), LLVM otherwise speculates the division and selects k: then
-    # sqrt, divide and select lie on the path of every i* (four calls per unit and
-    # step), where the predicted branch lets k = 1 through at once; the cascaded
-    # loop ran about 25 % slower (see _numba.py). The same operations either way.
-    if unlikely(mag > Q[m, L.IMAX]):
-        k = Q[m, L.IMAX] / mag
-    return k * ud, k * uq, ud, uq
+    ird, irq = current_limit.limit(Q, m, Y, ud, uq)
+    return ird, irq, ud, uq
 
 
 @jit_inline
@@ -122,7 +114,9 @@ def bridge_voltage(Q, m, Y, B, vset):
     """Bridge voltage (d, q), pu; also records the limited reference."""
     ird, irq, ud, uq = current_reference(Q, m, Y, B, vset)
     B[m, L.IRD], B[m, L.IRQ] = ird, irq
-    B[m, L.LIMITED] = 1.0 if ird != ud or irq != uq else 0.0
+    B[m, L.IUD], B[m, L.IUQ] = ud, uq
+    B[m, L.LIMITED] = 1.0 if ird != ud or irq != uq or B[m, L.VI_S] > 0.0 else 0.0
+    current_limit.feedback(Q, m, B, ud, uq, ird, irq)
     x = Q[m, L.XF]
     idd, iq = B[m, L.ID], B[m, L.IQ]
     ed = B[m, L.VD] - x * iq + Q[m, L.KPI] * (ird - idd) + Y[m, L.ZID]

@@ -1,0 +1,229 @@
+"""Current limiting of a grid-forming inverter unit (``params: {current_limit: ...}``).
+
+Per unit on the unit's rating; dq in the control's frame (d along the voltage
+reference v* = V_set + j0, q leading); ``i*_u`` the unlimited current reference of
+the cascaded voltage loop (``inner/cascaded.py``), ``i*`` what the current loop gets;
+``I_max`` the limit of the bridge current's magnitude. Reactive current delivered to
+the grid is ``i_q < 0`` (Q = −v_d i_q with v along d).
+
+Modes (docs/models.md, "Current limiting", with a figure):
+
+- ``circular`` (default with ``inner: cascaded``): the magnitude, keeping the angle,
+  ``i* = i*_u min(1, I_max/|i*_u|)``; engages when |i*_u| > I_max.
+- ``per_axis``: a clamp of each axis in turn, d first (active priority):
+  ``i*_d = clip(i*_ud, ±I_max)``, ``i*_q = clip(i*_uq, ±√(I_max² − i*_d²))``; the angle
+  of the reference turns towards the d axis.
+- ``magnitude_feedback``: the circular limit, and the limit's action fed back into
+  the outer (synchronising) loop: while the limit clips, the outer law sees
+  ``P + k_fb (P_ref − P)`` and ``Q + k_fb (Q_ref − Q)`` instead of the measured P and
+  Q, i.e. the fraction k_fb of its power errors is taken away (the anti-windup of the
+  synchronisation: while the limit holds the current, the angle is not driven by a
+  power deficit the converter cannot correct; k_fb = 1 holds the frequency). The
+  graded form, the clipped fraction 1 − |i*|/|i*_u|, stays near zero with the
+  cascaded voltage loop, whose back-calculation keeps |i*_u| close to I_max.
+- ``virtual_impedance``: a virtual impedance Z_v = R_v + jX_v in series with the
+  voltage reference, growing with the filtered current magnitude above a threshold
+  I_th: with ``s = max(0, (|i|_f − I_th)/(I_max − I_th))``, ``R_v = s R_v,max``,
+  ``X_v = s X_v,max`` (R_v,max, X_v,max: its value at |i|_f = I_max) and
+  ``τ_v d|i|_f/dt = |i| − |i|_f``. With ``cascaded`` the voltage loop's reference is
+  v* − Z_v i_o (output current) and the circular limit stays as a backstop; with
+  ``direct`` (the paper's inner control) the bridge EMF is V_set − Z_v i (bridge
+  current), which is this mode's only limit.
+- ``none``: no limit (the default with ``inner: direct``).
+
+Reactive-current priority, the grid-code K-factor (``k_factor`` > 0; ``circular``,
+``per_axis``, ``magnitude_feedback``): below the voltage V_k (0.9 pu) the reactive
+reference is at least K (V_k − V_f), ``i*_uq ← min(i*_uq, −K (V_k − V_f))`` (V_f the
+control's filtered terminal voltage), and the limit becomes sequential with q first:
+``i*_q = clip(i*_uq, ±I_max)``, ``i*_d = clip(i*_ud, ±√(I_max² − i*_q²))``.
+
+While a limit acts (and T_hold after) the outer voltage PI holds its integral
+(kernel.py); the cascaded voltage loop's integrator has back-calculation.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Literal, Optional
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from zigrid_cli._numba import jit_inline, unlikely
+from zigrid_cli.inverters import layout as L
+
+MODES = {"none": L.LIMIT_NONE, "circular": L.LIMIT_CIRCULAR, "per_axis": L.LIMIT_PER_AXIS,
+         "magnitude_feedback": L.LIMIT_MAGNITUDE_FB, "virtual_impedance": L.LIMIT_VIRTUAL_IMPEDANCE}
+#: the modes that shape a current reference (of the voltage loop with ``cascaded``, of the
+#: filter with ``direct``)
+NEEDS_REFERENCE = ("circular", "per_axis", "magnitude_feedback")
+
+
+class CurrentLimitParams(BaseModel):
+    """How the unit limits its current, per unit on its rating (docs/models.md)."""
+
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    mode: Optional[Literal["none", "circular", "per_axis", "magnitude_feedback", "virtual_impedance"]] = Field(
+        default=None, description="none, circular, per_axis, magnitude_feedback or virtual_impedance; default "
+        "circular with inner: cascaded, none with inner: direct (which takes none or virtual_impedance)",
+        json_schema_extra={"unit": "-"})
+    i_max_pu: float = Field(default=1.2, gt=0, description="limit of the bridge current's magnitude, on the rating "
+                            "(Tayyebi et al. 2020: 1.2)", json_schema_extra={"unit": "pu"})
+    k_factor: float = Field(default=0.0, ge=0, description="reactive-current priority: at least K (v_k - V) of reactive "
+                            "current below v_k, q axis limited first (0: off; grid codes: 2)",
+                            json_schema_extra={"unit": "pu/pu"})
+    v_k_pu: float = Field(default=0.9, gt=0, le=1.2, description="voltage below which the K-factor injects reactive current",
+                          json_schema_extra={"unit": "pu"})
+    k_fb: float = Field(default=1.0, ge=0, description="magnitude_feedback: the fraction of the outer loop's power "
+                        "errors taken away while the limit clips (1: the frequency holds)", json_schema_extra={"unit": "-"})
+    r_v_pu: float = Field(default=0.2, ge=0, description="virtual_impedance: R_v at |i| = i_max_pu", json_schema_extra={"unit": "pu"})
+    x_v_pu: float = Field(default=1.0, ge=0, description="virtual_impedance: X_v at |i| = i_max_pu (X/R 5: Paquette and "
+                          "Divan 2015)", json_schema_extra={"unit": "pu"})
+    i_th_pu: float = Field(default=1.0, gt=0, description="virtual_impedance: the current magnitude above which it engages "
+                           "(below i_max_pu, above the pre-fault current)", json_schema_extra={"unit": "pu"})
+    hold_s: float = Field(default=0.1, ge=0, description="the outer voltage PI is held this long after the limit releases",
+                          json_schema_extra={"unit": "s"})
+    tau_v_s: float = Field(default=0.001, gt=0, description="virtual_impedance: filter of the current magnitude it acts on",
+                           json_schema_extra={"unit": "s"})
+
+    @model_validator(mode="after")
+    def _check(self) -> "CurrentLimitParams":
+        if self.mode == "virtual_impedance":
+            if self.i_th_pu >= self.i_max_pu:
+                raise ValueError(f"i_th_pu ({self.i_th_pu:g}) must be below i_max_pu ({self.i_max_pu:g})")
+            if self.r_v_pu == 0.0 and self.x_v_pu == 0.0:
+                raise ValueError("virtual_impedance needs r_v_pu or x_v_pu above 0")
+        return self
+
+    def check(self, inner: str) -> None:
+        """What needs the inner control to judge."""
+        mode = self.resolved_mode(inner)
+        if self.k_factor > 0.0 and mode not in NEEDS_REFERENCE:
+            raise ValueError(f"current_limit.k_factor needs a mode that limits a current reference "
+                             f"({', '.join(NEEDS_REFERENCE)}), not {mode}")
+
+    def resolved_mode(self, inner: str) -> str:
+        return self.mode if self.mode is not None else ("circular" if inner == "cascaded" else "none")
+
+    def pack(self, row: np.ndarray, inner: str) -> None:
+        row[L.LIM_MODE] = MODES[self.resolved_mode(inner)]
+        row[L.IMAX] = self.i_max_pu
+        row[L.K_FACTOR], row[L.V_K], row[L.K_FB] = self.k_factor, self.v_k_pu, self.k_fb
+        row[L.THOLD] = self.hold_s
+        row[L.RV_MAX], row[L.XV_MAX], row[L.I_TH], row[L.TAU_V] = self.r_v_pu, self.x_v_pu, self.i_th_pu, self.tau_v_s
+
+
+G_DAMP = 1.0
+TAU_VF = 0.002
+
+#: the virtual impedance grows to at most S_MAX times its value at I_max: it acts one
+#: step late, and a delayed impedance of many filter reactances would oscillate
+S_MAX = 2.0
+
+
+@jit_inline
+def _clip(x, lim):
+    return min(max(x, -lim), lim)
+
+
+@jit_inline
+def limit(Q, m, Y, ud, uq):
+    """The limited current reference (i*_d, i*_q) from the unlimited one."""
+    mode = Q[m, L.LIM_MODE]
+    if mode == L.LIMIT_NONE:
+        return ud, uq
+    imax = Q[m, L.IMAX]
+    if unlikely(Q[m, L.K_FACTOR] > 0.0):
+        dv = Q[m, L.V_K] - Y[m, L.VF]
+        if dv > 0.0:
+            uq = min(uq, -Q[m, L.K_FACTOR] * dv)
+        iq = _clip(uq, imax)
+        return _clip(ud, math.sqrt(max(imax * imax - iq * iq, 0.0))), iq
+    if unlikely(mode == L.LIMIT_PER_AXIS):
+        idd = _clip(ud, imax)
+        return idd, _clip(uq, math.sqrt(max(imax * imax - idd * idd, 0.0)))
+    mag = math.sqrt(ud * ud + uq * uq)
+    k = 1.0
+    # ``unlikely``: a branch, not a select. Compiled as a function of its own (and
+    # inlined by LLVM), LLVM otherwise speculates the division and selects k: then
+    # sqrt, divide and select lie on the path of every i* (four calls per unit and
+    # step), where the predicted branch lets k = 1 through at once; the cascaded
+    # loop ran about 25 % slower (see _numba.py). The same operations either way.
+    if unlikely(mag > imax):
+        k = imax / mag
+    return k * ud, k * uq
+
+
+@jit_inline
+def feedback(Q, m, B, ud, uq, idd, iq):
+    """magnitude_feedback: while the limit clips, k_fb of the outer loop's power errors is
+    added to what it measures (P + k_fb (P_ref − P), Q likewise)."""
+    if unlikely(Q[m, L.LIM_MODE] == L.LIMIT_MAGNITUDE_FB):
+        c = Q[m, L.K_FB] if idd != ud or iq != uq else 0.0
+        B[m, L.P_FB] = c * (Q[m, L.PREF] - B[m, L.P])
+        B[m, L.Q_FB] = c * (Q[m, L.QREF] - B[m, L.Q])
+
+
+@jit_inline
+def virtual_impedance(Q, m, B):
+    """(R_v, X_v) at the filtered current magnitude, pu on the rating; records s."""
+    s = min(max(0.0, (B[m, L.IMAG_F] - Q[m, L.I_TH]) / (Q[m, L.IMAX] - Q[m, L.I_TH])), S_MAX)
+    B[m, L.VI_S] = s
+    return s * Q[m, L.RV_MAX], s * Q[m, L.XV_MAX]
+
+
+@jit_inline
+def vi_drop(Q, m, B, idd, iq):
+    """The virtual impedance's voltage (d, q) for the current (i_d, i_q)."""
+    r, x = virtual_impedance(Q, m, B)
+    return r * idd - x * iq, r * iq + x * idd
+
+
+@jit_inline
+def track_magnitude(Q, m, B, h):
+    """virtual_impedance: advance |i|_f over a step h (backward Euler, stable at any h)."""
+    a = h / (TAU_VF + h)
+    B[m, L.VDF] += a * (B[m, L.VD] - B[m, L.VDF])
+    B[m, L.VQF] += a * (B[m, L.VQ] - B[m, L.VQF])
+    if unlikely(Q[m, L.LIM_MODE] == L.LIMIT_VIRTUAL_IMPEDANCE):
+        B[m, L.IMAG_F] += h / (Q[m, L.TAU_V] + h) * (B[m, L.I_PU] - B[m, L.IMAG_F])
+
+
+
+@jit_inline
+def direct_emf(Q, m, Y, B, vset):
+    """inner ``direct`` with a limit: the bridge EMF (d, q). The current the EMF asks
+    for is the one it would drive through the filter to the measured terminal
+    voltage v (of the last step), i_e = (e* − v)/(R_f + jX_f), e* = V_set (− Z_v i with
+    the virtual impedance); the limit acts on i_e and, when it clips, the EMF becomes
+    v + (R_f + jX_f) i*."""
+    ed, eq = vset, 0.0
+    if Q[m, L.LIM_MODE] == L.LIMIT_VIRTUAL_IMPEDANCE:
+        dd, dq = vi_drop(Q, m, B, B[m, L.ID], B[m, L.IQ])
+        ed, eq = vset - dd, -dq
+    r, x = Q[m, L.RF], Q[m, L.XF]
+    z2 = r * r + x * x
+    ad, aq = ed - B[m, L.VD], eq - B[m, L.VQ]
+    ud, uq = (ad * r + aq * x) / z2, (aq * r - ad * x) / z2
+    idd, iq = limit(Q, m, Y, ud, uq)
+    if idd != ud or iq != uq:
+        # clipped: the reference from the filtered terminal voltage, plus a damping
+        # conductance on the voltage's fast part (the filter capacitor's ringing with the
+        # transformer, which a current source leaves undamped)
+        ad, aq = ed - B[m, L.VDF], eq - B[m, L.VQF]
+        ud, uq = (ad * r + aq * x) / z2, (aq * r - ad * x) / z2
+        idd, iq = limit(Q, m, Y, ud, uq)
+        idd, iq = limit(Q, m, Y, idd + G_DAMP * (B[m, L.VDF] - B[m, L.VD]), iq + G_DAMP * (B[m, L.VQF] - B[m, L.VQ]))
+    B[m, L.IRD], B[m, L.IRQ] = idd, iq
+    B[m, L.IUD], B[m, L.IUQ] = ud, uq
+    clipped = idd != ud or iq != uq
+    B[m, L.LIMITED] = 1.0 if clipped or B[m, L.VI_S] > 0.0 else 0.0
+    feedback(Q, m, B, ud, uq, idd, iq)
+    if not clipped:
+        return ed, eq
+    # clipped: the current follows i* through a proportional current loop (the cascaded
+    # block's k_pi) on top of the filter's steady-state drop, which alone leaves the
+    # filter's transients (its DC offsets, the negative sequence) uncontrolled
+    kp = Q[m, L.KPI]
+    return (B[m, L.VD] + r * idd - x * iq + kp * (idd - B[m, L.ID]),
+            B[m, L.VQ] + r * iq + x * idd + kp * (iq - B[m, L.IQ]))
