@@ -144,3 +144,80 @@ def test_bad_input_exit_2(tmp_path, capsys, monkeypatch, control, params, field,
     lines = err.strip().splitlines()
     assert exc.value.code == 2 and len(lines) == 1, err
     assert f": {field}: " in lines[0] and words in lines[0], err
+
+
+# --- The flat-start oscillation of matching control on the Tayyebi et al. 2020 grid --------------
+#
+# The linear model (independent of the kernel): one matching converter behind R + jX to an
+# infinite bus, with the line's electromagnetic dynamics (dq frame at ω_b), per unit:
+#
+#     (X/ω_b) di/dt = e − 1 − (R + jX) i,      e = E (v_dc)^n e^{jθ}
+#     C dv_dc/dt = i_src − p/v_dc,  τ di_src/dt = k_dc (1 − v_dc) + p_0 − i_src,  dθ/dt = ω_b (v_dc − 1)
+#
+# n = 0: zigrid's averaged bridge today (the modulator divides by v_dc: the EMF is the
+# reference whatever v_dc); n = 1: the bridge of Tayyebi et al.'s model (matching_model.slx:
+# modulation = (2/V_dc,n) v_ref, no division by v_dc; also Arghir et al.'s matching, where the
+# modulation has a fixed amplitude), whose EMF follows v_dc.
+
+def _matching_smib_eigs(n_vdc, X=0.2, R=0.02, C=0.096, tau=0.05, k_dc=100.0, p0=0.667, static=False):
+    from scipy.optimize import brentq
+    wb = 2 * math.pi * 50.0
+    Z = R + 1j * X
+    th0 = brentq(lambda th: (np.exp(1j * th) * np.conj((np.exp(1j * th) - 1) / Z)).real - p0, -0.5, 1.0)
+    i0 = (np.exp(1j * th0) - 1) / Z
+    x0 = np.array([i0.real, i0.imag, 1.0, p0, th0])
+
+    def f(x):
+        ir, ii, v, isrc, th = x
+        e = v ** n_vdc * np.exp(1j * th)
+        i = (e - 1) / Z if static else ir + 1j * ii
+        di = 0j if static else (e - 1 - Z * i) * wb / X
+        p = (e * np.conj(i)).real
+        return np.array([di.real, di.imag, (isrc - p / v) / C, (k_dc * (1 - v) + p0 - isrc) / tau, wb * (v - 1)])
+
+    A = np.empty((5, 5))
+    for k in range(5):
+        d = np.zeros(5)
+        d[k] = 1e-7
+        A[:, k] = (f(x0 + d) - f(x0 - d)) / 2e-7
+    ev = np.linalg.eigvals(A[2:, 2:] if static else A)  # quasi-static: no current states
+    return ev[np.argmax(ev.real)]
+
+
+def test_matching_linear_model_the_dc_compensated_bridge_is_unstable():
+    """The mechanism, in the linear model: with the model's k_dc = 100 and C V_dc²/S = 0.096 s,
+    the DC-voltage/angle mode (about 34 Hz) is unstable with a v_dc-compensated bridge and the
+    network's electromagnetic dynamics (zigrid's EMT of the Tayyebi grid: 36 Hz, growing at
+    about +32 1/s at 25, 50 and 100 µs alike), stable in the quasi-static network, and stable
+    with the model's uncompensated modulation (EMF ∝ v_dc)."""
+    lam = _matching_smib_eigs(0)
+    assert lam.real > 10.0 and 25.0 < abs(lam.imag) / (2 * math.pi) < 45.0, lam
+    assert _matching_smib_eigs(0, static=True).real < 0.0
+    assert _matching_smib_eigs(1).real < 0.0
+    # the growth increases with k_dc, as in the EMT (k_dc 20 / 100 / 300: +16 / +32 / +56 1/s)
+    assert _matching_smib_eigs(0, k_dc=20.0).real < lam.real < _matching_smib_eigs(0, k_dc=300.0).real
+
+
+@pytest.mark.xfail(strict=True, reason="needs the bridge EMF of a matching unit to follow v_dc (the model's "
+                   "uncompensated modulation): a change in inverters/kernel.py, not made here (see docs/models.md)")
+def test_matching_tayyebi_flat_start_is_steady():
+    """The flat start of the Tayyebi grid with two matching units and the model's DC regulation
+    (k_ff 0, k_dc 100) is a steady state: no frequency deviation above 1e-4 Hz over 0.8 s.
+    Today an oscillation of 36 Hz grows from round-off (6e-2 Hz at 0.75 s at 50 µs); with the
+    bridge EMF scaled by v_dc (verified in a scratch copy of the kernel) it stays below 1e-12 Hz."""
+    from zigrid_cli.configs import scenarios_dir
+    from zigrid_cli.io.yaml_loader import load_yaml
+    from zigrid_cli.schema.load import load_scenario
+
+    base = scenarios_dir() / "benchmarks" / "tayyebi2020" / "base.yaml"
+    data, lines = load_yaml(base)
+    data = copy.deepcopy(data)
+    link = {"kind": "capacitor", "k_ff": 0.0, "k_dc": 100.0}
+    for g in ("G2", "G3"):
+        data["units"][g] = {"kind": "ibr", "control": "matching", "params": {"dc_link": link}}
+    data["events"] = []
+    rs = load_scenario(base, data=data, lines=lines, t_end=0.8, dt=DT)
+    r = run_study(rs.grid, rs.params, rs.kinds, rs.events, t_end=0.8, dt=DT, output_dt=1e-3)
+    for g in ("G2", "G3"):
+        f = 50.0 * r.sim.inverter_alg(g, IL.FREQ_PU)
+        assert np.max(np.abs(f - 50.0)) < 1e-4, g
