@@ -361,12 +361,14 @@ def limitation_matching(cases: dict) -> str:
   τ_dc 0.05 s), zigrid's matching units are unstable on this grid: {how}
   ({len(lost)} of {len(STEPS)} matching cases lost). docs/models.md already notes a
   growing swing with k_ff 0 on the 9-bus system (three matching units); here it also
-  grows with the SM beside two matching units. Our reading, not checked: the DC
-  capacitor is the matching unit's inertia (2H = C V_dc²/S = 0.096 s, against the
-  VSM's 2 s), the source's τ_dc lag turns k_dc into a spring rather than a damper at
-  that frequency, and zigrid has neither the model's DC loss conductance nor its
-  cascaded voltage and current loops. The benchmark's matching findings cannot be
-  checked until this is resolved (kernel work, not done here).
+  grows with the SM beside two matching units. Cause (docs/models.md, "Matching
+  control"): zigrid's averaged bridge is compensated for v_dc (its EMF is the reference
+  whatever the DC voltage), the model's is not (modulation (2/V_dc,n) v_ref: the EMF
+  follows v_dc). With the compensated bridge the DC-voltage/angle mode (2H = C V_dc²/S =
+  0.096 s) is unstable through the network's electromagnetic dynamics: the same growth at
+  25, 50 and 100 µs, and a linear model of one matching unit gives it too (34 Hz, +23 1/s;
+  stable with the EMF ∝ v_dc). The benchmark's matching findings cannot be checked
+  until the kernel scales a matching unit's bridge EMF by v_dc (not done here).
 """
 
 
