@@ -23,7 +23,8 @@ ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
 FIG = DOCS / "figures"
 MIXES = {"3sg": "3 SG", "1ibr2sg": "1 IBR + 2 SG", "2ibr1sg": "2 IBR + 1 SG", "3ibr": "3 IBR"}  # the paper's
-EXTRA = {"3ibr-cascaded": "3 IBR, cascaded inner control"}  # not the paper's: its 3 IBR with a current limit
+EXTRA = {"3ibr-cascaded": "3 IBR, cascaded inner control",  # not the paper's: its 3 IBR with a current limit
+         "3ibr-limited": "3 IBR, direct with current limit"}
 SWITCHING = {f"{m}-switching": f"{MIXES[m]}, switching" for m in ("1ibr2sg", "2ibr1sg", "3ibr")}  # the switching bridge
 ALL = {**MIXES, **EXTRA, **SWITCHING}
 EVENTS = {"loadstep": "+90 MW load step", "fault15ms": "15 ms fault, line 5-7", "fault300ms": "300 ms fault, line 5-7",
@@ -257,8 +258,8 @@ def main(root: Path, previous: Path | None = None) -> None:
         "" if ok else "the reactive peak is lower: our IEEE T1 exciters (Sauer-Pai data) and subtransient data are not the paper's")
     pi, qi = c("3ibr", "fault15ms").peak("p_mw"), c("3ibr", "fault15ms").peak("q_mvar")
     row("15 ms fault, 3 IBR peaks", "within 250 MW / 80 Mvar", f"{fmt(pi, 0)} MW / {fmt(qi, 0)} Mvar", pi <= 250 and qi <= 80,
-        "" if pi <= 250 and qi <= 80 else "inner control 'direct' has no current limit: the bridge EMF stays at its set point "
-        "through the fault (the paper's converter limits its current; a cascaded, current-limited inner control is not available yet)")
+        "" if pi <= 250 and qi <= 80 else "inner control 'direct' without a current limit (the default): the bridge EMF stays at "
+        "its set point through the fault (the paper's converter limits its current: see the rows *direct, limited* below)")
     # 300 ms fault
     row("300 ms fault, 3 SG", "loses stability", "survives" if c("3sg", "fault300ms").survived else "loses synchronism", not c("3sg", "fault300ms").survived)
     s3 = c("3ibr", "fault300ms")
@@ -299,25 +300,31 @@ def main(root: Path, previous: Path | None = None) -> None:
         "load cannot fall, γ settles at the excess and the unit's frequency moves by c_ω γ (a single-unit island "
         "island); the paper's converter sags the voltage instead, which sheds constant-impedance load")
 
-    # the same findings with the current-limited inner control (not the paper's converter control)
-    kc = c("3ibr-cascaded", "fault15ms")
-    pc, qc = kc.peak("p_mw"), kc.peak("q_mvar")
-    row("15 ms fault, 3 IBR peaks, *cascaded*", "within 250 MW / 80 Mvar", f"{fmt(pc, 0)} MW / {fmt(qc, 0)} Mvar",
-        pc <= 250 and qc <= 80, "" if pc <= 250 and qc <= 80 else
-        "the current limit (1.2 pu of each unit's rating) caps P; the reactive current during the fault is not limited "
-        "to the paper's level (its Q priority and limits are not published)")
-    kc = c("3ibr-cascaded", "fault300ms")
-    row("300 ms fault, 3 IBR, *cascaded*", "survives (brief overvoltage)",
-        f"{kc.outcome}; after clearing a bus voltage rises {fmt(kc.overvoltage_after(T_EVENT + 0.3))} pu",
-        kc.survived and kc.overvoltage_after(T_EVENT + 0.3) > 0.05,
-        "" if kc.overvoltage_after(T_EVENT + 0.3) > 0.05 else "no overvoltage of more than 0.05 pu after clearing")
-    kc = c("3ibr-cascaded", "islanding")
-    v8, v5, v6 = kc.bus_v(8, "v_final_pu"), kc.bus_v(5, "v_final_pu"), kc.bus_v(6, "v_final_pu")
-    ok = kc.survived and v8 > 0.9 and 0.3 < min(v5, v6) < 0.75
-    row("islanding, 3 IBR, *cascaded*", "bus 8 island holds voltage; buses 5, 6 sag to ≈ 0.52 pu; survives",
-        f"bus 8 {fmt(v8)} pu, bus 5 {fmt(v5)} pu, bus 6 {fmt(v6)} pu; {'survives' if kc.survived else 'lost: ' + cell(kc.m.get('reason'))}",
-        ok, "" if ok else "G1 at its current limit sags the 5-6 island's voltage, which sheds constant-impedance load, "
-        "but less than the paper's (its limit and the island's loads are not published)")
+    # the same findings with a current limit: the cascaded inner control, and the paper's 'direct' with the
+    # circular limit (neither is the paper's converter control, whose limit is not published)
+    for mix, tag, what in (("3ibr-cascaded", "*cascaded*", "the cascaded inner control's circular limit"),
+                           ("3ibr-limited", "*direct, limited*", "the circular limit of 'direct'")):
+        kc = c(mix, "fault15ms")
+        pc, qc = kc.peak("p_mw"), kc.peak("q_mvar")
+        row(f"15 ms fault, 3 IBR peaks, {tag}", "within 250 MW / 80 Mvar", f"{fmt(pc, 0)} MW / {fmt(qc, 0)} Mvar",
+            pc <= 250 and qc <= 80, "" if pc <= 250 and qc <= 80 else
+            f"{what} (1.2 pu of each unit's rating, 600 MVA in all) caps P; the reactive current during the fault is "
+            "not held to the paper's level (its Q priority and limits are not published)")
+        kc = c(mix, "fault300ms")
+        row(f"300 ms fault, 3 IBR, {tag}", "survives (brief overvoltage)",
+            f"{kc.outcome}; after clearing a bus voltage rises {fmt(kc.overvoltage_after(T_EVENT + 0.3))} pu",
+            kc.survived and kc.overvoltage_after(T_EVENT + 0.3) > 0.05,
+            "" if kc.overvoltage_after(T_EVENT + 0.3) > 0.05 else "no overvoltage of more than 0.05 pu after clearing")
+        kc = c(mix, "islanding")
+        v8, v5, v6 = kc.bus_v(8, "v_final_pu"), kc.bus_v(5, "v_final_pu"), kc.bus_v(6, "v_final_pu")
+        ok = kc.survived and v8 > 0.9 and 0.3 < min(v5, v6) < 0.75
+        row(f"islanding, 3 IBR, {tag}", "bus 8 island holds voltage; buses 5, 6 sag to ≈ 0.52 pu; survives",
+            f"bus 8 {fmt(v8)} pu, bus 5 {fmt(v5)} pu, bus 6 {fmt(v6)} pu; {'survives' if kc.survived else 'lost: ' + cell(kc.m.get('reason'))}",
+            ok, "" if ok else ("G1 at its current limit sags the 5-6 island's voltage, which sheds constant-impedance load, "
+                               "but less than the paper's (its limit and the island's loads are not published)"
+                               if min(v5, v6) < 0.9 else
+                               "G1's current in the 5-6 island stays below its limit, so nothing sags the voltage: the "
+                               "island's excess load shows in its frequency instead"))
 
     sbs = side_by_side(c)
     full = ["| mix | event | verdict | nadir (Hz) | instantaneous min (Hz) | final (Hz) | settling (s) | peak P (MW) | peak Q (Mvar) | least damped mode (f, ζ) |",
@@ -343,7 +350,9 @@ Generated by `scripts/paper_report.py` from a sweep of `scenarios/paper/matrix.y
 defaults (τ_ω {d.tau_omega:g} s, α ∈ [{d.alpha_min:g}, {d.alpha_max:g}], c_α {d.c_alpha:g}, c_θ {d.c_theta:g} rad, c_ω {d.c_omega:g}, τ_γ {d.tau_gamma:g} s;
 see `docs/vsg-tuning.md`), averaged converter, inner control `direct` (the
 paper's); rows marked *cascaded* run the same 3 IBR with the cascaded,
-current-limited inner control instead (not the paper's converter control). The
+current-limited inner control instead, rows marked *direct, limited* the paper's
+`direct` with the circular current limit at 1.2 pu (`docs/models.md`, "Current
+limiting"; neither is the paper's converter control, whose limit is not published). The
 same mixes with the switching bridge are compared with the averaged ones below.
 Synchronous units: GENROU, IEEE T1, TGOV1 (Sauer-Pai data).
 Frequencies are centre-of-inertia values of each island (after a split, the

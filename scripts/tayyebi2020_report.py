@@ -42,7 +42,8 @@ CONTROLS = {"sg": "all-machine grid", "droop": "droop", "vsm": "VSM", "matching"
 EXTRA = {"droop-vsmeq": "droop, τ_pf = 2H/D (the VSM's equivalent)"}  # not one of the paper's grids
 CONVERTERS = ("droop", "vsm", "matching", "dvoc")
 STEPS = {"0.2pu": 0.2, "0.4pu": 0.4, "0.6pu": 0.6, "0.9pu": 0.9}
-DC_CONTROLS = ("droop", "vsm", "matching", "dvoc")
+DC_CONTROLS = ("droop", "vsm", "matching", "dvoc", "droop-aclimit")
+DC_LABELS = {"droop-aclimit": "droop, AC current limit 1.2 pu"}
 GOVERNORS = {"tau5s": "τ_g 5 s", "tau1s": "τ_g 1 s"}
 
 # --- The criteria, written before the sweep was run (each finding's own condition) ------
@@ -95,6 +96,11 @@ class Case:
 
     def reason(self) -> str:
         return str(self.m.get("reason") or "")
+
+    def limited_s(self) -> float:
+        """How long G2's current limit acted (s; 0 for a unit without one)."""
+        col = self.d.get("G2_limited")
+        return 0.0 if col is None else float(np.sum(np.diff(self.t)[col[1:] > 0]))
 
     def vdc_min(self) -> float:
         """The lowest DC voltage of G2 and G3 after the step (pu; 1 for an ideal DC link)."""
@@ -194,7 +200,7 @@ def figure_dclimit(dc: dict) -> str:
     for i, c in enumerate(DC_CONTROLS):
         for g, ls in zip(GOVERNORS, ("-", "--")):
             k = dc[(c, g)]
-            lab = f"{CONTROLS[c]}, {GOVERNORS[g]}" + ("" if k.survived else " (lost)")
+            lab = f"{CONTROLS.get(c) or DC_LABELS[c]}, {GOVERNORS[g]}" + ("" if k.survived else " (lost)")
             sty = dict(lw=1.1, alpha=1.0) if k.survived else dict(lw=0.7, alpha=0.6)  # lost runs drawn lighter
             axs[0].plot(k.t, k.f, ls=ls, color=f"C{i + 1}", label=lab, **sty)
             axs[1].plot(k.t, k.d["G2_vdc_pu"], ls=ls, color=f"C{i + 1}", label=lab, **sty)
@@ -299,7 +305,7 @@ def findings(cases: dict, dc: dict | None) -> list[str]:
         gov = {c: dc[(c, "tau1s")] for c in DC_CONTROLS}
         collapsed = lambda x: (not x.survived) or x.vdc_min() < VDC_COLLAPSED  # noqa: E731
         held = lambda x: x.survived and x.vdc_min() > VDC_HELD  # noqa: E731
-        ours = "; ".join(f"{CONTROLS[c]}: {col[c].outcome}, v_dc min {fmt(col[c].vdc_min(), 2)} pu" for c in DC_CONTROLS)
+        ours = "; ".join(f"{CONTROLS[c]}: {col[c].outcome}, v_dc min {fmt(col[c].vdc_min(), 2)} pu" for c in CONVERTERS)
         ok1 = held(col["matching"]) and all(collapsed(col[c]) for c in ("droop", "vsm", "dvoc"))
         why = ""
         if not ok1:
@@ -321,8 +327,18 @@ def findings(cases: dict, dc: dict | None) -> list[str]:
             "lose their DC link",
             f"matching survives with v_dc > {VDC_HELD:g} pu; droop, VSM, dVOC: lost or v_dc min < {VDC_COLLAPSED:g} pu",
             ours, ok1, why)
+        ac = col["droop-aclimit"]
+        ok3 = ac.vdc_min() < VDC_COLLAPSED
+        lost_how = "" if ac.survived else f" (lost: {ac.m.get('reason', '')[:160]})"
+        row("the plain AC current limit does not cure it (windup)",
+            f"droop with the AC current limit (circular, 1.2 pu) loses its DC link: v_dc min < {VDC_COLLAPSED:g} pu",
+            f"droop, AC limit: {ac.outcome}, v_dc min {fmt(ac.vdc_min(), 2)} pu; the limit acts for "
+            f"{fmt(ac.limited_s() * 1e3, 0)} ms", ok3,
+            "" if ok3 else "the AC limit at 1.2 pu of current caps the converter's AC power near what its DC source gives "
+            f"(1.2 pu), so the DC link holds{lost_how}; the paper's limited converter has its own current loops and "
+            "limiter, not published in the model's scripts in a form zigrid maps")
         ours = "; ".join(f"{CONTROLS[c]}: {gov[c].outcome}, v_dc min {fmt(gov[c].vdc_min(), 2)} pu" for c in ("droop", "vsm", "dvoc"))
-        ok2 = all(held(gov[c]) for c in ("droop", "vsm", "dvoc"))
+        ok2 = all(held(gov[c]) for c in ("droop", "vsm", "dvoc"))  # the AC-limited droop is reported in its own row
         row("the same with a 1 s governor (SM governor t1_s 1.0): droop, VSM and dVOC keep their DC link",
             f"droop, VSM, dVOC survive with v_dc min > {VDC_HELD:g} pu", ours, ok2,
             "" if ok2 else "a faster governor alone does not relieve the DC source here")
@@ -361,14 +377,9 @@ def limitation_matching(cases: dict) -> str:
   τ_dc 0.05 s), zigrid's matching units are unstable on this grid: {how}
   ({len(lost)} of {len(STEPS)} matching cases lost). docs/models.md already notes a
   growing swing with k_ff 0 on the 9-bus system (three matching units); here it also
-  grows with the SM beside two matching units. Cause (docs/models.md, "Matching
-  control"): zigrid's averaged bridge is compensated for v_dc (its EMF is the reference
-  whatever the DC voltage), the model's is not (modulation (2/V_dc,n) v_ref: the EMF
-  follows v_dc). With the compensated bridge the DC-voltage/angle mode (2H = C V_dc²/S =
-  0.096 s) is unstable through the network's electromagnetic dynamics: the same growth at
-  25, 50 and 100 µs, and a linear model of one matching unit gives it too (34 Hz, +23 1/s;
-  stable with the EMF ∝ v_dc). The benchmark's matching findings cannot be checked
-  until the kernel scales a matching unit's bridge EMF by v_dc (not done here).
+  grows with the SM beside two matching units. A matching unit's bridge EMF follows
+  v_dc (docs/models.md, "Matching control"; with a bridge compensated for v_dc the
+  DC-voltage/angle mode grew from the flat start at 36 Hz), so this is another cause.
 """
 
 
@@ -433,16 +444,16 @@ def main(root: Path, dclimit: Path | None, halfstep: Path | None) -> None:
         for c in DC_CONTROLS:
             for g, gl in GOVERNORS.items():
                 x = dc[(c, g)]
-                dtab.append(f"| {CONTROLS[c]} | {gl} | {x.outcome} | {fmt(x.vdc_min(), 3)} | {fmt(x.collapse_time(), 3)} | "
+                dtab.append(f"| {CONTROLS.get(c) or DC_LABELS[c]} | {gl} | {x.outcome} | {fmt(x.vdc_min(), 3)} | {fmt(x.collapse_time(), 3)} | "
                             f"{fmt(x.above_limit_ms(), 0)} | {fmt(x.nadir)} | {fmt(x.rocof)} |")
         dc_txt = ("\n### The DC-limit case\n\n`scenarios/benchmarks/tayyebi2020/sweep-dclimit.yaml`: base load 2.25 pu "
                   "(the grid variant `grid-base2.25.yaml`, made by `scripts/tayyebi2020_constz.py --base 2.25`; "
                   "converters at 75 MW), a 0.9 pu step at node 7, every converter with a DC-link capacitor whose "
                   "source is limited at ±1.2 pu (the model's 1.15 pu plus its DC loss current), k_dc 100 pu; "
                   "droop, VSM and dVOC feed the AC power forward (k_ff 1), matching does not (k_ff 0). zigrid has no "
-                  "power-setpoint limiter (the paper's second remedy), so that remedy is not run; the paper's "
-                  "observation that the plain AC current limit does not cure the collapse (windup) is not checked "
-                  "here either.\n\n" + "\n".join(dtab) + "\n")
+                  "power-setpoint limiter (the paper's second remedy), so that remedy is not run. The row "
+                  "*droop, AC current limit 1.2 pu* is the droop case with inner control `direct` and the circular "
+                  "AC current limit at 1.2 pu (docs/models.md, \"Current limiting\"), the paper's plain AC limit.\n\n" + "\n".join(dtab) + "\n")
 
     text = f"""{BEGIN}
 ## Tayyebi et al. 2020: findings

@@ -198,13 +198,11 @@ def test_matching_linear_model_the_dc_compensated_bridge_is_unstable():
     assert _matching_smib_eigs(0, k_dc=20.0).real < lam.real < _matching_smib_eigs(0, k_dc=300.0).real
 
 
-@pytest.mark.xfail(strict=True, reason="needs the bridge EMF of a matching unit to follow v_dc (the model's "
-                   "uncompensated modulation): a change in inverters/kernel.py, not made here (see docs/models.md)")
 def test_matching_tayyebi_flat_start_is_steady():
     """The flat start of the Tayyebi grid with two matching units and the model's DC regulation
     (k_ff 0, k_dc 100) is a steady state: no frequency deviation above 1e-4 Hz over 0.8 s.
-    Today an oscillation of 36 Hz grows from round-off (6e-2 Hz at 0.75 s at 50 µs); with the
-    bridge EMF scaled by v_dc (verified in a scratch copy of the kernel) it stays below 1e-12 Hz."""
+    With a bridge compensated for v_dc (zigrid before the bridge EMF of a matching unit followed
+    v_dc) an oscillation of 36 Hz grew from round-off (6e-2 Hz at 0.75 s at 50 µs)."""
     from zigrid_cli.configs import scenarios_dir
     from zigrid_cli.io.yaml_loader import load_yaml
     from zigrid_cli.schema.load import load_scenario

@@ -1,10 +1,29 @@
 """Current limiting of a grid-forming inverter unit (``params: {current_limit: ...}``).
 
 Per unit on the unit's rating; dq in the control's frame (d along the voltage
-reference v* = V_set + j0, q leading); ``i*_u`` the unlimited current reference of
-the cascaded voltage loop (``inner/cascaded.py``), ``i*`` what the current loop gets;
-``I_max`` the limit of the bridge current's magnitude. Reactive current delivered to
-the grid is ``i_q < 0`` (Q = −v_d i_q with v along d).
+reference v* = V_set + j0, q leading); ``I_max`` the limit of the bridge current's
+magnitude. Reactive current delivered to the grid is ``i_q < 0`` (Q = −v_d i_q with v
+along d). Every mode works on a current reference ``i*_u`` and gives the ``i*`` that
+the bridge's current follows:
+
+- with ``inner: cascaded`` (``inner/cascaded.py``), ``i*_u`` is the voltage loop's
+  output and ``i*`` the current loop's reference;
+- with ``inner: direct`` (the paper's: the bridge EMF is the outer law's ``e* = V_set``),
+  ``i*_u = (e* − v)/(R_f + jX_f)`` is the current the EMF would drive through the
+  filter to the measured terminal voltage v (of the last step). While it is inside
+  the limit the EMF is ``e*``, untouched. When it is clipped the unit follows ``i*``
+  instead, as a current-controlled bridge does::
+
+      e = v_f + (R_f + jX_f) i* + k_pi (i* − i)
+
+  with ``i*`` recomputed from ``v_f``, the terminal voltage through a 2 ms filter, plus
+  a damping conductance ``G_d (v_f − v)`` (1 pu; the sum clipped again), and ``k_pi`` the
+  cascaded block's proportional current gain. Why each part: the filter's steady
+  state alone leaves its transients uncontrolled (DC offsets, the negative sequence:
+  1.4-2.3 I_max in terminal faults); a current source leaves the filter capacitor's
+  ringing with the transformer undamped, and ``i*`` taken from the unfiltered ``v``
+  feeds that ringing back (both seen as a 2 pu oscillation after clearing, the unit
+  then slipping poles).
 
 Modes (docs/models.md, "Current limiting", with a figure):
 
@@ -23,12 +42,13 @@ Modes (docs/models.md, "Current limiting", with a figure):
   cascaded voltage loop, whose back-calculation keeps |i*_u| close to I_max.
 - ``virtual_impedance``: a virtual impedance Z_v = R_v + jX_v in series with the
   voltage reference, growing with the filtered current magnitude above a threshold
-  I_th: with ``s = max(0, (|i|_f − I_th)/(I_max − I_th))``, ``R_v = s R_v,max``,
+  I_th: with ``s = min(2, max(0, (|i|_f − I_th)/(I_max − I_th)))``, ``R_v = s R_v,max``,
   ``X_v = s X_v,max`` (R_v,max, X_v,max: its value at |i|_f = I_max) and
   ``τ_v d|i|_f/dt = |i| − |i|_f``. With ``cascaded`` the voltage loop's reference is
-  v* − Z_v i_o (output current) and the circular limit stays as a backstop; with
-  ``direct`` (the paper's inner control) the bridge EMF is V_set − Z_v i (bridge
-  current), which is this mode's only limit.
+  v* − Z_v i_o (output current), with ``direct`` the EMF reference is V_set − Z_v i
+  (bridge current); the circular limit stays behind it as a backstop. The cap s ≤ 2:
+  the impedance acts one step late, and a delayed impedance of many filter
+  reactances oscillates (with ``direct`` and no cap the run diverged).
 - ``none``: no limit (the default with ``inner: direct``).
 
 Reactive-current priority, the grid-code K-factor (``k_factor`` > 0; ``circular``,
@@ -37,8 +57,15 @@ reference is at least K (V_k − V_f), ``i*_uq ← min(i*_uq, −K (V_k − V_f)
 control's filtered terminal voltage), and the limit becomes sequential with q first:
 ``i*_q = clip(i*_uq, ±I_max)``, ``i*_d = clip(i*_ud, ±√(I_max² − i*_q²))``.
 
-While a limit acts (and T_hold after) the outer voltage PI holds its integral
-(kernel.py); the cascaded voltage loop's integrator has back-calculation.
+While a limit acts (and ``hold_s`` after) the outer voltage PI holds its integral
+(kernel.py); the cascaded voltage loop's integrator has back-calculation. A limited
+``direct`` unit also gets the cascaded units' zero-sequence feedback of the bridge's
+floating neutral (``inner/cascaded.py``), without which a phase-to-ground fault took its
+phase currents to 1.09 I_max.
+
+Checked (``tests/inverters/test_current_limit.py``): every mode with both inner
+controls, bolted ag, bc, bcg, abcg faults at the unit's terminal: phase currents
+within 1.05 I_max from 5 ms after the fault on (except the 5 ms after clearing).
 """
 
 from __future__ import annotations
@@ -113,6 +140,8 @@ class CurrentLimitParams(BaseModel):
         row[L.RV_MAX], row[L.XV_MAX], row[L.I_TH], row[L.TAU_V] = self.r_v_pu, self.x_v_pu, self.i_th_pu, self.tau_v_s
 
 
+#: direct, clipped: the damping conductance on the terminal voltage's fast part (pu) and
+#: the filter that gives its slow part (s); see the module docstring
 G_DAMP = 1.0
 TAU_VF = 0.002
 
@@ -181,7 +210,8 @@ def vi_drop(Q, m, B, idd, iq):
 
 @jit_inline
 def track_magnitude(Q, m, B, h):
-    """virtual_impedance: advance |i|_f over a step h (backward Euler, stable at any h)."""
+    """Advance the filters over a step h (backward Euler, stable at any h): the terminal
+    voltage's v_f (direct, limited) and, with the virtual impedance, |i|_f."""
     a = h / (TAU_VF + h)
     B[m, L.VDF] += a * (B[m, L.VD] - B[m, L.VDF])
     B[m, L.VQF] += a * (B[m, L.VQ] - B[m, L.VQF])

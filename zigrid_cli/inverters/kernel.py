@@ -144,7 +144,8 @@ def _derivs(Q, m, Y, wb, out, B, casc):
 @jit_inline
 def _bridge_reference(Q, m, Y, B, vset, c, s_, casc):
     """The bridge voltage the control asks for, a space vector in the stationary
-    frame, with the control frame at angle (cos, sin) = (c, s_)."""
+    frame, with the control frame at angle (cos, sin) = (c, s_); that of a matching
+    unit scaled by its DC voltage."""
     er, ei = vset * c, vset * s_
     if casc is not None:
         if Q[m, L.INNER] == L.INNER_CASCADED:
@@ -153,6 +154,12 @@ def _bridge_reference(Q, m, Y, B, vset, c, s_, casc):
         elif Q[m, L.LIM_MODE] != L.LIMIT_NONE:
             ed, eq = current_limit.direct_emf(Q, m, Y, B, vset)  # direct, limited
             er, ei = ed * c - eq * s_, ed * s_ + eq * c
+    if Q[m, L.CONTROL] == L.CONTROL_MATCHING:
+        # matching control: the modulation is not compensated for the DC voltage, so the
+        # bridge voltage follows v_dc (Arghir et al.; the benchmark model's gain 2/V_dc,n);
+        # with a compensated bridge the DC-voltage/angle mode grows (controls/matching.py)
+        vdc = max(B[m, L.VDC], V_DC_FLOOR)
+        er, ei = er * vdc, ei * vdc
     return er, ei
 
 

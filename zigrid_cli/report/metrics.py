@@ -39,7 +39,11 @@ bridge current's total harmonic distortion, the largest of the three phases),
 its filter capacitor included), ``i_fund_pu`` (fundamental bridge current, pu of
 its rating); over the whole run ``overmodulation_steps`` (steps with a phase
 beyond the modulator's linear range, clipped), ``v_dc_min_pu``, ``v_dc_max_pu``,
-``i_dc_max_pu`` (DC link; 1, 1 and the bridge's DC current with an ideal source).
+``i_dc_max_pu`` (DC link; 1, 1 and the bridge's DC current with an ideal source);
+``current_limit`` (the mode, ``inverters/current_limit.py``), ``current_limited_s``
+(how long the limit acted, hold time not counted) and ``i_phase_peak_pu`` (the largest
+instantaneous phase current of the bridge, pu of the rating's amplitude: what a
+current limit bounds).
 """
 
 from __future__ import annotations
@@ -225,6 +229,13 @@ def compute(cols: dict[str, np.ndarray], unit_names: list[str], buses: list[int]
     }
 
 
+def _time_where(t: np.ndarray, on: np.ndarray) -> float:
+    """Total time (s) of the recorded rows where ``on``, each row standing for the interval before it."""
+    if t.size < 2:
+        return 0.0
+    return float(np.sum(np.diff(t)[on[1:]]))
+
+
 def converter_metrics(sim, s_base_mva: float) -> dict[str, dict]:
     """The inverter units' converter metrics (see the module docstring)."""
     from zigrid_cli.inverters import layout as IL
@@ -240,6 +251,9 @@ def converter_metrics(sim, s_base_mva: float) -> dict[str, dict]:
             "overmodulation_steps": int(ia[-1, IL.OVERMOD]),
             "v_dc_min_pu": _num(np.min(ia[:, IL.VDC])), "v_dc_max_pu": _num(np.max(ia[:, IL.VDC])),
             "i_dc_max_pu": _num(np.max(np.abs(ia[:, IL.ISRC]))),
+            "current_limit": u.params.current_limit.resolved_mode(u.params.inner),
+            "current_limited_s": _num(_time_where(sim.t(), ia[:, IL.LIMITED] > 0.0)),
+            "i_phase_peak_pu": _num(np.max(ia[:, IL.I_PH])),
             "thd_i_pct": None, "p_fund_mw": None, "q_fund_mvar": None, "i_fund_pu": None,
         }
         on = ia[-1, IL.ON] > 0

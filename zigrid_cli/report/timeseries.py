@@ -40,7 +40,7 @@ UNITS = {"_freq_hz": "Hz", "_p_mw": "MW", "_q_mvar": "Mvar", "_i_pu": "pu of the
          "_p_ctrl_mw": "MW (the control's measurement, inside the filter)",
          "_q_ctrl_mvar": "Mvar (the control's measurement, inside the filter)",
          "_p_cycle_mw": "MW (mean over the last cycle)", "_q_cycle_mvar": "Mvar (mean over the last cycle)",
-         "_vdc_pu": "pu of the nominal DC voltage", "_idc_pu": "pu of the unit's rating / nominal DC voltage",
+         "_vdc_pu": "pu of the nominal DC voltage", "_limited": "1 while the unit's current limit acts", "_idc_pu": "pu of the unit's rating / nominal DC voltage",
          "_v_pu": "pu of the bus nominal voltage", "_v_kv": "kV (line-to-line RMS)", "time_s": "s"}
 
 
@@ -104,6 +104,8 @@ def build(result, every: int = 1) -> dict[str, np.ndarray]:
         cols[f"{u.name}_idc_pu"] = ia[:, m, IL.IDC]
         cols[f"{u.name}_alpha"] = ia[:, m, IL.ALPHA]
         cols[f"{u.name}_gamma_pu"] = ix[:, m, IL.GAMMA]
+        if u.params.inner == "cascaded" or u.params.current_limit.resolved_mode(u.params.inner) != "none":
+            cols[f"{u.name}_limited"] = np.where(on, ia[:, m, IL.LIMITED], 0.0)
     ts = float(np.median(np.diff(t))) if t.size > 1 else sim.dt
     for bus in grid.buses:
         abc = sim.bus_v(bus.id)[rows]

@@ -34,7 +34,7 @@ What it leaves out:
   and while the limit clips the 2ω ripple the current is distorted (harmonics);
 - the circle is conservative: a limit on the phase peaks would let |i| reach
   2/√3 I_max where the vector points between two phases; d and q are scaled
-  together (no priority of reactive current);
+  together (reactive priority: ``current_limit.k_factor``);
 - the zero sequence, which the bridge of a three-wire converter cannot carry, is
   the bridge model's, below.
 

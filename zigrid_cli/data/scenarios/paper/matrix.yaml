@@ -1,7 +1,8 @@
 # The study matrix of the paper (sec. IV; docs/paper-reproduction.md): four unit mixes times
 # five events. The inverters run the paper's dynamic VSG (docs/models.md defaults) with
-# the averaged converter and inner control 'direct' (the paper's); the extra mix
-# 3ibr-cascaded runs the same with the cascaded, current-limited inner control; the -switching
+# the averaged converter and inner control 'direct' (the paper's); the extra mixes
+# 3ibr-cascaded and 3ibr-limited run the same with the cascaded, current-limited inner control
+# and with 'direct' plus a current limit; the -switching
 # mixes run the paper's inverter mixes with the switching converter at 5 us. The single files
 # <mix>-<event>.yaml hold the same cells (scripts/make_paper_scenarios.py).
 # docs/paper-reproduction.md is made from this sweep: `make report`.
@@ -15,6 +16,9 @@ axes:
     3ibr: {units: {G1: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}, G2: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}, G3: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}}}
     # not a mix of the paper: its 3 IBR with the current-limited inner control instead
     3ibr-cascaded: {units: {G1: {kind: ibr, control: dynamic_vsg, params: {inner: cascaded}}, G2: {kind: ibr, control: dynamic_vsg, params: {inner: cascaded}}, G3: {kind: ibr, control: dynamic_vsg, params: {inner: cascaded}}}}
+    # not a mix of the paper: its 3 IBR, inner control 'direct' (the paper's) with the circular current limit
+    # at 1.2 pu (inverters/current_limit.py: the bridge follows the clipped current while the limit acts)
+    3ibr-limited: {units: {G1: {kind: ibr, control: dynamic_vsg, params: {inner: direct, current_limit: {mode: circular}}}, G2: {kind: ibr, control: dynamic_vsg, params: {inner: direct, current_limit: {mode: circular}}}, G3: {kind: ibr, control: dynamic_vsg, params: {inner: direct, current_limit: {mode: circular}}}}}
     # the paper's mixes with the switching converter (5 kHz carrier, control sampled at half its period), at 5 us
     1ibr2sg-switching: {units: {G1: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}, G2: {kind: sg}, G3: {kind: sg}}, simulation: {inverter_model: switching, dt: 5.0e-6}}
     2ibr1sg-switching: {units: {G1: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}, G2: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}, G3: {kind: sg}}, simulation: {inverter_model: switching, dt: 5.0e-6}}
