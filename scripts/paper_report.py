@@ -308,8 +308,9 @@ def main(root: Path, previous: Path | None = None) -> None:
         pc, qc = kc.peak("p_mw"), kc.peak("q_mvar")
         row(f"15 ms fault, 3 IBR peaks, {tag}", "within 250 MW / 80 Mvar", f"{fmt(pc, 0)} MW / {fmt(qc, 0)} Mvar",
             pc <= 250 and qc <= 80, "" if pc <= 250 and qc <= 80 else
-            f"{what} (1.2 pu of each unit's rating, 600 MVA in all) caps P; the reactive current during the fault is "
-            "not held to the paper's level (its Q priority and limits are not published)")
+            f"{what} (1.2 pu of each unit's rating, 600 MVA in all) brings the peaks down from {fmt(pi, 0)} MW / "
+            f"{fmt(qi, 0)} Mvar without a limit; the paper's level needs a lower limit or another split between active "
+            "and reactive current, and the paper publishes neither (its Q priority and limits)")
         kc = c(mix, "fault300ms")
         row(f"300 ms fault, 3 IBR, {tag}", "survives (brief overvoltage)",
             f"{kc.outcome}; after clearing a bus voltage rises {fmt(kc.overvoltage_after(T_EVENT + 0.3))} pu",

@@ -10,7 +10,8 @@ unit's bus voltage (the positive-sequence angle's slope), not the control's outp
   (a = 1 − k_ff, p_b = P + R_f I² the bridge's power) gives v_dc and
   f = f_n (1 + k_θ (v_dc − 1)); also its droop equivalent
   ``m_p,eq = k_θ a / (k_dc − a p_dc,0)``;
-- dVOC: ``ω − 1 = η (p*/v*² − P/v²)`` and ``Q/v² = q*/v*² + α (1 − v²/v*²)``.
+- dVOC: ``ω − 1 = η (p*/v*² − P/v²)`` and ``Q/v² = q*/v*² + α (1 − v²/v*²)``;
+- droop: ``ω − 1 = m_p (P_ref − P)``; VSM: ``ω = (P_ref − P)/D`` (its swing equation settled).
 
 All three inverters (the 9-bus system without machines) run the new control, so
 the frequency settles within the run (no governor): the load step is 20 MW at bus 5
@@ -65,10 +66,10 @@ def test_flat_start(ieee9, ieee9_params, control, inner, mix):
         assert np.max(np.abs(60.0 * sim.unit_state(u.name, ML.OMEGA) - 60.0)) < 1e-4, u.name
 
 
-def _settle(ieee9, ieee9_params, control):
+def _settle(ieee9, ieee9_params, control, t_end=3.0):
     names = ("G1", "G2", "G3")
     r = run_study(ieee9, _params(ieee9_params, names, control), {n: "ibr" for n in names},
-                  [LoadStepEvent(0.2, 5, 0.2, 0.0, "ls5")], t_end=3.0, dt=DT, output_dt=1e-3)
+                  [LoadStepEvent(0.2, 5, 0.2, 0.0, "ls5")], t_end=t_end, dt=DT, output_dt=1e-3)
     sim, t = r.sim, r.sim.t()
     last = t > t[-1] - 0.4
     out = {}
@@ -102,6 +103,22 @@ def test_matching_settles_on_its_dc_law(ieee9, ieee9_params):
         assert abs(df_law) > 0.02  # a real deviation, not within the tolerance
         assert x["df"] == pytest.approx(df_law, rel=0.01), name
         assert df_lin == pytest.approx(df_law, rel=0.02), name
+
+
+@pytest.mark.parametrize("control", ["droop", "vsm"])
+def test_droop_and_vsm_settle_on_their_slope(ieee9, ieee9_params, control):
+    """The droop's law ω − 1 = m_p (P_ref − P) and the VSM's 0 = P_ref − P − D ω (its
+    settled swing equation, a droop of 1/D): the network frequency after the 20 MW step
+    against the law applied to each unit's own measured power change."""
+    # the VSM (H 5 s, D 20: 2H/D = 0.5 s) swings against the network for longer than the droop
+    res = _settle(ieee9, ieee9_params, control, t_end=3.0 if control == "droop" else 8.0)
+    for name, x in res.items():
+        pr = x["params"].control
+        slope = pr.m_p if control == "droop" else 1.0 / pr.d_pu
+        df_law = 60.0 * slope * (x["p0"] - x["p"])
+        print(f"{name}: network df {x['df']:+.5f} Hz, law {df_law:+.5f} Hz (dP {x['p'] - x['p0']:+.5f} pu)")
+        assert abs(df_law) > 0.01
+        assert x["df"] == pytest.approx(df_law, rel=0.01), name
 
 
 def test_dvoc_settles_on_its_equilibrium(ieee9, ieee9_params):

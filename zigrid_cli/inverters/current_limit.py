@@ -14,7 +14,7 @@ the bridge's current follows:
   the limit the EMF is ``e*``, untouched. When it is clipped the unit follows ``i*``
   instead, as a current-controlled bridge does::
 
-      e = v_f + (R_f + jX_f) i* + k_pi (i* − i)
+      e = v + (R_f + jX_f) i* + k_pi (i* − i)
 
   with ``i*`` recomputed from ``v_f``, the terminal voltage through a 2 ms filter, plus
   a damping conductance ``G_d (v_f − v)`` (1 pu; the sum clipped again), and ``k_pi`` the
@@ -92,7 +92,7 @@ class CurrentLimitParams(BaseModel):
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     mode: Optional[Literal["none", "circular", "per_axis", "magnitude_feedback", "virtual_impedance"]] = Field(
         default=None, description="none, circular, per_axis, magnitude_feedback or virtual_impedance; default "
-        "circular with inner: cascaded, none with inner: direct (which takes none or virtual_impedance)",
+        "circular with inner: cascaded, none with inner: direct",
         json_schema_extra={"unit": "-"})
     i_max_pu: float = Field(default=1.2, gt=0, description="limit of the bridge current's magnitude, on the rating "
                             "(Tayyebi et al. 2020: 1.2)", json_schema_extra={"unit": "pu"})
@@ -219,14 +219,14 @@ def track_magnitude(Q, m, B, h):
         B[m, L.IMAG_F] += h / (Q[m, L.TAU_V] + h) * (B[m, L.I_PU] - B[m, L.IMAG_F])
 
 
-
 @jit_inline
 def direct_emf(Q, m, Y, B, vset):
     """inner ``direct`` with a limit: the bridge EMF (d, q). The current the EMF asks
     for is the one it would drive through the filter to the measured terminal
     voltage v (of the last step), i_e = (e* − v)/(R_f + jX_f), e* = V_set (− Z_v i with
-    the virtual impedance); the limit acts on i_e and, when it clips, the EMF becomes
-    v + (R_f + jX_f) i*."""
+    the virtual impedance); inside the limit the EMF is e*; when the limit clips, the
+    bridge follows i* (from the filtered v_f, plus the damping conductance, clipped
+    again): e = v + (R_f + jX_f) i* + k_pi (i* − i) (module docstring)."""
     ed, eq = vset, 0.0
     if Q[m, L.LIM_MODE] == L.LIMIT_VIRTUAL_IMPEDANCE:
         dd, dq = vi_drop(Q, m, B, B[m, L.ID], B[m, L.IQ])

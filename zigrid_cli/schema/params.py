@@ -47,7 +47,7 @@ KINDS = {
 #: the default variant of each kind (the shipped machines; the loader's default control)
 DEFAULT_VARIANT = {"sg": "genrou", "ibr": "dynamic_vsg"}
 #: the order in which the loader looks a flat ibr name up in the blocks
-IBR_BLOCKS = ("filter", "cascaded", "converter", "dc_link", "control")
+IBR_BLOCKS = ("filter", "cascaded", "current_limit", "converter", "dc_link", "control")
 SG_BLOCKS = ("machine", "exciter", "governor")
 _NO_DEFAULT = object()
 
@@ -129,6 +129,7 @@ def _blocks(kind: str, variant: str) -> list[tuple[str, type[BaseModel]]]:
         return [("machine", machine), ("exciter", Ieeet1Params), ("governor", Tgov1Params)]
     return [("filter", IbrParams.model_fields["filter"].annotation), ("control", CONTROLS[variant]),
             ("cascaded", IbrParams.model_fields["cascaded"].annotation),
+            ("current_limit", IbrParams.model_fields["current_limit"].annotation),
             ("converter", IbrParams.model_fields["converter"].annotation),
             ("dc_link", IbrParams.model_fields["dc_link"].annotation)]
 

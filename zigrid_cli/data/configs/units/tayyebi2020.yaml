@@ -81,7 +81,17 @@ _governor: &governor
 #   C V_dc^2/S_b = 0.096 s; tau_dc = 0.05 s; source limit 1.15 S_b/V_dc (droop.m
 #   i_ul = 1.15 S_b/V_dc + the DC loss current; zigrid has no DC loss conductance,
 #   the model's R_dc draws 5 % of S_b at V_dc). The model's DC regulation gains
-#   (k_dc = eta_1/(V_dc m_p), K_p, K_r) are not mapped: that is the matching-control work.
+#   (k_dc = eta_1/(V_dc m_p) = 1/m_p = 100 pu in zigrid's per unit, K_p = 1/V_dc: k_ff 1,
+#   K_r) are set per control in scenarios/benchmarks/tayyebi2020/ (matching: k_ff 0);
+#   the DC loss conductance G_dc is left out (docs/models.md, matching control).
+# - matching (matching.m): k_theta = eta_1 V_dc,n / w_b = 1 (the zigrid default, w = 1 pu at
+#   the nominal DC voltage).
+# - dVOC (dVOC.m): eta = m_p V_m^2 -> eta = m_p = 0.01 pu/pu in zigrid's per unit (the
+#   control's default); the model's alpha = 0.1 V_m^2 (SI) has no per-unit counterpart
+#   (controls/dvoc.py): zigrid's alpha = 10 (its default, Q-V slope 5 %).
+# - AC current limit (droop_with_current_limitation.m): 1.2 pu of S_b/V_m, the
+#   current_limit.i_max_pu below; its mode stays zigrid's default for inner: direct
+#   (none, the model's base cases) unless a scenario sets one.
 # - Not taken from the model: its AC-voltage PI (kp 0.001, ki 0.5; VSM.m ki 0.0021,
 #   in volts) and its cascaded loops (Kp_v 0.52, Ki_v 232.2, Kp_i 0.7389,
 #   Ki_i 0.00595, module-level SI) act on other structures than zigrid's c_p, c_i and
@@ -94,6 +104,7 @@ _ibr: &ibr
   filter: {r_pu: 0.0005, x_pu: 0.031416, b_pu: 0.188496}
   dc_link: {kind: ideal, c_dc_s: 0.096, tau_dc_s: 0.05, i_max_pu: 1.15, i_min_pu: -1.15}
   control: {control: droop, m_p: 0.01, tau_pf_s: 0.031831}
+  current_limit: {i_max_pu: 1.2}
 _vsm: {control: vsm, h_s: 1.0, d_pu: 100.0}
 
 G1:
