@@ -17,6 +17,7 @@ Adding a component: one module here, one line in ``REGISTRY``, one test file in
 
 from zigrid_cli.components.breaker import Breaker
 from zigrid_cli.components.fault import Fault
+from zigrid_cli.components.line_bergeron import LineBergeron
 from zigrid_cli.components.line_pi import LinePi
 from zigrid_cli.components.load import ConstantImpedanceLoad
 from zigrid_cli.components.rlc import Capacitor, Inductor, Resistor, SeriesRL
@@ -30,6 +31,7 @@ REGISTRY = (
     Capacitor,
     SeriesRL,
     LinePi,
+    LineBergeron,
     Transformer,
     ConstantImpedanceLoad,
     VoltageSource,

@@ -8,6 +8,10 @@ Per phase, per unit (``w_b`` the rated angular frequency, rad/s)::
 ``split_at`` (fractions of the length from the ``from`` bus, 0 < x < 1) cuts the
 line into sections with an internal node at each cut: a fault at ``location`` 0.5
 sits on the node between two half-length pi sections.
+
+A grid line with ``model: bergeron`` is built as
+:class:`~zigrid_cli.components.line_bergeron.LineBergeron` instead (from here: the
+grid's lines are walked once).
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ from zigrid_cli.network.builder import PHASES, NetworkBuilder
 
 if TYPE_CHECKING:
     from zigrid_cli.components.context import GridContext
+    from zigrid_cli.components.line_bergeron import LineBergeron
     from zigrid_cli.grid.model import Line
 
 
@@ -38,7 +43,11 @@ class LinePi:
     grid_section: ClassVar[str] = "lines"
 
     @classmethod
-    def from_grid(cls, ln: "Line", ctx: "GridContext") -> "LinePi":
+    def from_grid(cls, ln: "Line", ctx: "GridContext") -> "LinePi | LineBergeron":
+        if ln.model == "bergeron":
+            from zigrid_cli.components.line_bergeron import LineBergeron
+
+            return LineBergeron.from_grid(ln, ctx)
         f_nodes, t_nodes = ctx.line_ends.get(ln.label, (None, None))
         return cls(ln.label, ln.from_bus, ln.to_bus, ln.r_pu, ln.x_pu, ln.b_pu, f_nodes, t_nodes,
                    ctx.line_splits.get(ln.label, ()))

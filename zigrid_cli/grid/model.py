@@ -7,6 +7,8 @@ off-nominal tap on the ``from`` side (1.0 = nominal ratio of the two bus bases).
 
 from __future__ import annotations
 
+from typing import Literal
+
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 
@@ -21,7 +23,8 @@ class Bus(_Strict):
 
 
 class Line(_Strict):
-    """Three-phase transposed line as a nominal pi section (no mutual coupling between phases)."""
+    """Three-phase transposed line (no mutual coupling between phases): a nominal pi
+    section, or (``model: bergeron``) a travelling-wave line with lumped losses."""
 
     from_bus: int = Field(alias="from")
     to_bus: int = Field(alias="to")
@@ -29,6 +32,12 @@ class Line(_Strict):
     x_pu: float = Field(gt=0, description="series reactance at the rated frequency")
     b_pu: float = Field(ge=0, description="total shunt susceptance (half at each end)")
     name: str | None = Field(default=None, description='defaults to "from-to", e.g. "5-7"')
+    model: Literal["pi", "bergeron"] = Field(
+        default="pi",
+        description="EMT model: pi (nominal pi section) or bergeron (travelling waves, Dommel, with R/4, "
+                    "R/2, R/4 lumped losses; needs a travel time sqrt(X B)/w of at least one step); the "
+                    "power flow uses the pi section either way",
+    )
 
     @property
     def label(self) -> str:

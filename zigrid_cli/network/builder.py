@@ -36,6 +36,24 @@ class Branch:
     name: str = ""
 
 
+@dataclass(frozen=True)
+class TravellingWave:
+    """One phase of a Bergeron line (network/bergeron.py) between nodes ``k`` and
+    ``m``: surge impedance ``zc``, total series resistance ``r`` (lumped R/4, R/2,
+    R/4), travel time ``tau`` (s). Its conductances ``1/(zc + r/4)`` to ground are
+    ordinary resistor branches; the history sources live in the kernel's ring
+    buffers. ``line``: the grid line it comes from (for messages)."""
+
+    name: str
+    k: int
+    m: int
+    zc: float
+    r: float
+    tau: float
+    line: str = ""
+    field: str = ""  # where the grid file asks for it (lines[i].model), for messages
+
+
 @dataclass
 class Network:
     """Frozen network: flat arrays the compiled kernel consumes, plus names for people."""
@@ -60,6 +78,8 @@ class Network:
     groups: dict[str, np.ndarray]  # component name -> its branch indices
     bus_nodes: dict[int, tuple[int, int, int]]
     frequency_hz: float
+    #: Bergeron line phases (empty: the kernel is compiled without their stage)
+    travelling: list[TravellingWave] = field(default_factory=list)
 
     @property
     def n_nodes(self) -> int:
@@ -90,6 +110,7 @@ class NetworkBuilder:
     devices: dict[str, list[int]] = field(default_factory=dict)
     groups: dict[str, list[int]] = field(default_factory=dict)
     bus_nodes: dict[int, tuple[int, int, int]] = field(default_factory=dict)
+    travelling: list[TravellingWave] = field(default_factory=list)
 
     # -- nodes
     def add_node(self, name: str) -> int:
@@ -157,6 +178,21 @@ class NetworkBuilder:
             src = len(self.emf) - 1
         return self._add(Branch(kind, f, t, r=r, l=l, wf=wf, wt=wt, src=src, name=name), group)
 
+    def travelling_wave(self, k: int, m: int, zc: float, r: float, tau: float, name: str = "",
+                        group: str | None = None, line: str = "", field: str = "") -> int:
+        """One phase of a Bergeron line between nodes ``k`` and ``m`` (neither ground):
+        the two conductances ``1/(zc + r/4)`` to ground as resistors, and the
+        element itself; returns its index in ``travelling``."""
+        if k < 0 or m < 0 or k == m:
+            raise ValueError(f"{name or 'travelling wave'}: needs two distinct nodes, got {k} and {m}")
+        if not (zc > 0 and tau > 0 and r >= 0):
+            raise ValueError(f"{name or 'travelling wave'}: need Z_c > 0, tau > 0, R >= 0")
+        z = zc + r / 4
+        self.resistor(k, GROUND, z, name=f"{name}.gk", group=group)
+        self.resistor(m, GROUND, z, name=f"{name}.gm", group=group)
+        self.travelling.append(TravellingWave(name, k, m, zc, r, tau, line, field))
+        return len(self.travelling) - 1
+
     def switch(self, f: int, t: int, r_on: float, closed: bool, device: str, name: str = "") -> int:
         """A switch pole of its own: ``r_on`` while closed, open circuit while open."""
         k = self.resistor(f, t, r_on, name=name, group=device)
@@ -196,4 +232,5 @@ class NetworkBuilder:
             groups={k: np.array(v, dtype=np.int64) for k, v in self.groups.items()},
             bus_nodes=dict(self.bus_nodes),
             frequency_hz=self.frequency_hz,
+            travelling=list(self.travelling),
         )

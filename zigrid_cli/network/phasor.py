@@ -8,15 +8,20 @@ equations with those admittances and setting every branch's ``i_0, u_0`` from
 them starts a run exactly on its periodic steady state: a run with no event stays
 flat to round-off from the first step (the analog and discrete steady states
 differ by O((w dt)^2), the method's own error).
+
+A Bergeron line phase (network/bergeron.py) enters with the discrete two-port of
+its interpolated delay; its conductances to ground are ordinary branches, so only
+the history part (the two-port less ``1/Z`` on the diagonal) is added here.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from zigrid_cli.errors import SimulationError
+from zigrid_cli.network.bergeron import two_port
 from zigrid_cli.network.builder import Network
 from zigrid_cli.network.companion import discrete_admittance
 
@@ -26,6 +31,8 @@ class SteadyState:
     v: np.ndarray  # node voltage phasors
     i: np.ndarray  # branch current phasors (f -> t)
     u: np.ndarray  # branch element voltage phasors
+    #: per Bergeron line phase, the end currents into the line (i_km, i_mk)
+    tw_i: np.ndarray = field(default_factory=lambda: np.zeros((0, 2), dtype=complex))
 
 
 def steady_state(net: Network, coef: np.ndarray, omega: float, dt: float) -> SteadyState:
@@ -51,6 +58,15 @@ def steady_state(net: Network, coef: np.ndarray, omega: float, dt: float) -> Ste
         if f >= 0 and t >= 0:
             Y[f, t] += wf * wt * y[k]
             Y[t, f] += wf * wt * y[k]
+    ports = []
+    for tw in net.travelling:
+        yp = two_port(tw.zc, tw.r, tw.tau, dt, omega)
+        ports.append(yp)
+        g = 1.0 / (tw.zc + tw.r / 4)
+        Y[tw.k, tw.k] += yp[0, 0] - g
+        Y[tw.m, tw.m] += yp[1, 1] - g
+        Y[tw.k, tw.m] += yp[0, 1]
+        Y[tw.m, tw.k] += yp[1, 0]
     try:
         v = np.linalg.solve(Y, rhs)
     except np.linalg.LinAlgError:
@@ -58,4 +74,7 @@ def steady_state(net: Network, coef: np.ndarray, omega: float, dt: float) -> Ste
     vf = np.where(net.f >= 0, v[np.maximum(net.f, 0)], 0.0)
     vt = np.where(net.t >= 0, v[np.maximum(net.t, 0)], 0.0)
     u = net.wf * vf + net.wt * vt - e
-    return SteadyState(v=v, i=y * u, u=u)
+    tw_i = np.zeros((len(ports), 2), dtype=complex)
+    for j, (tw, yp) in enumerate(zip(net.travelling, ports)):
+        tw_i[j] = yp @ np.array([v[tw.k], v[tw.m]])
+    return SteadyState(v=v, i=y * u, u=u, tw_i=tw_i)

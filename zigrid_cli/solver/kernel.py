@@ -10,6 +10,10 @@ the loop of :func:`advance`::
     3. update      u = w_f v_f + w_t v_t - e,   i = g u + h;  the units correct their states
     4. history     h' = a i + b u for the next step, rhs = -sum w h'   (same pass as 3)
 
+Bergeron lines (``tw``, when the run has any) add their history sources to rhs
+just before the solve, from their ring buffers, and store the solved step's end
+voltages and currents just after it (network/bergeron.py).
+
 and then, in :func:`advance` once per step:
 
     5. switches    a pole ordered open whose current crossed zero -> stop the block
@@ -71,6 +75,13 @@ Record = namedtuple("Record", "every t v i branches ux ua ix ia row")
 #: step's, as the step saw it), at full rate (the window the harmonic metrics are
 #: computed over).
 Capture = namedtuple("Capture", "t_from t x nodes branches emfs row")
+#: Bergeron line phases (network/bergeron.py), L of them. node: the 2L end nodes
+#: (2j: end k, 2j+1: end m of phase j); y: 1/(Z_c + R/4); hh: h; tau: travel time
+#: (s); ring buffer of S stored steps: bt (S,) their times, buf (S, 4L) per step
+#: and phase j the values v_k, i_km, v_m, i_mk at columns 4j..4j+3; head: slot of
+#: the newest step; cur: per phase, the slot of the newest stored step at or
+#: before t - tau; ih: the history sources I_k of the step (2L).
+Travelling = namedtuple("Travelling", "node y hh tau bt buf head cur ih")
 
 STATUS_DONE, STATUS_SWITCH, STATUS_DIVERGED = 0, 1, 2
 
@@ -199,6 +210,74 @@ def _update(cls, f, t, d, v, rh):
 
 
 @jit_inline
+def _tw_inject(t_b, node, y, hh, tau, bt, buf, head, cur, ih, rhs):
+    """Bergeron lines: the history sources I_k(t_b) from the values at t_b - tau,
+    linearly interpolated between the two stored steps around it, into ``rhs``."""
+    ns = bt.size
+    hd = head[0]
+    for j in range(y.size):
+        target = t_b - tau[j]
+        c = cur[j]
+        while c != hd:  # the cursor only moves forward: amortised one look per step
+            nx = c + 1
+            if nx == ns:
+                nx = 0
+            if bt[nx] <= target:
+                c = nx
+            else:
+                break
+        cur[j] = c
+        q = 4 * j
+        vk = buf[c, q]
+        ik = buf[c, q + 1]
+        vm = buf[c, q + 2]
+        im = buf[c, q + 3]
+        if c != hd:
+            nx = c + 1
+            if nx == ns:
+                nx = 0
+            w = (target - bt[c]) / (bt[nx] - bt[c])
+            vk += w * (buf[nx, q] - vk)
+            ik += w * (buf[nx, q + 1] - ik)
+            vm += w * (buf[nx, q + 2] - vm)
+            im += w * (buf[nx, q + 3] - im)
+        g = y[j]
+        h = hh[j]
+        a = 0.5 * (1.0 + h)
+        b = 0.5 * (1.0 - h)
+        wk = g * vk + h * ik  # the wave leaving end k at t_b - tau
+        wm = g * vm + h * im
+        hk = -(a * wm + b * wk)
+        hm = -(a * wk + b * wm)
+        ih[2 * j] = hk
+        ih[2 * j + 1] = hm
+        rhs[node[2 * j]] -= hk
+        rhs[node[2 * j + 1]] -= hm
+
+
+@jit_inline
+def _tw_store(t_b, node, y, bt, buf, head, cur, ih, v):
+    """Bergeron lines: store the solved step (end voltages and currents into the
+    line, i = v/Z + I) in the next slot of the ring buffer."""
+    ns = bt.size
+    hd = head[0] + 1
+    if hd == ns:
+        hd = 0
+    head[0] = hd
+    bt[hd] = t_b
+    for j in range(y.size):
+        if cur[j] == hd:  # only if the buffer were too short (see simulation.py)
+            cur[j] = hd + 1 if hd + 1 < ns else 0
+        q = 4 * j
+        vk = v[node[2 * j]]
+        vm = v[node[2 * j + 1]]
+        buf[hd, q] = vk
+        buf[hd, q + 1] = y[j] * vk + ih[2 * j]
+        buf[hd, q + 2] = vm
+        buf[hd, q + 3] = y[j] * vm + ih[2 * j + 1]
+
+
+@jit_inline
 def _record_units(r, X, A, rx, ra):
     """Row ``r`` of the recorded states and algebraic values of a family of units."""
     for m in range(X.shape[0]):
@@ -209,7 +288,7 @@ def _record_units(r, X, A, rx, ra):
 
 
 @jit
-def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec, cap, casc, conv):
+def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec, cap, casc, conv, tw):
     """Take up to ``n_steps`` steps of ``dt`` from time ``t0`` (step count ``k0``, for
     the output decimation).
 
@@ -221,7 +300,8 @@ def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec
     has none (their code is then not compiled); ``casc``: None, or the filter
     capacitors' branches of the inverters (n x 3) when one runs the cascaded inner
     control; ``conv``: None, or the converter stage's work array when a unit needs
-    it (switching, sampled control, a DC link). All four are direct arguments, so that numba prunes their code from the specialisation
+    it (switching, sampled control, a DC link); ``tw``: None, or the Bergeron
+    lines (``Travelling``). All five are direct arguments, so that numba prunes their code from the specialisation
     for None (see inverters/kernel.py).
     """
     # unpacked once here (with reference counting, taking an array out of a tuple in
@@ -265,7 +345,11 @@ def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec
             if iv is not None:
                 inverters_predict(t_a, t_b, h, bh, omega, iv.Q, iv.Y, iv.F, iv.FP, iv.YP, iv.W, iv.B, iv.br, iv.hp,
                                   d, f, rhs, casc, conv)
+            if tw is not None:
+                _tw_inject(t_b, tw.node, tw.y, tw.hh, tw.tau, tw.bt, tw.buf, tw.head, tw.cur, tw.ih, rhs)
             _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf)
+            if tw is not None:
+                _tw_store(t_b, tw.node, tw.y, tw.bt, tw.buf, tw.head, tw.cur, tw.ih, v)
             if damped and last and cda == 0:
                 _use_rule(A_TR, B_TR, d)  # the next step's history is trapezoidal again
             _update(cls, f, t, d, v, rhs)

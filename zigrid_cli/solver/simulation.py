@@ -16,6 +16,9 @@ Numerical choices made here:
   reclosing into a known state costs no inversion.
 - Work: parallel branches that are one companion branch are merged
   (:mod:`zigrid_cli.network.merge`); switches, sources and recorded branches stay apart.
+- Bergeron lines: ring buffers of ``2 ceil(tau_max/dt) + RING_MARGIN`` steps,
+  allocated here once; a steady start fills them with the periodic steady state's
+  past (the discrete two-port of each line, network/bergeron.py).
 - Time: ``t = t_base + k dt`` with an integer step count since the last shortened
   step, never an accumulated sum, so the same input gives the same output bit for bit.
 """
@@ -27,7 +30,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from zigrid_cli.errors import SimulationError
+from zigrid_cli.errors import InputError, SimulationError
 from zigrid_cli.inverters import layout as IL
 from zigrid_cli.inverters.unit import IbrUnit, init_inverters, pack_inverters
 from zigrid_cli.machines import layout as ML
@@ -59,6 +62,10 @@ BLOCK_STEPS = 20_000
 ON_GRID = 1e-4
 #: Recorder rows kept beyond t_max / (dt * every), for shortened steps.
 ROW_MARGIN = 1000
+#: Ring-buffer slots of the Bergeron lines beyond 2 tau/dt: room for the extra
+#: stored steps (shortened steps, half steps after a switching) within one travel
+#: time; about 30 switchings within one travel time would be needed to exhaust it.
+RING_MARGIN = 64
 
 
 class Simulation:
@@ -136,6 +143,7 @@ class Simulation:
         self._unit_of_device = {f"UNIT {u.name}": m for m, u in enumerate(self.units)}
         self._ibr_of_device = {f"UNIT {u.name}": m for m, u in enumerate(self.inverters)}
         self.v = np.zeros(n + 1)  # the last entry is ground
+        self.tw = self._travelling()
         if start == "steady":
             if self.omega == 0.0 and np.any(net.kind == 1):
                 raise SimulationError("a steady start needs a frequency > 0 (a DC network with inductors has no steady state to start from)")
@@ -149,6 +157,13 @@ class Simulation:
                            [complex(ss.i[u.caps[0]]) if u.caps else 0j for u in self.inverters], self.omega)
             for m in range(len(self.inverters)):  # leg currents out of the bridge at t = 0
                 self.iv.B[m, [IL.IL_A, IL.IL_B, IL.IL_C]] = -d[self.iv.br[m], C.I]
+            if self.tw is not None:  # the lines' past: the periodic steady state at t = n dt, n <= 0
+                S = self.tw.bt.size
+                zn = np.exp(1j * self.omega * self.dt * (np.arange(S) - (S - 1)))
+                for j, tw in enumerate(net.travelling):
+                    cols = (ss.v[tw.k], ss.tw_i[j, 0], ss.v[tw.m], ss.tw_i[j, 1])
+                    for q, x in enumerate(cols):
+                        self.tw.buf[:, 4 * j + q] = (x * zn).real
         elif start == "zero":
             if self.units or self.inverters:
                 raise SimulationError("a de-energised start is for networks without units")
@@ -177,6 +192,30 @@ class Simulation:
         self.cap = K.Capture(np.array([np.inf]), np.zeros(0), np.zeros((0, 0)), none, none, none, np.zeros(1, np.int64))
         self.events: list[tuple[float, str]] = []
         self._refactor(self.dt)
+
+    def _travelling(self) -> K.Travelling | None:
+        """The Bergeron lines' kernel data (None without any: the loop is compiled
+        without their stage). A line shorter than one step is bad input."""
+        tws = self.net.travelling
+        if not tws:
+            return None
+        for tw in tws:
+            if tw.tau < self.dt * (1 - 1e-12):
+                raise InputError(
+                    f"line {tw.line or tw.name}: the Bergeron model needs a travel time of at least one step, "
+                    f"tau = {tw.tau * 1e6:.4g} us < dt = {self.dt * 1e6:.4g} us: use model: pi for this line "
+                    f"or dt <= {tw.tau:.4g} s", field=tw.field or None)
+        S = 2 * int(math.ceil(max(tw.tau for tw in tws) / self.dt)) + RING_MARGIN
+        L = len(tws)
+        node = np.array([[tw.k, tw.m] for tw in tws], dtype=np.int64).ravel()
+        y = np.array([1.0 / (tw.zc + tw.r / 4) for tw in tws])
+        hh = np.array([(tw.zc - tw.r / 4) / (tw.zc + tw.r / 4) for tw in tws])
+        tau = np.array([tw.tau for tw in tws])
+        # slot s holds step n = s - (S - 1) (time n dt); the newest is the last slot,
+        # so the oldest (where every cursor starts) is slot 0
+        bt = (np.arange(S) - (S - 1)) * self.dt
+        return K.Travelling(node, y, hh, tau, bt, np.zeros((S, 4 * L)), np.array([S - 1], np.int64),
+                            np.zeros(L, np.int64), np.zeros(2 * L))
 
     # -- topology
     def _nominal(self, h: float) -> np.ndarray:
@@ -283,6 +322,7 @@ class Simulation:
             done, status, self.cda = K.advance(
                 t0, self.k_total, min(left, block), h, self.omega, self.cda, self.vmax,
                 self.br, self.emf, self._un, self._iv, self.sw, self.sol, self.rec, self.cap, self.casc, self.conv,
+                self.tw,
             )
             left -= done
             self.k_total += done

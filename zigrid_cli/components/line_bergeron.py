@@ -1,0 +1,82 @@
+"""Three-phase transposed line as travelling waves (Bergeron, Dommel), phases uncoupled.
+
+Per phase, from the per-unit data at the rated angular frequency ``w_b``::
+
+    L = X / w_b,   C = B / w_b,   Z_c = sqrt(L / C),   tau = sqrt(L C)
+
+(``X``, ``B`` are the whole line's, so ``tau`` is the travel time over its length).
+Each end is a conductance ``1/(Z_c + R/4)`` to ground and a history current
+source fed by the other end's voltage and current one travel time ago; the
+series resistance is lumped R/4, R/2, R/4 as in EMTP's constant-parameter model
+(equations: :mod:`zigrid_cli.network.bergeron`). The two ends share no matrix
+entry, so the network matrix falls apart at the line into blocks of its own
+(network/factor.py inverts each connected block on its own already).
+
+``split_at`` cuts the line into Bergeron sections (a fault on the line), each of
+its fraction of the travel time; every section needs ``tau >= dt``
+(:class:`~zigrid_cli.errors.InputError` otherwise, raised when the run is set up).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, ClassVar
+
+from zigrid_cli.network.bergeron import constants
+from zigrid_cli.network.builder import PHASES, NetworkBuilder
+
+if TYPE_CHECKING:
+    from zigrid_cli.components.context import GridContext
+    from zigrid_cli.grid.model import Line
+
+
+@dataclass(frozen=True)
+class LineBergeron:
+    name: str
+    bus_f: int
+    bus_t: int
+    r_pu: float
+    x_pu: float
+    b_pu: float
+    f_nodes: tuple[int, int, int] | None = None
+    t_nodes: tuple[int, int, int] | None = None
+    split_at: tuple[float, ...] = field(default_factory=tuple)
+    where: str = ""  # the grid field that asked for it (lines[i].model)
+
+    #: built through LinePi.from_grid (one walk of the grid's lines), not on its own
+    grid_section: ClassVar[None] = None
+
+    @classmethod
+    def from_grid(cls, ln: "Line", ctx: "GridContext") -> "LineBergeron":
+        f_nodes, t_nodes = ctx.line_ends.get(ln.label, (None, None))
+        i = next(j for j, x in enumerate(ctx.grid.lines) if x is ln)
+        return cls(ln.label, ln.from_bus, ln.to_bus, ln.r_pu, ln.x_pu, ln.b_pu, f_nodes, t_nodes,
+                   ctx.line_splits.get(ln.label, ()), f"lines[{i}].model")
+
+    def travel_time(self, frequency_hz: float) -> float:
+        wb = 2 * math.pi * frequency_hz
+        return math.sqrt(self.x_pu * self.b_pu) / wb
+
+    def build(self, nb: NetworkBuilder) -> dict[float, tuple[int, int, int]]:
+        """Add the sections; return the internal nodes by cut fraction."""
+        if not self.b_pu > 0:
+            raise ValueError(f"line {self.name}: the Bergeron model needs a shunt susceptance b_pu > 0")
+        wb = 2 * math.pi * nb.frequency_hz
+        cuts = sorted(set(self.split_at))
+        if any(not 0.0 < x < 1.0 for x in cuts):
+            raise ValueError(f"line {self.name}: split points must be inside (0, 1), got {cuts}")
+        ends = [self.f_nodes or nb.bus_nodes[self.bus_f]]
+        inner: dict[float, tuple[int, int, int]] = {}
+        for x in cuts:
+            inner[x] = nb.add_phase_nodes(f"line{self.name}@{x:g}")
+            ends.append(inner[x])
+        ends.append(self.t_nodes or nb.bus_nodes[self.bus_t])
+        fractions = [b - a for a, b in zip([0.0] + cuts, cuts + [1.0])]
+        for s, frac in enumerate(fractions):
+            zc, tau, _ = constants(frac * self.r_pu, frac * self.x_pu / wb, frac * self.b_pu / wb)
+            n0, n1 = ends[s], ends[s + 1]
+            for p, ph in enumerate(PHASES):
+                nb.travelling_wave(n0[p], n1[p], zc, frac * self.r_pu, tau, name=f"{self.name}.s{s}.{ph}",
+                                   group=self.name, line=self.name, field=self.where)
+        return inner
