@@ -93,7 +93,10 @@ def _duration(s: float) -> str:
     return f"{int(s // 3600)} h {int(s % 3600 // 60):02d} min"
 
 
-def run_scenario(rs: ResolvedScenario, out_dir: Path, *, quiet: bool = True, plot: bool = True) -> RunOutcome:
+def run_scenario(rs: ResolvedScenario, out_dir: Path, *, quiet: bool = True, plot: bool = True,
+                 plot_jobs: int = 1) -> RunOutcome:
+    """Run a resolved scenario and write its folder; ``plot_jobs`` = 2 draws the figures in
+    two processes (``zigrid run``; a sweep runs its cases in parallel already)."""
     sc = rs.scenario
     sim_cfg = sc.simulation
     dt = sim_cfg.dt
@@ -161,7 +164,8 @@ def run_scenario(rs: ResolvedScenario, out_dir: Path, *, quiet: bool = True, plo
     R.write_yaml(out_dir / "scenario.resolved.yaml", resolved)
     R.write_json(out_dir / "metrics.json", _clean(metrics))
     if plot:
-        plots.draw(cols, unit_names, {u.name: u.bus for u in rs.grid.units}, buses, sc.name, out_dir / "plots")
+        plots.draw(cols, unit_names, {u.name: u.bus for u in rs.grid.units}, buses, sc.name, out_dir / "plots",
+                   jobs=plot_jobs)
     return RunOutcome(out_dir, metrics, wall)
 
 

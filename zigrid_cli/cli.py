@@ -6,6 +6,8 @@ Exit codes: 0 success; 1 a comparison regression or a run that diverged;
 
 from __future__ import annotations
 
+import os
+
 import json
 import sys
 import time
@@ -60,7 +62,7 @@ def run(
     if out_dir.exists() and not out_dir.is_dir():
         raise InputError("exists and is not a folder", file=out_dir, field="--out")
     _compile_notice(quiet)
-    outcome = run_scenario(rs, out_dir, quiet=quiet, plot=not no_plots)
+    outcome = run_scenario(rs, out_dir, quiet=quiet, plot=not no_plots, plot_jobs=min(2, os.cpu_count() or 1))
     typer.echo(run_line(rs.name, outcome.metrics, outcome.wall_s, out_dir))
     raise typer.Exit(outcome.exit_code)
 

@@ -384,10 +384,7 @@ def plot_summary(out_dir: Path, rows: list[dict], axes: list[str], f_n: float = 
     order, each labelled with its whole case name (names of any length stay
     readable: the figure grows 0.25 in per case; red: did not survive). The
     nadir axis ends 0.5 Hz above the grid's nominal frequency ``f_n``."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from zigrid_cli.report.plots import subplots
 
     if not rows:
         return
@@ -396,7 +393,7 @@ def plot_summary(out_dir: Path, rows: list[dict], axes: list[str], f_n: float = 
     longest = max(len(n) for n in names)
     for metric, label in (("system_freq_nadir_hz", "frequency nadir (Hz)"), ("system_rocof_max_hz_s", "max RoCoF (Hz/s)")):
         # width: the plot plus the longest name at 8 pt (about 0.065 in per character)
-        fig, ax = plt.subplots(figsize=(6 + 0.065 * longest, 1.4 + 0.25 * len(rows)))
+        fig, ax = subplots(figsize=(6 + 0.065 * longest, 1.4 + 0.25 * len(rows)))
         vals = [r.get(metric, float("nan")) for r in rows]
         colors = ["C0" if r["survived"] else "C3" for r in rows]
         ax.barh(range(len(rows)), vals, color=colors)
@@ -412,5 +409,4 @@ def plot_summary(out_dir: Path, rows: list[dict], axes: list[str], f_n: float = 
         fig.tight_layout()
         tmp = out_dir / "plots" / f".{metric}.png"
         fig.savefig(tmp, dpi=110)
-        plt.close(fig)
         tmp.replace(out_dir / "plots" / f"{metric}.png")

@@ -1,29 +1,76 @@
-"""Figures in the style of the paper's: frequencies; per unit V, P, Q; bus voltages."""
+"""Figures in the style of the paper's: frequencies; per unit V, P, Q; bus voltages.
+
+Drawn with matplotlib's object interface and its Agg canvas, not ``pyplot``: no
+figure manager, no backend selection, and about 0.4 s less to import on the path of
+every ``zigrid run``.
+"""
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+
+def subplots(nrows: int = 1, ncols: int = 1, **kw):
+    """``pyplot.subplots`` without pyplot: a Figure on an Agg canvas and its axes."""
+    fig_kw = {k: kw.pop(k) for k in ("figsize",) if k in kw}
+    fig = Figure(**fig_kw)
+    FigureCanvasAgg(fig)
+    return fig, fig.subplots(nrows, ncols, **kw)
 
 
 def _save(fig, path: Path) -> None:
-    tmp = path.with_name(path.stem + ".tmp.png")
-    fig.savefig(tmp, dpi=110)
-    plt.close(fig)
+    tmp = path.with_name(path.stem + f".tmp{os.getpid()}.png")
+    # zlib level 1: a fifth of the encoding time of matplotlib's default 6, files ~30 % larger
+    fig.savefig(tmp, dpi=110, pil_kwargs={"compress_level": 1})
     tmp.replace(path)
 
 
 def draw(cols: dict[str, np.ndarray], unit_names: list[str], unit_buses: dict[str, int], buses: list[int],
-         title: str, out: Path) -> list[Path]:
+         title: str, out: Path, jobs: int = 1) -> list[Path]:
+    """The run's figures into ``out``: frequencies, one per unit (its bus voltage, P,
+    Q), bus voltages. ``jobs`` = 2 draws half of them in a forked child process (the
+    figures are independent; each file is written under a temporary name and renamed),
+    which on two cores takes about half the wall time; where ``os.fork`` is missing
+    or fails, all are drawn here."""
     out.mkdir(parents=True, exist_ok=True)
     t = cols["time_s"]
-    paths = []
-    fig, ax = plt.subplots(figsize=(8, 4.5))
+    figures = [(out / "frequencies.png", lambda: _frequencies(t, cols, unit_names, title))]
+    figures += [(out / f"unit_{u}.png", lambda u=u: _unit(t, cols, u, unit_buses[u], title)) for u in unit_names]
+    figures.append((out / "bus_voltages.png", lambda: _bus_voltages(t, cols, buses, title)))
+    mine = figures
+    pid = 0
+    if jobs > 1 and len(figures) > 1 and hasattr(os, "fork"):
+        try:
+            pid = os.fork()
+        except OSError:
+            pid = 0
+        else:
+            if pid == 0:  # the child: every other figure, then out without Python's exit handlers
+                code = 0
+                try:
+                    for path, make in figures[1::2]:
+                        _save(make(), path)
+                except BaseException:  # noqa: BLE001 - the parent redraws what is missing
+                    code = 1
+                os._exit(code)
+            mine = figures[0::2]
+    for path, make in mine:
+        _save(make(), path)
+    if pid:
+        _, status = os.waitpid(pid, 0)
+        if status != 0:  # the child failed: draw its share here, and let any error show
+            for path, make in figures[1::2]:
+                _save(make(), path)
+    return [p for p, _ in figures]
+
+
+def _frequencies(t, cols, unit_names, title):
+    fig, ax = subplots(figsize=(8, 4.5))
     for u in unit_names:
         ax.plot(t, cols[f"{u}_freq_hz"], label=u)
     isl = sorted((c for c in cols if c.startswith("island") and c.endswith("_freq_hz")), key=lambda c: int(c[6:-8]))
@@ -36,32 +83,32 @@ def draw(cols: dict[str, np.ndarray], unit_names: list[str], unit_buses: dict[st
     ax.set(xlabel="time (s)", ylabel="frequency (Hz)", title=f"{title}: unit frequencies")
     ax.grid(alpha=0.3)
     ax.legend()
-    paths.append(out / "frequencies.png")
-    _save(fig, paths[-1])
-    for u in unit_names:
-        fig, axs = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
-        b = unit_buses[u]
-        axs[0].plot(t, cols[f"bus{b}_v_kv"])
-        axs[0].set_ylabel(f"bus {b} V (kV, LL RMS)")
-        axs[1].plot(t, cols[f"{u}_p_mw"], color="C1")
-        axs[1].set_ylabel("P (MW)")
-        axs[2].plot(t, cols[f"{u}_q_mvar"], color="C2")
-        axs[2].set_ylabel("Q (Mvar)")
-        axs[2].set_xlabel("time (s)")
-        axs[0].set_title(f"{title}: unit {u}")
-        for a in axs:
-            a.grid(alpha=0.3)
-        paths.append(out / f"unit_{u}.png")
-        _save(fig, paths[-1])
-    fig, ax = plt.subplots(figsize=(8, 4.5))
+    return fig
+
+
+def _unit(t, cols, u, b, title):
+    fig, axs = subplots(3, 1, figsize=(8, 7), sharex=True)
+    axs[0].plot(t, cols[f"bus{b}_v_kv"])
+    axs[0].set_ylabel(f"bus {b} V (kV, LL RMS)")
+    axs[1].plot(t, cols[f"{u}_p_mw"], color="C1")
+    axs[1].set_ylabel("P (MW)")
+    axs[2].plot(t, cols[f"{u}_q_mvar"], color="C2")
+    axs[2].set_ylabel("Q (Mvar)")
+    axs[2].set_xlabel("time (s)")
+    axs[0].set_title(f"{title}: unit {u}")
+    for a in axs:
+        a.grid(alpha=0.3)
+    return fig
+
+
+def _bus_voltages(t, cols, buses, title):
+    fig, ax = subplots(figsize=(8, 4.5))
     for b in buses:
         ax.plot(t, cols[f"bus{b}_v_pu"], label=f"bus {b}")
     ax.set(xlabel="time (s)", ylabel="voltage (pu, positive sequence RMS)", title=f"{title}: bus voltages")
     ax.grid(alpha=0.3)
     ax.legend(ncol=3, fontsize=8)
-    paths.append(out / "bus_voltages.png")
-    _save(fig, paths[-1])
-    return paths
+    return fig
 
 
 def overlay(series: dict[str, tuple[np.ndarray, np.ndarray]], column: str, unit: str, title: str, path: Path) -> Path:
@@ -71,7 +118,7 @@ def overlay(series: dict[str, tuple[np.ndarray, np.ndarray]], column: str, unit:
     path.parent.mkdir(parents=True, exist_ok=True)
     n = len(series)
     ncol = max(1, -(-n // 24))  # at most 24 names per legend column
-    fig, ax = plt.subplots(figsize=(8 + 2.8 * ncol, 4.5 + 0.06 * min(n, 24)))
+    fig, ax = subplots(figsize=(8 + 2.8 * ncol, 4.5 + 0.06 * min(n, 24)))
     styles = ("-", "--", ":", "-.")
     for k, (case, (t, y)) in enumerate(series.items()):
         ax.plot(t, y, lw=1, color=f"C{k % 10}", ls=styles[(k // 10) % 4], label=case)
