@@ -1,0 +1,353 @@
+"""Readers of PSS/E text files: the power-flow case (RAW, versions 32 and 33) and
+the dynamic data (DYR).
+
+They only split the files into records with the line each came from and give every
+field its PSS/E name; what the fields mean for zigrid is decided in
+:mod:`zigrid_cli.grid.psse`. Every problem is an :class:`InputError` naming the
+file, the line and the field.
+
+RAW syntax handled: fields separated by commas and/or blanks, strings in single
+quotes, ``/`` outside quotes starts a comment, a record whose first field is ``0``
+(or a line ``Q``) ends a section; missing trailing fields take their PSS/E default.
+DYR syntax: ``BUS 'MODEL' ID con con ... /``, a record may span lines and ends
+at ``/`` (the rest of that line is a comment); lines starting with ``//`` or ``#``
+are comments.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from zigrid_cli.errors import InputError
+
+#: RAW versions read (the REV field of the case identification record)
+RAW_VERSIONS = (32, 33)
+
+# Sections of a v32/v33 RAW file, in file order. v33 files may end with induction machines.
+SECTIONS = ("bus", "load", "fixed_shunt", "generator", "branch", "transformer", "area", "two_terminal_dc",
+            "vsc_dc", "impedance_correction", "multi_terminal_dc", "multi_section_line", "zone",
+            "inter_area_transfer", "owner", "facts", "switched_shunt", "gne", "induction_machine")
+
+#: field names of the records zigrid reads, with their PSS/E defaults (None: required)
+FIELDS: dict[str, list[tuple[str, Any]]] = {
+    "bus": [("I", None), ("NAME", ""), ("BASKV", 0.0), ("IDE", 1), ("AREA", 1), ("ZONE", 1), ("OWNER", 1),
+            ("VM", 1.0), ("VA", 0.0)],
+    "load": [("I", None), ("ID", "1"), ("STATUS", 1), ("AREA", 1), ("ZONE", 1), ("PL", 0.0), ("QL", 0.0),
+             ("IP", 0.0), ("IQ", 0.0), ("YP", 0.0), ("YQ", 0.0)],
+    "fixed_shunt": [("I", None), ("ID", "1"), ("STATUS", 1), ("GL", 0.0), ("BL", 0.0)],
+    "generator": [("I", None), ("ID", "1"), ("PG", 0.0), ("QG", 0.0), ("QT", 9999.0), ("QB", -9999.0),
+                  ("VS", 1.0), ("IREG", 0), ("MBASE", None), ("ZR", 0.0), ("ZX", 1.0), ("RT", 0.0),
+                  ("XT", 0.0), ("GTAP", 1.0), ("STAT", 1), ("RMPCT", 100.0), ("PT", 9999.0), ("PB", -9999.0)],
+    "branch": [("I", None), ("J", None), ("CKT", "1"), ("R", 0.0), ("X", None), ("B", 0.0), ("RATEA", 0.0),
+               ("RATEB", 0.0), ("RATEC", 0.0), ("GI", 0.0), ("BI", 0.0), ("GJ", 0.0), ("BJ", 0.0), ("ST", 1)],
+    "switched_shunt": [("I", None), ("MODSW", 1), ("ADJM", 0), ("STAT", 1), ("VSWHI", 1.0), ("VSWLO", 1.0),
+                       ("SWREM", 0), ("RMPCT", 100.0), ("RMIDNT", ""), ("BINIT", 0.0)],
+}
+# two-winding transformer: four lines
+TRANSFORMER_FIELDS: list[list[tuple[str, Any]]] = [
+    [("I", None), ("J", None), ("K", 0), ("CKT", "1"), ("CW", 1), ("CZ", 1), ("CM", 1), ("MAG1", 0.0),
+     ("MAG2", 0.0), ("NMETR", 2), ("NAME", ""), ("STAT", 1)],
+    [("R1-2", 0.0), ("X1-2", None), ("SBASE1-2", None)],
+    [("WINDV1", None), ("NOMV1", 0.0), ("ANG1", 0.0), ("RATA1", 0.0), ("RATB1", 0.0), ("RATC1", 0.0),
+     ("COD1", 0), ("CONT1", 0), ("RMA1", 1.1), ("RMI1", 0.9), ("VMA1", 1.1), ("VMI1", 0.9), ("NTP1", 33),
+     ("TAB1", 0)],
+    [("WINDV2", None), ("NOMV2", 0.0)],
+]
+#: sections whose records carry nothing the positive-sequence power flow needs: skipped
+SKIPPED = ("area", "zone", "owner", "inter_area_transfer", "multi_section_line")
+
+
+@dataclass
+class Record:
+    """One RAW record (a transformer: the fields of its four lines, merged)."""
+
+    kind: str
+    line: int
+    values: dict[str, Any]
+    lines: dict[str, int] = field(default_factory=dict)  # field -> line (multi-line records)
+
+    def line_of(self, name: str) -> int:
+        return self.lines.get(name, self.line)
+
+
+@dataclass
+class RawCase:
+    path: Path
+    version: int
+    s_base_mva: float
+    frequency_hz: float
+    title: str
+    records: dict[str, list[Record]]
+    skipped: dict[str, int]  # section -> number of records skipped
+
+
+def _strip_comment(text: str) -> str:
+    quoted = False
+    for i, ch in enumerate(text):
+        if ch == "'":
+            quoted = not quoted
+        elif ch == "/" and not quoted:
+            return text[:i]
+    return text
+
+
+def split_fields(text: str) -> list[str | None]:
+    """Fields of one RAW data line (comment removed): split at commas outside
+    quotes, each piece further at blanks; ``None`` for an empty piece (the
+    field's default). Quotes are removed, the text inside kept."""
+    pieces: list[str] = []
+    cur, quoted = "", False
+    for ch in text:
+        if ch == "'":
+            quoted = not quoted
+            cur += ch
+        elif ch == "," and not quoted:
+            pieces.append(cur)
+            cur = ""
+        else:
+            cur += ch
+    if quoted:
+        raise ValueError("unterminated quoted string")
+    pieces.append(cur)
+    out: list[str | None] = []
+    for piece in pieces:
+        toks = re.findall(r"'[^']*'|[^\s']+", piece)
+        if not toks:
+            out.append(None)
+        out.extend(t[1:-1] if t.startswith("'") else t for t in toks)
+    while out and out[-1] is None:
+        out.pop()
+    return out
+
+
+def _convert(raw: str | None, default: Any, fail) -> Any:
+    if raw is None or raw == "":
+        if default is None:
+            fail("missing (no default)")
+        return default
+    if isinstance(default, str):
+        return raw.strip()
+    try:
+        if isinstance(default, int) and not isinstance(default, bool):
+            f = float(raw)
+            if f != int(f):
+                fail(f"expected a whole number, got {raw!r}")
+            return int(f)
+        return float(raw)
+    except ValueError:
+        fail(f"expected a number, got {raw!r}")
+
+
+def _record(kind: str, spec: list[tuple[str, Any]], toks: list[str | None], line: int, path: Path) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for k, (name, default) in enumerate(spec):
+        raw = toks[k] if k < len(toks) else None
+
+        def fail(msg: str, name: str = name) -> None:
+            raise InputError(f"{kind} record: {msg}", file=path, line=line, field=name)
+
+        if default is None:
+            if raw is None or raw == "":
+                fail("missing (no default)")
+            default = 0 if name in ("I", "J") else 0.0
+        out[name] = _convert(raw, default, fail)
+    return out
+
+
+def read_raw(path: str | Path) -> RawCase:
+    """Split a PSS/E RAW file (v32, v33) into records; unsupported version or
+    equipment: InputError."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="latin-1")
+    except OSError as exc:
+        raise InputError(f"cannot read the RAW file: {exc.strerror}", file=path) from None
+    lines = text.splitlines()
+    if len(lines) < 3:
+        raise InputError("a RAW file starts with three header lines", file=path, line=1)
+    try:
+        head = split_fields(_strip_comment(lines[0]))
+    except ValueError as exc:
+        raise InputError(str(exc), file=path, line=1) from None
+    names = ("IC", "SBASE", "REV", "XFRRAT", "NXFRAT", "BASFRQ")
+    vals: dict[str, str | None] = {n: (head[k] if k < len(head) else None) for k, n in enumerate(names)}
+    try:
+        ic = int(float(vals["IC"] or 0))
+    except ValueError:
+        raise InputError(f"expected a number, got {vals['IC']!r}", file=path, line=1, field="IC") from None
+    if ic != 0:
+        raise InputError(f"IC = {ic}: only a base case (IC = 0) is read, not a change case", file=path, line=1, field="IC")
+    try:
+        rev = int(float(vals["REV"])) if vals["REV"] else None
+    except ValueError:
+        rev = None
+    if rev not in RAW_VERSIONS:
+        raise InputError(f"PSS/E RAW version {vals['REV']!r} is not supported (supported: "
+                         f"{', '.join(map(str, RAW_VERSIONS))}; convert the case with PSS/E or ANDES)",
+                         file=path, line=1, field="REV")
+    try:
+        sbase = float(vals["SBASE"] or 100.0)
+        freq = float(vals["BASFRQ"] or 60.0)
+    except ValueError:
+        raise InputError("SBASE and BASFRQ must be numbers", file=path, line=1, field="SBASE") from None
+    if sbase <= 0 or freq <= 0:
+        raise InputError("SBASE and BASFRQ must be positive", file=path, line=1, field="SBASE")
+    title = " ".join(s.strip() for s in lines[1:3] if s.strip())
+
+    records: dict[str, list[Record]] = {s: [] for s in SECTIONS}
+    skipped: dict[str, int] = {}
+    sec = 0
+    i = 3
+    n = len(lines)
+    while i < n and sec < len(SECTIONS):
+        ln = i + 1
+        raw_line = lines[i]
+        if raw_line.strip().upper() == "Q":
+            break
+        try:
+            toks = split_fields(_strip_comment(raw_line))
+        except ValueError as exc:
+            raise InputError(str(exc), file=path, line=ln) from None
+        if not toks:
+            i += 1
+            continue
+        kind = SECTIONS[sec]
+        if toks[0] is not None and toks[0].strip() == "0":
+            sec += 1
+            i += 1
+            continue
+        if kind == "transformer":
+            rec, used = _transformer(lines, i, path)
+            records[kind].append(rec)
+            i += used
+            continue
+        if kind in FIELDS:
+            records[kind].append(Record(kind, ln, _record(kind, FIELDS[kind], toks, ln, path)))
+        elif kind in SKIPPED:
+            skipped[kind] = skipped.get(kind, 0) + 1
+        else:
+            raise InputError(f"{kind.replace('_', ' ')} data is not supported by zigrid (remove the record or "
+                             "model the device otherwise)", file=path, line=ln, field=kind)
+        i += 1
+    return RawCase(path, rev, sbase, freq, title, records, skipped)
+
+
+def _transformer(lines: list[str], i: int, path: Path) -> tuple[Record, int]:
+    values: dict[str, Any] = {}
+    where: dict[str, int] = {}
+    first = split_fields(_strip_comment(lines[i]))
+    k_raw = first[2] if len(first) > 2 else None
+    try:
+        k = int(float(k_raw)) if k_raw not in (None, "") else 0
+    except ValueError:
+        raise InputError(f"expected a bus number, got {k_raw!r}", file=path, line=i + 1, field="K") from None
+    if k != 0:
+        raise InputError(f"three-winding transformer (K = {k}) is not supported: only two-winding transformers",
+                         file=path, line=i + 1, field="K")
+    for part, spec in enumerate(TRANSFORMER_FIELDS):
+        ln = i + part + 1
+        if i + part >= len(lines):
+            raise InputError("transformer record cut short (four lines expected)", file=path, line=ln)
+        try:
+            toks = split_fields(_strip_comment(lines[i + part]))
+        except ValueError as exc:
+            raise InputError(str(exc), file=path, line=ln) from None
+        vals = _record("transformer", spec, toks, ln, path)
+        values.update(vals)
+        where.update({name: ln for name in vals})
+    return Record("transformer", i + 1, values, where), 4
+
+
+# ---------------------------------------------------------------------------- DYR
+
+
+@dataclass
+class DyrRecord:
+    bus: int
+    model: str
+    id: str
+    values: list[float]
+    line: int
+
+
+def _dyr_tokens(text: str):
+    """(token, line, is_quoted) of a DYR file; ``/`` yields ('/', line, False)."""
+    for ln, raw in enumerate(text.splitlines(), start=1):
+        s = raw.strip()
+        if s.startswith("//") or s.startswith("#"):
+            continue
+        cur, quoted, had, q = "", False, False, False
+        for ch in raw:
+            if quoted:
+                if ch == "'":
+                    quoted = False
+                else:
+                    cur += ch
+                continue
+            if ch == "'":
+                quoted, had, q = True, True, True
+            elif ch in " \t,":
+                if had:
+                    yield cur, ln, q
+                cur, had, q = "", False, False
+            elif ch == "/":
+                if had:
+                    yield cur, ln, q
+                yield "/", ln, False
+                cur, had, q = "", False, False
+                break
+            else:
+                cur += ch
+                had = True
+        if quoted:
+            raise InputError("unterminated quoted string", file=None, line=ln)
+        if had:
+            yield cur, ln, q
+
+
+def read_dyr(path: str | Path) -> list[DyrRecord]:
+    """Split a DYR file into records ``BUS 'MODEL' ID values... /``."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="latin-1")
+    except OSError as exc:
+        raise InputError(f"cannot read the DYR file: {exc.strerror}", file=path) from None
+    out: list[DyrRecord] = []
+    cur: list[tuple[str, int, bool]] = []
+    try:
+        for tok in _dyr_tokens(text):
+            if tok[0] == "/" and not tok[2]:
+                if cur:
+                    out.append(_dyr_record(cur, path))
+                cur = []
+            else:
+                cur.append(tok)
+    except InputError as exc:
+        raise InputError(exc.message, file=path, line=exc.line) from None
+    if cur:
+        raise InputError("record not ended by '/'", file=path, line=cur[0][1], field=cur[1][0] if len(cur) > 1 else None)
+    return out
+
+
+def _dyr_record(toks: list[tuple[str, int, bool]], path: Path) -> DyrRecord:
+    line = toks[0][1]
+    try:
+        bus = int(toks[0][0])
+    except ValueError:
+        raise InputError(f"a dynamic record starts with a bus number, got {toks[0][0]!r} (only PSS/E records "
+                         "BUS 'MODEL' ID ... / are read)", file=path, line=line, field="IBUS") from None
+    if len(toks) < 3 or not toks[1][2]:
+        raise InputError("expected BUS 'MODEL' ID ...", file=path, line=line, field="model")
+    model = toks[1][0].strip().upper()
+    ident = toks[2][0].strip()
+    vals: list[float] = []
+    for t, ln, q in toks[3:]:
+        try:
+            vals.append(float(t))
+        except ValueError:
+            raise InputError(f"{model} record of bus {bus}: expected a number, got {t!r}", file=path, line=ln,
+                             field=model) from None
+    return DyrRecord(bus, model, ident, vals, line)
