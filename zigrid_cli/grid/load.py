@@ -14,6 +14,13 @@ from zigrid_cli.io.yaml_loader import LineMap, format_path, load_yaml
 def load_grid(name_or_path: str | Path) -> Grid:
     """Read, validate and cross-check a grid; every problem is an :class:`InputError`."""
     path = grid_path(name_or_path)
+    from zigrid_cli.grid.psse import psse_source
+
+    src = psse_source(path)  # a PSS/E RAW, or a YAML naming one (zigrid_cli/grid/psse.py)
+    if src is not None:
+        from zigrid_cli.grid.psse import load_psse_grid
+
+        return load_psse_grid(src).grid
     data, lines = load_yaml(path)
     if not isinstance(data, dict):
         raise InputError("expected a mapping of grid fields", file=path, line=1)

@@ -20,7 +20,7 @@ import numpy as np
 from pydantic import ValidationError
 
 from zigrid_cli import __version__
-from zigrid_cli.configs import grid_path
+from zigrid_cli.configs import configs_dir, grid_path
 from zigrid_cli.errors import InputError
 from zigrid_cli.grid.load import check_grid, load_grid
 from zigrid_cli.grid.model import Grid
@@ -93,12 +93,21 @@ def load_scenario(
 
     # The grid, relative to the scenario file when it is a path.
     gp = sc.grid
-    if gp.endswith((".yaml", ".yml")) and not Path(gp).is_absolute():
+    if gp.lower().endswith((".yaml", ".yml", ".raw")) and not Path(gp).is_absolute():
         gp = str(path.parent / gp)
     if not grid_path(gp).exists():
-        fail(("grid",), f"unknown grid {sc.grid!r} (a built-in name such as ieee9, or a path to a grid YAML)")
-    grid = load_grid(gp)
-    params = load_unit_params(grid)
+        fail(("grid",), f"unknown grid {sc.grid!r} (a built-in name such as ieee9, or a path to a grid YAML or a PSS/E RAW file)")
+    from zigrid_cli.grid.psse import load_psse, psse_source
+
+    src = psse_source(grid_path(gp))
+    if src is not None and src.dyr is not None:
+        grid, params = load_psse(grid_path(gp))  # unit data from the DYR
+    elif src is not None and not (configs_dir() / "units" / f"{src.name}.yaml").exists():
+        fail(("grid",), f"grid {sc.grid!r} has no dynamic data: put {src.raw.with_suffix('.dyr').name} beside the RAW "
+             "file, or name it in a grid YAML (psse: {raw: ..., dyr: ...}); docs/grids.md")
+    else:
+        grid = load_grid(gp)
+        params = load_unit_params(grid)
     names = [u.name for u in grid.units]
 
     kinds: dict[str, str] = {}

@@ -31,9 +31,9 @@ GRIDS = os.path.join(HERE, "..", "..", "..", "zigrid_cli", "data", "configs", "g
 
 
 def solve(name):
-    ss = andes.load(os.path.join(GRIDS, f"{name}.raw"), setup=True, no_output=True, default_config=True)
-    ss.PFlow.config.tol = 1e-12
-    ss.PFlow.config.max_iter = 50
+    ss = andes.load(os.path.join(GRIDS, f"{name}.raw"), setup=True, no_output=True, default_config=True,
+                    config_option=["PFlow.tol=1e-12", "PFlow.max_iter=50"])
+    assert ss.PFlow.config.tol == 1e-12
     ss.PFlow.run()
     assert ss.PFlow.converged, name
     mva = ss.config.mva

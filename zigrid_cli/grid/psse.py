@@ -1,0 +1,523 @@
+"""Grids from PSS/E files: a RAW case (v32/v33) as a :class:`Grid`, and the DYR's
+machine, exciter and governor records as zigrid unit parameter sets.
+
+A scenario's ``grid:`` names either a RAW file (``grid: case.raw``; a DYR with the
+same stem beside it, ``case.dyr``, is read when it exists) or a grid YAML holding
+a ``psse:`` block::
+
+    psse:
+      raw: case.raw                 # relative to this YAML
+      dyr: case.dyr                 # optional
+      dyr_substitute: {EXDC2: ieeet1, IEEEG1: tgov1, IEEEST: none}   # optional opt-in
+
+What each record becomes, what is skipped and what is refused: docs/grids.md.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from pydantic import ValidationError
+
+from zigrid_cli.errors import InputError
+from zigrid_cli.grid.model import Bus, Grid, Line, Load, Transformer, UnitSetpoint
+from zigrid_cli.io.psse import DyrRecord, RawCase, Record, read_dyr, read_raw
+
+#: PSS/E models zigrid reads as they are
+NATIVE = {"GENROU": "machine", "GENCLS": "machine", "IEEET1": "exciter", "TGOV1": "governor"}
+#: models that need an opt-in ``dyr_substitute`` entry, and what they may become
+SUBSTITUTABLE = {
+    "EXDC2": ("exciter", ("ieeet1", "none")), "IEEEX1": ("exciter", ("ieeet1", "none")),
+    "ESST3A": ("exciter", ("ieeet1", "none")), "EXST1": ("exciter", ("ieeet1", "none")),
+    "SEXS": ("exciter", ("ieeet1", "none")), "IEEEG1": ("governor", ("tgov1", "none")),
+    "IEEEST": ("stabilizer", ("none",)), "ST2CUT": ("stabilizer", ("none",)),
+    "IEEET1": ("exciter", ("none",)), "TGOV1": ("governor", ("none",)),
+}
+#: number of values (ICONs and CONs) each record must carry
+N_VALUES = {"GENROU": 14, "GENCLS": 2, "IEEET1": 14, "TGOV1": 7, "EXDC2": 16, "IEEEX1": 16, "ESST3A": 21,
+            "EXST1": 12, "SEXS": 6, "IEEEG1": 22, "IEEEST": 19, "ST2CUT": 20}
+#: the fast exciter stage of a static exciter mapped to ieeet1 (ke = 1, te small: Efd follows V_R)
+STATIC_TE_S = 0.01
+#: the smallest regulator time constant of a mapped exciter (ieeet1 needs T_A > 0)
+MIN_TA_S = 0.01
+
+
+@dataclass
+class GenInfo:
+    """What the DYR conversion needs of each RAW generator."""
+
+    unit: str
+    bus: int
+    id: str
+    mbase: float
+    zr: float  # ZSORCE on MBASE
+    zx: float
+    line: int
+
+
+@dataclass
+class PsseGrid:
+    grid: Grid
+    raw: RawCase
+    gens: dict[tuple[int, str], GenInfo]
+    shunts: dict[int, complex] = field(default_factory=dict)  # bus -> G + jB, pu on the system base
+
+
+# ---------------------------------------------------------------------------- RAW
+
+
+def _fail(rec: Record, path: Path, name: str, msg: str) -> None:
+    raise InputError(f"{rec.kind.replace('_', ' ')} record: {msg}", file=path, line=rec.line_of(name), field=name)
+
+
+def raw_grid(path: str | Path, name: str | None = None) -> PsseGrid:
+    """A RAW case as a zigrid grid; shunts become constant-impedance loads at the
+    voltage of the power flow (solved here)."""
+    path = Path(path)
+    case = read_raw(path)
+    sb = case.s_base_mva
+    R = case.records
+    buses: list[Bus] = []
+    kv: dict[int, float] = {}
+    vm0: dict[int, float] = {}
+    ide: dict[int, int] = {}
+    va0: dict[int, float] = {}
+    for rec in R["bus"]:
+        v = rec.values
+        if v["I"] in kv:
+            _fail(rec, path, "I", f"duplicate bus {v['I']}")
+        if v["IDE"] not in (1, 2, 3, 4):
+            _fail(rec, path, "IDE", f"bus type {v['IDE']} (1 PQ, 2 PV, 3 swing, 4 isolated)")
+        if v["IDE"] == 4:
+            continue
+        if v["BASKV"] <= 0:
+            _fail(rec, path, "BASKV", f"bus {v['I']} needs a base voltage > 0 kV")
+        kv[v["I"]], vm0[v["I"]], va0[v["I"]], ide[v["I"]] = v["BASKV"], v["VM"], v["VA"], v["IDE"]
+        buses.append(Bus(id=v["I"], v_base_kv=v["BASKV"], name=v["NAME"].strip() or None))
+
+    def bus_of(rec: Record, key: str) -> int | None:
+        b = abs(rec.values[key])
+        if b not in kv:
+            if any(r.values["I"] == b for r in R["bus"]):
+                return None  # isolated bus (IDE 4): the element is out of service
+            _fail(rec, path, key, f"unknown bus {b}")
+        return b
+
+    shunts: dict[int, complex] = {}
+
+    def add_shunt(bus: int, y: complex) -> None:
+        if y != 0:
+            shunts[bus] = shunts.get(bus, 0j) + y
+
+    loads: list[Load] = []
+    for rec in R["load"]:
+        v = rec.values
+        b = bus_of(rec, "I")
+        if b is None or v["STATUS"] == 0:
+            continue
+        # constant current: as constant power at the case's bus voltage (as ANDES does);
+        # constant admittance: an exact shunt (YQ > 0 is capacitive)
+        p = v["PL"] + v["IP"] * vm0[b]
+        q = v["QL"] + v["IQ"] * vm0[b]
+        add_shunt(b, complex(v["YP"], v["YQ"]) / sb)
+        if p < 0:
+            _fail(rec, path, "PL", f"load at bus {b} with P = {p:g} MW < 0 (a generation? zigrid loads draw power)")
+        if p == 0 and q == 0:
+            continue
+        loads.append(Load(bus=b, p_mw=p, q_mvar=q, name=f"L{b}" + ("" if v["ID"] in ("1", "") else f"_{v['ID']}")))
+    for rec in R["fixed_shunt"]:
+        v = rec.values
+        b = bus_of(rec, "I")
+        if b is not None and v["STATUS"] != 0:
+            add_shunt(b, complex(v["GL"], v["BL"]) / sb)
+    for rec in R["switched_shunt"]:
+        v = rec.values
+        b = bus_of(rec, "I")
+        if b is not None and v["STAT"] != 0:
+            add_shunt(b, complex(0.0, v["BINIT"]) / sb)  # fixed at its initial value
+
+    lines: list[Line] = []
+    transformers: list[Transformer] = []
+    for rec in R["branch"]:
+        v = rec.values
+        f, t = bus_of(rec, "I"), bus_of(rec, "J")
+        if f is None or t is None or v["ST"] == 0:
+            continue
+        if v["X"] <= 0:
+            _fail(rec, path, "X", f"branch {f}-{t}: X = {v['X']:g} pu; zigrid needs X > 0 (no zero-impedance "
+                  "jumpers or series capacitors: merge the buses or model the device)")
+        if v["R"] < 0:
+            _fail(rec, path, "R", f"branch {f}-{t}: R = {v['R']:g} pu < 0")
+        if v["B"] < 0:
+            _fail(rec, path, "B", f"branch {f}-{t}: B = {v['B']:g} pu < 0")
+        add_shunt(f, complex(v["GI"], v["BI"]))
+        add_shunt(t, complex(v["GJ"], v["BJ"]))
+        ckt = v["CKT"].strip() or "1"
+        label = f"{f}-{t}" if ckt == "1" else f"{f}-{t}-{ckt}"
+        if kv[f] != kv[t]:
+            if v["B"] != 0:
+                _fail(rec, path, "J", f"branch {f}-{t} joins {kv[f]:g} kV and {kv[t]:g} kV with charging B: "
+                      "zigrid lines join one voltage level")
+            transformers.append(Transformer(**{"from": f, "to": t}, r_pu=abs(v["R"]), x_pu=v["X"], ratio=1.0, name=f"T{label}"))
+            continue
+        lines.append(Line(**{"from": f, "to": t}, r_pu=abs(v["R"]), x_pu=v["X"], b_pu=v["B"], name=label if ckt != "1" else None))
+
+    for rec in R["transformer"]:
+        v = rec.values
+        f, t = bus_of(rec, "I"), bus_of(rec, "J")
+        if f is None or t is None or v["STAT"] == 0:
+            continue
+        if v["ANG1"] != 0:
+            _fail(rec, path, "ANG1", f"transformer {f}-{t}: phase shift {v['ANG1']:g} deg is not supported")
+        if v["TAB1"] != 0:
+            _fail(rec, path, "TAB1", f"transformer {f}-{t}: impedance correction tables are not supported")
+        cw, cz, cm = v["CW"], v["CZ"], v["CM"]
+        nom1 = v["NOMV1"] or kv[f]
+        nom2 = v["NOMV2"] or kv[t]
+        if cw == 1:
+            t1, t2 = v["WINDV1"], v["WINDV2"]
+        elif cw == 2:
+            t1, t2 = v["WINDV1"] / kv[f], v["WINDV2"] / kv[t]
+        elif cw == 3:
+            t1, t2 = v["WINDV1"] * nom1 / kv[f], v["WINDV2"] * nom2 / kv[t]
+        else:
+            _fail(rec, path, "CW", f"winding data code {cw} (1, 2 or 3)")
+        t1 = t1 or 1.0
+        t2 = t2 or 1.0
+        if t1 <= 0 or t2 <= 0:
+            _fail(rec, path, "WINDV1", f"transformer {f}-{t}: winding ratio must be > 0")
+        r, x, sw = v["R1-2"], v["X1-2"], v["SBASE1-2"]
+        if cz in (2, 3):
+            if sw <= 0:
+                _fail(rec, path, "SBASE1-2", "winding base MVA must be > 0 with CZ = 2 or 3")
+            if abs(nom1 - kv[f]) > 1e-9 * kv[f] or abs(nom2 - kv[t]) > 1e-9 * kv[t]:
+                _fail(rec, path, "NOMV1", f"transformer {f}-{t}: CZ = {cz} with winding voltages other than the bus "
+                      "base voltages is not supported (give the impedance on the system base, CZ = 1)")
+            if cz == 3:  # load loss in W, |Z| in pu on the winding base
+                r = r / 1e6 / sw
+                x = math.sqrt(max(x * x - r * r, 0.0))
+            r, x = r * sb / sw, x * sb / sw
+        elif cz != 1:
+            _fail(rec, path, "CZ", f"impedance data code {cz} (1, 2 or 3)")
+        if x <= 0:
+            _fail(rec, path, "X1-2", f"transformer {f}-{t}: X = {x:g} pu; zigrid needs X > 0")
+        if r < 0:
+            _fail(rec, path, "R1-2", f"transformer {f}-{t}: R = {r:g} pu < 0")
+        # magnetising admittance at the winding-1 bus (a constant-admittance shunt)
+        if cm == 1:
+            add_shunt(f, complex(v["MAG1"], v["MAG2"]))
+        elif cm == 2:
+            g = v["MAG1"] / 1e6 / sb
+            y = v["MAG2"] * v["SBASE1-2"] / sb
+            add_shunt(f, complex(g, -math.sqrt(max(y * y - g * g, 0.0))))
+        else:
+            _fail(rec, path, "CM", f"magnetising data code {cm} (1 or 2)")
+        # PSS/E: t1:1 at bus I, Z, 1:t2 at bus J; zigrid's tap is on the from side only
+        ckt = v["CKT"].strip() or "1"
+        transformers.append(Transformer(**{"from": f, "to": t}, r_pu=r * t2 * t2, x_pu=x * t2 * t2, ratio=t1 / t2,
+                                        name=f"T{f}-{t}" + ("" if ckt == "1" else f"-{ckt}")))
+
+    units: list[UnitSetpoint] = []
+    gens: dict[tuple[int, str], GenInfo] = {}
+    count: dict[int, int] = {}
+    for rec in R["generator"]:
+        b = rec.values["I"]
+        count[b] = count.get(b, 0) + (rec.values["STAT"] != 0)
+    slack_done: set[int] = set()
+    for rec in R["generator"]:
+        v = rec.values
+        b = bus_of(rec, "I")
+        if b is None or v["STAT"] == 0:
+            continue
+        gid = v["ID"].strip() or "1"
+        if (b, gid) in gens:
+            _fail(rec, path, "ID", f"duplicate generator {gid!r} at bus {b}")
+        if v["MBASE"] <= 0:
+            _fail(rec, path, "MBASE", f"generator at bus {b}: MBASE must be > 0")
+        if v["XT"] != 0 or v["RT"] != 0 or v["GTAP"] != 1.0:
+            _fail(rec, path, "XT", f"generator at bus {b}: a step-up transformer in the generator record is not "
+                  "supported (model it as a transformer)")
+        if v["IREG"] not in (0, b):
+            _fail(rec, path, "IREG", f"generator at bus {b}: remote voltage regulation (bus {v['IREG']}) is not supported")
+        if not 0.5 < v["VS"] < 1.5:
+            _fail(rec, path, "VS", f"generator at bus {b}: voltage set-point {v['VS']:g} pu outside (0.5, 1.5)")
+        uname = f"G{b}" if gid == "1" and count[b] == 1 else f"G{b}_{''.join(c if c.isalnum() else '_' for c in gid)}"
+        slack = ide[b] == 3 and b not in slack_done
+        if slack:
+            slack_done.add(b)
+            units.append(UnitSetpoint(name=uname, bus=b, v_set_pu=v["VS"], slack=True, angle_deg=va0[b], rating_mva=v["MBASE"]))
+        else:
+            units.append(UnitSetpoint(name=uname, bus=b, v_set_pu=v["VS"], p_mw=v["PG"], rating_mva=v["MBASE"]))
+        gens[(b, gid)] = GenInfo(uname, b, gid, v["MBASE"], v["ZR"], v["ZX"], rec.line)
+    if not units:
+        raise InputError("no generator in service", file=path, line=1, field="generator")
+
+    for b, y in shunts.items():
+        if y.real < 0:
+            raise InputError(f"bus {b}: shunt conductance {y.real * sb:g} MW < 0 (zigrid loads draw power)", file=path)
+    grid = Grid(name=name_of(path) if name is None else name, description=case.title, frequency_hz=case.frequency_hz,
+                s_base_mva=sb, buses=buses, lines=lines, transformers=transformers, loads=loads, units=units)
+    from zigrid_cli.grid.load import check_grid
+    from zigrid_cli.io.yaml_loader import LineMap
+
+    check_grid(grid, LineMap({}), path)
+    grid = _with_shunts(grid, shunts)
+    return PsseGrid(grid, case, gens, shunts)
+
+
+def name_of(path: Path) -> str:
+    return path.stem
+
+
+def _with_shunts(grid: Grid, shunts: dict[int, complex], tol: float = 1e-13, max_iter: int = 60) -> Grid:
+    """Shunts as loads S = conj(Y) |V|^2 at the power flow's own voltage (zigrid's power
+    flow takes loads as constant power, its EMT as the impedance at that voltage,
+    which is then exactly Y): solved by fixed-point iteration on |V|."""
+    if not shunts:
+        return grid
+    from zigrid_cli.powerflow import solve_power_flow
+
+    sb = grid.s_base_mva
+    base = list(grid.loads)
+    vm = {b: 1.0 for b in shunts}
+    for _ in range(max_iter):
+        extra = []
+        for b, y in shunts.items():
+            p, q = y.real * vm[b] ** 2 * sb, -y.imag * vm[b] ** 2 * sb
+            if p != 0 or q != 0:
+                extra.append(Load(bus=b, p_mw=p, q_mvar=q, name=f"shunt{b}"))
+        g = grid.model_copy(update={"loads": base + extra})
+        pf = solve_power_flow(g)
+        new = {b: abs(pf.bus_v(b)) for b in shunts}
+        if max(abs(new[b] - vm[b]) for b in shunts) < tol:
+            return g
+        vm = new
+    raise InputError(f"grid {grid.name}: the shunts' power-flow iteration did not settle")
+
+
+# ---------------------------------------------------------------------------- DYR
+
+
+def _saturation(e1: float, se1: float, e2: float, se2: float) -> dict | None:
+    """S_E = A exp(B Efd) through (E1, SE1) and (E2, SE2) when both are positive."""
+    if e1 > 0 and e2 > 0 and se1 > 0 and se2 > 0 and e1 != e2:
+        b = math.log(se2 / se1) / (e2 - e1)
+        if b >= 0:
+            return {"a": se1 / math.exp(b * e1), "b": b}
+    return None
+
+
+def _exciter(model: str, c: list[float]) -> dict:
+    """An ieeet1 parameter block from an exciter record's CONs (docs/grids.md)."""
+    if model == "IEEET1":
+        tr, ka, ta, vrmax, vrmin, ke, te, kf, tf = c[:9]
+        sat = _saturation(*c[10:14])
+    elif model in ("EXDC2", "IEEEX1"):  # TR KA TA TB TC VRMAX VRMIN KE TE KF TF1 SWITCH E1 SE1 E2 SE2
+        tr, ka, ta, _tb, _tc, vrmax, vrmin, ke, te, kf, tf = c[:11]
+        sat = _saturation(*c[12:16])
+    elif model == "ESST3A":  # TR VIMAX VIMIN KM TC TB KA TA VRMAX VRMIN KG KP KI VBMAX ...
+        tr, ka, ta, vbmax = c[0], c[6], c[7], c[13]
+        ke, te, kf, tf, vrmax, vrmin, sat = 1.0, STATIC_TE_S, 0.0, 1.0, vbmax, -vbmax, None
+    elif model == "EXST1":  # TR VIMAX VIMIN TC TB KA TA VRMAX VRMIN KC KF TF
+        tr, ka, ta, vrmax, vrmin, kf, tf = c[0], c[5], c[6], c[7], c[8], c[10], c[11]
+        ke, te, sat = 1.0, STATIC_TE_S, None
+    elif model == "SEXS":  # TA/TB TB K TE EMIN EMAX
+        tr, ka, ta, vrmin, vrmax = 0.0, c[2], c[3], c[4], c[5]
+        ke, te, kf, tf, sat = 1.0, STATIC_TE_S, 0.0, 1.0, None
+    else:  # pragma: no cover - guarded by SUBSTITUTABLE
+        raise KeyError(model)
+    out = {"model": "ieeet1", "ka": ka, "ta_s": max(ta, MIN_TA_S), "ke": ke, "te_s": te, "kf": kf,
+           "tf_s": tf if tf > 0 else 1.0, "tr_s": tr, "vr_max_pu": vrmax, "vr_min_pu": vrmin}
+    if sat is not None:
+        out["saturation"] = sat
+    return out
+
+
+def _governor(model: str, c: list[float]) -> dict:
+    if model == "TGOV1":  # R T1 VMAX VMIN T2 T3 Dt
+        r, t1, vmax, vmin, t2, t3, dt = c[:7]
+    elif model == "IEEEG1":  # IBUS2 IMACH2 | K T1 T2 T3 UO UC PMAX PMIN T4 ...
+        k, _t1, _t2, t3, _uo, _uc, pmax, pmin, t4 = c[2:11]
+        r, t1, t2, t3, vmax, vmin, dt = 1.0 / k if k > 0 else 0.0, t3, 0.0, t4, pmax, pmin, 0.0
+    else:  # pragma: no cover
+        raise KeyError(model)
+    return {"model": "tgov1", "r_pu": r, "t1_s": t1, "t2_s": t2, "t3_s": t3, "dt_pu": dt,
+            "v_max_pu": vmax, "v_min_pu": vmin}
+
+
+def dyr_params(pg: PsseGrid, dyr_path: str | Path, substitute: dict[str, str] | None = None,
+               where: tuple[str | Path, int | None] | None = None) -> dict[str, Any]:
+    """Unit parameter sets (``UnitParams``) from a DYR file. A record zigrid does not
+    have is an InputError unless ``substitute`` maps its model to a zigrid one."""
+    from zigrid_cli.grid.units import UnitParams
+
+    dyr_path = Path(dyr_path)
+    substitute = {k.upper(): v for k, v in (substitute or {}).items()}
+    for k, v in substitute.items():
+        if k not in SUBSTITUTABLE or v not in SUBSTITUTABLE[k][1]:
+            allowed = ", ".join(f"{m}: {'|'.join(t[1])}" for m, t in SUBSTITUTABLE.items())
+            raise InputError(f"dyr_substitute {k}: {v!r} is not a known substitution ({allowed})",
+                             file=where[0] if where else None, line=where[1] if where else None,
+                             field=f"dyr_substitute.{k}")
+    sb = pg.grid.s_base_mva
+    blocks: dict[str, dict[str, tuple[dict | None, DyrRecord]]] = {g.unit: {} for g in pg.gens.values()}
+    for rec in read_dyr(dyr_path):
+        def fail(msg: str, field: str | None = None, rec: DyrRecord = rec) -> None:
+            raise InputError(f"{rec.model} at bus {rec.bus} id {rec.id}: {msg}", file=dyr_path, line=rec.line,
+                             field=field or rec.model)
+
+        if rec.model in substitute:
+            kind, target = SUBSTITUTABLE[rec.model][0], substitute[rec.model]
+        elif rec.model in NATIVE:
+            kind, target = NATIVE[rec.model], "native"
+        elif rec.model in SUBSTITUTABLE:
+            kind, opts = SUBSTITUTABLE[rec.model]
+            fail(f"model {rec.model} ({kind}) is not in zigrid; opt in to a substitution with "
+                 f"dyr_substitute: {{{rec.model}: {opts[0]}}} (docs/grids.md states the mapping)")
+        else:
+            fail(f"model {rec.model} is not supported (zigrid reads GENROU, GENCLS, IEEET1, TGOV1; substitutions "
+                 f"for {', '.join(k for k in SUBSTITUTABLE if k not in NATIVE)})")
+        gen = pg.gens.get((rec.bus, rec.id or "1"))
+        if gen is None:
+            fail(f"no generator {rec.id!r} in service at bus {rec.bus} in the RAW", field="IBUS")
+        need = N_VALUES[rec.model]
+        if len(rec.values) < need:
+            fail(f"expected {need} values, got {len(rec.values)}")
+        if kind == "stabilizer" or target == "none":
+            blocks[gen.unit].setdefault(kind, (None, rec))
+            continue
+        if kind in blocks[gen.unit] and blocks[gen.unit][kind][0] is not None:
+            fail(f"a second {kind} record for this generator (first at line {blocks[gen.unit][kind][1].line})")
+        c = rec.values
+        k = sb / gen.mbase  # impedance: machine base -> system base
+        if rec.model == "GENROU":
+            td10, td20, tq10, tq20, h, d, xd, xq, xd1, xq1, xd2, xl = c[:12]
+            data = {"model": "genrou", "h_s": h / k, "d_pu": d / k, "ra_pu": gen.zr * k,
+                    "xd_pu": xd * k, "xq_pu": xq * k, "xd1_pu": xd1 * k, "xq1_pu": xq1 * k,
+                    "xd2_pu": xd2 * k, "xq2_pu": xd2 * k, "xl_pu": xl * k,
+                    "td10_s": td10, "tq10_s": tq10, "td20_s": td20, "tq20_s": tq20}
+        elif rec.model == "GENCLS":
+            h, d = c[:2]
+            if gen.zx <= 0:
+                fail("GENCLS needs the generator's ZSORCE X (its X'd) > 0 in the RAW")
+            x = gen.zx * k
+            # the classical model: constant EMF behind X'd (two-axis, Xd = Xq = X'd = X'q,
+            # no exciter: E' never moves; the time constants do not matter)
+            data = {"model": "two_axis", "h_s": h / k, "d_pu": d / k, "ra_pu": gen.zr * k,
+                    "xd_pu": x, "xq_pu": x, "xd1_pu": x, "xq1_pu": x, "td10_s": 1.0, "tq10_s": 1.0}
+        elif kind == "exciter":
+            data = _exciter(rec.model, c)
+        else:
+            data = _governor(rec.model, c)
+        blocks[gen.unit][kind] = (data, rec)
+
+    out: dict[str, Any] = {}
+    for gen in pg.gens.values():
+        b = blocks[gen.unit]
+        if b.get("machine", (None,))[0] is None:
+            raise InputError(f"generator {gen.id!r} at bus {gen.bus} (unit {gen.unit}) has no machine record "
+                             "(GENROU or GENCLS) in the DYR", file=dyr_path, field=gen.unit)
+        m, mrec = b["machine"]
+        sg = {"machine": m, "exciter": b.get("exciter", (None,))[0], "governor": b.get("governor", (None,))[0]}
+        x_src = gen.zx * sb / gen.mbase if gen.zx > 0 else m.get("xd2_pu", m["xd1_pu"])
+        doc = {"rating_mva": gen.mbase, "source": {"r_pu": gen.zr * sb / gen.mbase, "x_pu": x_src}, "sg": sg}
+        try:
+            out[gen.unit] = UnitParams.model_validate(doc)
+        except ValidationError as exc:
+            err = exc.errors()[0]
+            loc = [p for p in err["loc"] if isinstance(p, str) and p not in ("genrou", "two_axis")]
+            blk = loc[1] if len(loc) > 1 else "machine"
+            rec = b[blk][1] if blk in b else mrec
+            raise InputError(f"unit {gen.unit}: {err['msg']} (after conversion to the system base)", file=dyr_path,
+                             line=rec.line, field=rec.model) from None
+    return out
+
+
+# ---------------------------------------------------------------------------- entry
+
+
+@dataclass
+class PsseSource:
+    raw: Path
+    dyr: Path | None
+    substitute: dict[str, str]
+    name: str
+    where: tuple[Path, int | None]  # the file (and line) that named the DYR options
+
+
+def psse_source(path: str | Path) -> PsseSource | None:
+    """The PSS/E files behind a grid path: a ``.raw`` file, or a grid YAML with a
+    ``psse:`` block; None for a zigrid grid YAML."""
+    path = Path(path)
+    if path.suffix.lower() == ".raw":
+        dyr = path.with_suffix(".dyr")
+        return PsseSource(path, dyr if dyr.exists() else None, {}, path.stem, (path, None))
+    if path.suffix.lower() not in (".yaml", ".yml") or not path.exists():
+        return None
+    from zigrid_cli.io.yaml_loader import load_yaml
+
+    with open(path, encoding="utf-8") as fh:
+        if "psse:" not in fh.read():
+            return None
+    data, lines = load_yaml(path)
+    if not isinstance(data, dict) or "psse" not in data:
+        return None
+    blk = data["psse"]
+    extra = set(data) - {"psse", "name"}
+    if extra:
+        k = sorted(extra)[0]
+        raise InputError("a PSS/E grid file holds only psse: (and name:)", file=path, line=lines.line_of((k,)), field=k)
+    if not isinstance(blk, dict) or "raw" not in blk:
+        raise InputError("psse: needs raw: (a path to the RAW file)", file=path, line=lines.line_of(("psse",)), field="psse")
+    bad = set(blk) - {"raw", "dyr", "dyr_substitute"}
+    if bad:
+        k = sorted(bad)[0]
+        raise InputError("unknown key (raw, dyr, dyr_substitute)", file=path, line=lines.line_of(("psse", k)), field=f"psse.{k}")
+    raw = path.parent / str(blk["raw"])
+    if not raw.exists():
+        raise InputError(f"RAW file {raw} not found", file=path, line=lines.line_of(("psse", "raw")), field="psse.raw")
+    dyr = None
+    if blk.get("dyr"):
+        dyr = path.parent / str(blk["dyr"])
+        if not dyr.exists():
+            raise InputError(f"DYR file {dyr} not found", file=path, line=lines.line_of(("psse", "dyr")), field="psse.dyr")
+    sub = blk.get("dyr_substitute") or {}
+    if not isinstance(sub, dict):
+        raise InputError("dyr_substitute: a mapping MODEL: target", file=path,
+                         line=lines.line_of(("psse", "dyr_substitute")), field="psse.dyr_substitute")
+    return PsseSource(raw, dyr, {str(k): str(v).lower() if v is not None else "none" for k, v in sub.items()},
+                      str(data.get("name") or path.stem), (path, lines.line_of(("psse", "dyr_substitute"))))
+
+
+def load_psse_grid(src: PsseSource) -> PsseGrid:
+    return raw_grid(src.raw, src.name)
+
+
+def load_psse(path: str | Path) -> tuple[Grid, dict[str, Any] | None]:
+    """Grid and (when a DYR is given) its unit parameter sets."""
+    src = psse_source(path)
+    if src is None:
+        raise InputError("not a PSS/E grid (a .raw file or a YAML with psse:)", file=path)
+    pg = load_psse_grid(src)
+    params = dyr_params(pg, src.dyr, src.substitute, src.where) if src.dyr is not None else None
+    return pg.grid, params
+
+
+def units_yaml(params: dict[str, Any], header: str) -> str:
+    """The parameter sets as a configs/units YAML (one flow mapping per block)."""
+    import yaml
+
+    out = [("# " + ln).rstrip() for ln in header.strip().splitlines()]
+    for name, p in params.items():
+        d = p.model_dump(mode="json", exclude_none=True)
+        out.append(f"{name}:")
+        out.append(f"  rating_mva: {d['rating_mva']!r}")
+        out.append("  source: " + yaml.safe_dump(d["source"], default_flow_style=True, width=10_000).strip())
+        out.append("  sg:")
+        for blk in ("machine", "exciter", "governor"):
+            if blk in d["sg"]:
+                out.append(f"    {blk}: " + yaml.safe_dump(d["sg"][blk], default_flow_style=True, width=10_000, sort_keys=False).strip())
+    return "\n".join(out) + "\n"
