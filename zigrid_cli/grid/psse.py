@@ -455,7 +455,7 @@ def psse_source(path: str | Path) -> PsseSource | None:
     if path.suffix.lower() == ".raw":
         dyr = path.with_suffix(".dyr")
         return PsseSource(path, dyr if dyr.exists() else None, {}, path.stem, (path, None))
-    if path.suffix.lower() not in (".yaml", ".yml") or not path.exists():
+    if path.suffix.lower() not in (".yaml", ".yml") or not path.is_file():
         return None
     from zigrid_cli.io.yaml_loader import load_yaml
 

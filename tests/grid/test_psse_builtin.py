@@ -1,0 +1,105 @@
+"""The built-in PSS/E grids (ieee14, kundur, ieee39): read through zigrid's RAW/DYR
+reader, their power flow matches ANDES's (tests/grid/reference/make_psse_pf.py) and
+each starts flat in the EMT with every unit a synchronous machine."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import pyarrow.parquet as pq
+import pytest
+
+from tests.scenario_helpers import write, zigrid
+from zigrid_cli.configs import configs_dir
+from zigrid_cli.grid import load_grid
+from zigrid_cli.grid.psse import load_psse
+from zigrid_cli.grid.units import load_unit_params
+from zigrid_cli.powerflow import solve_power_flow
+
+REF = json.loads((Path(__file__).parent / "reference" / "psse_pf.json").read_text())["grids"]
+GRIDS = ("ieee14", "kundur", "ieee39")
+VM_TOL, VA_TOL_DEG, S_TOL = 1e-6, 1e-4, 2e-3  # pu, deg, MW/Mvar
+
+
+@pytest.mark.parametrize("name", GRIDS)
+def test_power_flow_against_andes(name):
+    grid = load_grid(name)
+    pf = solve_power_flow(grid)
+    ref = REF[name]
+    assert pf.max_mismatch < 1e-10
+    assert {str(b.id) for b in grid.buses} == set(ref["buses"])
+    for k, bus in enumerate(grid.buses):
+        r = ref["buses"][str(bus.id)]
+        assert abs(pf.vm()[k] - r["vm_pu"]) < VM_TOL, (name, bus.id)
+        assert abs(pf.va_deg()[k] - r["va_degree"]) < VA_TOL_DEG, (name, bus.id)
+    assert len(grid.units) == len(ref["generators"])
+    for u in grid.units:
+        s = pf.unit_s[u.name] * grid.s_base_mva
+        r = ref["generators"][f"{u.bus}:1"]
+        assert abs(s.real - r["p_mw"]) < S_TOL and abs(s.imag - r["q_mvar"]) < S_TOL, (name, u.name)
+
+
+@pytest.mark.parametrize("name", ("ieee14", "kundur"))
+def test_shipped_unit_sets_are_the_dyr(name):
+    """configs/units/<name>.yaml (for zigrid params / steady-state) is what the DYR gives."""
+    _, from_dyr = load_psse(configs_dir() / "grids" / f"{name}.yaml")
+    shipped = load_unit_params(name)
+    assert set(shipped) == set(from_dyr)
+    def rounded(x):
+        if isinstance(x, dict):
+            return {k: rounded(v) for k, v in x.items()}
+        return float(f"{x:.12g}") if isinstance(x, float) else x
+
+    for u in shipped:
+        assert rounded(shipped[u].model_dump()) == rounded(from_dyr[u].model_dump()), u
+
+
+def test_genrou_conversion_kundur():
+    """GENROU on MBASE 900 MVA -> the 100 MVA system base; X''q = X''d; H scaled."""
+    _, p = load_psse(configs_dir() / "grids" / "kundur.yaml")
+    m = p["G1"].sg.machine
+    assert m.model == "genrou" and m.h_s == pytest.approx(6.5 * 9) and m.xd_pu == pytest.approx(1.8 / 9)
+    assert m.xd2_pu == m.xq2_pu == pytest.approx(0.25 / 9)
+    assert p["G1"].sg.exciter.ka == 20.0 and p["G1"].sg.governor.r_pu == 0.05 and p["G1"].rating_mva == 900.0
+
+
+def test_gencls_is_a_constant_emf(tmp_path):
+    raw = configs_dir() / "grids" / "kundur.raw"
+    (tmp_path / "k.raw").write_bytes(raw.read_bytes())
+    (tmp_path / "k.dyr").write_text("".join(f"{b} 'GENCLS' 1 6.5 0.0 /\n" for b in (1, 2, 3, 4)))
+    _, p = load_psse(tmp_path / "k.raw")
+    m = p["G3"].sg.machine
+    assert m.model == "two_axis" and m.xd_pu == m.xq_pu == m.xd1_pu == m.xq1_pu == pytest.approx(0.25 / 9)
+    assert p["G3"].sg.exciter is None and p["G3"].sg.governor is None
+
+
+# ieee39: the RAW's slack (41 MW) is below the TGOV1N minimum valve of ANDES's sheet
+# (0.1 pu of 1199 MVA): a data inconsistency of the sources, lifted for this run only
+FLAT_OVERRIDES = {"ieee39": {"G39": {"kind": "sg", "params": {"governor": {"v_min_pu": 0.0}}}}}
+
+
+@pytest.mark.parametrize("name", GRIDS)
+def test_flat_start(tmp_path, name):
+    """All units machines (the DYR's models, substitutions as in the grid file):
+    frequencies within 1e-4 Hz of nominal and bus voltages within 1e-4 pu of the
+    power flow over 0.5 s at 50 us."""
+    grid = load_grid(name)
+    pf = solve_power_flow(grid)
+    units = {u.name: {"kind": "sg"} for u in grid.units} | FLAT_OVERRIDES.get(name, {})
+    doc = {"name": f"{name}-flat", "grid": name, "units": units,
+           "simulation": {"t_end": 0.5, "dt": 50e-6, "output_rate_hz": 1000}}
+    out = tmp_path / "out"
+    r = zigrid("run", write(tmp_path, doc), "--out", out, "-q")
+    assert r.returncode == 0, r.stderr
+    t = pq.read_table(out / "timeseries.parquet").to_pydict()
+    f0 = grid.frequency_hz
+    freq = [c for c in t if c.endswith("_freq_hz")]
+    assert len(freq) >= len(grid.units)
+    for c in freq:
+        dev = max(abs(f - f0) for f in t[c][1:] if not math.isnan(f))
+        assert dev < 1e-4, (c, dev)
+    for k, b in enumerate(grid.buses):
+        vals = [v for v in t[f"bus{b.id}_v_pu"][1:] if not math.isnan(v)]
+        assert max(abs(v - pf.vm()[k]) for v in vals) < 1e-4, b.id

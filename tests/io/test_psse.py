@@ -1,0 +1,100 @@
+"""The PSS/E readers: field splitting, and every refusal names the file, line and field
+(exit 2 in the CLI)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from tests.scenario_helpers import write, zigrid
+from zigrid_cli.configs import configs_dir
+from zigrid_cli.errors import InputError
+from zigrid_cli.grid.psse import load_psse
+from zigrid_cli.io.psse import read_dyr, read_raw, split_fields
+
+GRIDS = configs_dir() / "grids"
+
+
+def test_split_fields():
+    assert split_fields("     1,'BUS 1 ',  69.0,3") == ["1", "BUS 1 ", "69.0", "3"]
+    assert split_fields("1 2 'a b' ,, 3") == ["1", "2", "a b", None, "3"]
+
+
+def test_reads_v32_and_v33():
+    c14 = read_raw(GRIDS / "ieee14.raw")
+    c39 = read_raw(GRIDS / "ieee39.raw")
+    assert (c14.version, c39.version) == (32, 33)
+    assert len(c14.records["bus"]) == 14 and len(c14.records["transformer"]) == 4
+    assert len(c39.records["generator"]) == 14 and c39.skipped["zone"] == 4
+    assert read_dyr(GRIDS / "kundur.dyr")[0].model == "GENROU"
+
+
+def _copy(tmp: Path, name: str, edit=None) -> Path:
+    text = (GRIDS / f"{name}.raw").read_text()
+    if edit:
+        text = edit(text)
+    p = tmp / f"{name}.raw"
+    p.write_text(text)
+    return p
+
+
+def test_unsupported_version_exit_2(tmp_path):
+    raw = _copy(tmp_path, "kundur", lambda s: s.replace("100.00,  32,", "100.00,  34,", 1))
+    with pytest.raises(InputError) as e:
+        read_raw(raw)
+    assert e.value.line == 1 and e.value.field == "REV" and "34" in e.value.message
+    scen = write(tmp_path, {"name": "x", "grid": "kundur.raw"})
+    r = zigrid("run", scen, "--out", tmp_path / "o")
+    assert r.returncode == 2 and f"{raw}:1: REV:" in r.stderr, r.stderr
+
+
+def test_bad_branch_names_line_and_field(tmp_path):
+    raw = _copy(tmp_path, "kundur", lambda s: s.replace("5.00000E-3, 5.00000E-2", "5.00000E-3, 0.00000E+0", 1))
+    with pytest.raises(InputError) as e:
+        load_psse(raw)
+    assert e.value.line == 24 and e.value.field == "X"
+
+
+def test_unknown_dyr_record_without_opt_in_exit_2(tmp_path):
+    _copy(tmp_path, "kundur")
+    (tmp_path / "kundur.dyr").write_text((GRIDS / "kundur.dyr").read_text())
+    scen = write(tmp_path, {"name": "x", "grid": "kundur.raw", "simulation": {"t_end": 0.01}})
+    r = zigrid("run", scen, "--out", tmp_path / "o")
+    assert r.returncode == 2
+    assert f"{tmp_path / 'kundur.dyr'}:4: EXDC2:" in r.stderr and "dyr_substitute" in r.stderr, r.stderr
+
+
+def test_opt_in_substitution(tmp_path):
+    _copy(tmp_path, "kundur")
+    (tmp_path / "kundur.dyr").write_text((GRIDS / "kundur.dyr").read_text())
+    (tmp_path / "mine.yaml").write_text("psse:\n  raw: kundur.raw\n  dyr: kundur.dyr\n  dyr_substitute: {EXDC2: ieeet1}\n")
+    grid, params = load_psse(tmp_path / "mine.yaml")
+    assert grid.name == "mine" and params["G2"].sg.exciter.model == "ieeet1"
+    (tmp_path / "bad.yaml").write_text("psse:\n  raw: kundur.raw\n  dyr: kundur.dyr\n  dyr_substitute: {EXDC2: tgov1}\n")
+    with pytest.raises(InputError) as e:
+        load_psse(tmp_path / "bad.yaml")
+    assert e.value.line == 4 and e.value.field == "dyr_substitute.EXDC2"
+
+
+def test_unknown_model_and_generator(tmp_path):
+    _copy(tmp_path, "kundur")
+    (tmp_path / "kundur.dyr").write_text("1 'GENROU' 1 8 0.03 0.4 0.05 6.5 0 1.8 1.7 0.3 0.55 0.25 0.06 0 0 /\n"
+                                         "1 'FOO' 1 1 2 3 /\n")
+    with pytest.raises(InputError) as e:
+        load_psse(tmp_path / "kundur.raw")
+    assert e.value.line == 2 and e.value.field == "FOO"
+    (tmp_path / "kundur.dyr").write_text("7 'GENCLS' 1 6.5 0 /\n")
+    with pytest.raises(InputError) as e:
+        load_psse(tmp_path / "kundur.raw")
+    assert e.value.line == 1 and "bus 7" in e.value.message
+
+
+def test_scenario_unit_or_bus_not_in_grid_exit_2(tmp_path):
+    scen = write(tmp_path, {"name": "x", "grid": "kundur", "units": {"G9": {"kind": "sg"}}})
+    r = zigrid("run", scen, "--out", tmp_path / "o")
+    assert r.returncode == 2 and f"{scen}:" in r.stderr and "units.G9" in r.stderr and "unknown unit G9" in r.stderr, r.stderr
+    scen = write(tmp_path, {"name": "x", "grid": "ieee14", "simulation": {"t_end": 1.0},
+                            "events": [{"type": "fault", "bus": 99, "at": 0.1, "duration": 0.1}]}, "b.yaml")
+    r = zigrid("run", scen, "--out", tmp_path / "o2")
+    assert r.returncode == 2 and "events[0].bus" in r.stderr and "unknown bus 99" in r.stderr, r.stderr
