@@ -98,3 +98,14 @@ def test_scenario_unit_or_bus_not_in_grid_exit_2(tmp_path):
                             "events": [{"type": "fault", "bus": 99, "at": 0.1, "duration": 0.1}]}, "b.yaml")
     r = zigrid("run", scen, "--out", tmp_path / "o2")
     assert r.returncode == 2 and "events[0].bus" in r.stderr and "unknown bus 99" in r.stderr, r.stderr
+
+
+def test_genrou_out_of_order_names_the_dyr_line(tmp_path):
+    """X''d below Xl (as in ANDES's ieee39 sheet) cannot be a GENROU: refused at its line."""
+    _copy(tmp_path, "kundur")
+    good = "'GENROU' 1 8 0.03 0.4 0.05 6.5 0 1.8 1.7 0.3 0.55 0.25 0.06 0 0 /\n"
+    bad = "'GENROU' 1 8 0.03 0.4 0.05 6.5 0 1.8 1.7 0.3 0.55 0.05 0.06 0 0 /\n"
+    (tmp_path / "kundur.dyr").write_text(f"1 {good}2 {good}3 {bad}4 {good}")
+    with pytest.raises(InputError) as e:
+        load_psse(tmp_path / "kundur.raw")
+    assert e.value.line == 3 and e.value.field == "GENROU" and "Xl" in e.value.message
