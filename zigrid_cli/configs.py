@@ -38,9 +38,15 @@ def grid_path(name_or_path: str | Path) -> Path:
 
 
 def builtin_scenarios() -> list[str]:
-    """Names of the shipped scenario and sweep files (``paper/3ibr-fault300ms``, ...)."""
+    """Names of the shipped scenario and sweep files (``paper/3ibr-fault300ms``, ...); a
+    grid file kept beside the scenarios that use it (it has ``buses:``) is not one."""
     root = scenarios_dir()
-    return sorted(str(p.relative_to(root).with_suffix("")) for p in root.rglob("*.yaml"))
+    return sorted(str(p.relative_to(root).with_suffix("")) for p in root.rglob("*.yaml") if not _is_grid_file(p))
+
+
+def _is_grid_file(path: Path) -> bool:
+    with open(path, encoding="utf-8") as fh:
+        return any(line.startswith("buses:") for line in fh)
 
 
 def scenario_path(name_or_path: str | Path) -> Path:

@@ -235,3 +235,29 @@ def test_ieee9_all_lines_bergeron_against_pi(ieee9, ieee9_params):
     dv2, dp2, dq2 = worst(out["eqpi", "eqpi"], out["eqpi", "bergeron"])
     assert dv2 < 0.001 and dp2 < 0.002 and dq2 < 0.001, (dv2, dp2, dq2)
     assert dv2 < dv / 1.5 and dq2 < dq / 3
+
+
+def test_a_scenario_chooses_bergeron_per_line_and_stays_one_island(tmp_path):
+    """``lines: {"5-7": {model: bergeron}}`` in a scenario: the run is one grid (the verdict's
+    islands follow the line's two ends, which share no matrix entry), and a line shorter than
+    one step is refused at its scenario line (exit 2, nothing written)."""
+    import json
+
+    from tests.scenario_helpers import LOADSTEP, write, zigrid
+
+    doc = dict(LOADSTEP, name="berg", lines={"5-7": {"model": "bergeron"}, "7-8": {"model": "bergeron"}})
+    doc["simulation"] = dict(doc["simulation"], t_end=0.8)
+    r = zigrid("run", write(tmp_path, doc), "--out", tmp_path / "ok", "--quiet", "--no-plots")
+    assert r.returncode == 0, r.stderr
+    m = json.loads((tmp_path / "ok" / "metrics.json").read_text())
+    assert "islands" not in m and m["verdict"] != "lost", m.get("reason")
+    doc["simulation"]["dt"] = 500e-6
+    r = zigrid("run", write(tmp_path, doc, "coarse.yaml"), "--out", tmp_path / "bad", "--quiet")
+    lines = r.stderr.strip().splitlines()
+    assert r.returncode == 2 and len(lines) == 1, r.stderr
+    assert "coarse.yaml:" in lines[0] and "lines.7-8.model: line 7-8: the Bergeron model needs" in lines[0], r.stderr
+    assert not (tmp_path / "bad").exists()
+    doc["simulation"]["dt"] = 50e-6
+    doc["lines"] = {"5-9": {"model": "bergeron"}}
+    r = zigrid("run", write(tmp_path, doc, "unknown.yaml"), "--out", tmp_path / "bad2", "--quiet")
+    assert r.returncode == 2 and "lines.5-9: unknown line 5-9" in r.stderr, r.stderr

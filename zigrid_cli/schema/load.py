@@ -109,6 +109,7 @@ def load_scenario(
         grid = load_grid(gp)
         params = load_unit_params(grid)
     names = [u.name for u in grid.units]
+    grid = _line_models(grid, sc, sc.simulation.dt, grid_path(gp), fail)
 
     kinds: dict[str, str] = {}
     for name, choice in sc.units.items():
@@ -362,6 +363,28 @@ def _apply_ibr_params(base: UnitParams, overrides: dict[str, Any], fail) -> Unit
         err = exc.errors()[0]
         fail(tuple(p for p in err["loc"] if isinstance(p, str) and p not in CONTROLS), err["msg"])
         raise
+
+
+def _line_models(grid: Grid, sc: S.Scenario, dt: float, grid_file: Path, fail) -> Grid:
+    """The scenario's ``lines:`` choices applied to the grid, and every Bergeron line's
+    travel time τ = √(X B)/ω (per unit on any base) checked against the step."""
+    known = [ln.label for ln in grid.lines]
+    for label in sc.lines:
+        if label not in known:
+            fail(("lines", label), f"unknown line {label} (grid {grid.name} has {', '.join(known)})")
+    lines = [ln.model_copy(update={"model": sc.lines[ln.label].model}) if ln.label in sc.lines else ln for ln in grid.lines]
+    w = 2 * math.pi * grid.frequency_hz
+    for i, ln in enumerate(lines):
+        if ln.model != "bergeron":
+            continue
+        tau = math.sqrt(ln.x_pu * ln.b_pu) / w
+        if tau < dt * (1 - 1e-12):
+            msg = (f"line {ln.label}: the Bergeron model needs a travel time of at least one step, tau = "
+                   f"{tau * 1e6:.4g} us < dt = {dt * 1e6:.4g} us: use model: pi for this line or dt <= {tau:.4g} s")
+            if ln.label in sc.lines:
+                fail(("lines", ln.label, "model"), msg)
+            raise InputError(msg, file=grid_file, field=f"lines[{i}].model")
+    return grid.model_copy(update={"lines": lines}) if sc.lines else grid
 
 
 def _without_off_units(grid: Grid, kinds: dict[str, str], fail) -> Grid:

@@ -139,10 +139,18 @@ class Simulation(_Strict):
         return self
 
 
+class LineChoice(_Strict):
+    model: Literal["pi", "bergeron"] = Field(
+        description="EMT model of the line: pi (nominal pi section) or bergeron (travelling waves; its travel time "
+                    "sqrt(X B)/w must be at least one step; docs/method.md)")
+
+
 class Scenario(_Strict):
     name: str = Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9._-]{0,99}$", description="output folder name (a safe file name)")
     description: str = ""
     grid: str = Field(default="ieee9", description="built-in grid name or path to a grid YAML (relative to the scenario)")
     units: dict[str, UnitChoice] = Field(default_factory=dict, description="every unit of the grid, by name; default sg")
+    lines: dict[str, LineChoice] = Field(default_factory=dict, description='per line, by name ("5-7"): its EMT model; '
+                                         "default the grid file's (pi)")
     events: list[Event] = Field(default_factory=list)
     simulation: Simulation = Field(default_factory=Simulation)
