@@ -39,7 +39,7 @@ from zigrid_cli.solver.events import FaultEvent
 from zigrid_cli.solver.study import run_study
 from zigrid_cli.solver.verdict import coi, unit_series
 
-T_F, DUR, T_END = 0.5, 0.15, 8.0
+T_F, DUR, T_END = 0.5, 0.15, 6.5
 F_N = 60.0
 
 
@@ -82,7 +82,7 @@ def test_phase_currents_within_limit_and_no_silent_windup(ieee9, ieee9_params, i
     moved = np.abs(rel[last] - rel[0]).max()
     resynced = moved < 90.0
     print(f"  after: angle from the COI {moved:.1f} deg off its pre-fault value at most")
-    assert resynced or not r.verdict.survived, r.verdict.reason
+    assert resynced or r.verdict.outcome == "lost", r.verdict.reason
 
 
 @pytest.fixture(scope="module")

@@ -1,0 +1,121 @@
+"""Cost per step against the size of the grid: writes ``benchmarks/grid_scaling.json``
+and ``docs/figures/bench-grid-scaling.png``.
+
+Every unit a synchronous machine (GENROU or two-axis, IEEE T1 or the documented
+substitutes, TGOV1), no event, 50 µs, 2 s simulated, the time loop only (building
+and the power flow excluded; the minimum of 3 runs, the machine being shared):
+IEEE 9-bus, IEEE 14-bus, Kundur's two-area system, IEEE 39-bus, and the 39-bus with
+every line whose travel time is at least one step as a Bergeron line (the network
+then splits at those lines into smaller blocks, docs/method.md). For each: nodes and
+branches of the EMT network, the largest block of the solve after merging, µs per
+step, real-time factor.
+
+Run alone: ``python benchmarks/grid_scaling.py``; ``make bench`` runs it after
+``bench.py``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+DOCS = HERE.parent / "docs" / "figures"
+DT, T_SIM, REPEATS = 50e-6, 2.0, 3
+GRIDS = {"ieee9": {}, "ieee14": {}, "kundur": {},
+         # the RAW's slack produces less than the spreadsheet's valve minimum (docs/grids.md)
+         "ieee39": {"G39": {"kind": "sg", "params": {"governor": {"v_min_pu": 0.0}}}}}
+
+
+def _case(grid: str, units: dict, bergeron: bool):
+    from zigrid_cli.powerflow import solve_power_flow
+    from zigrid_cli.schema.load import load_scenario
+    from zigrid_cli.solver import Simulation
+    from zigrid_cli.solver.grid_network import build_study_network
+
+    doc = {"name": f"scale-{grid}", "grid": grid, "units": units, "events": [],
+           "simulation": {"t_end": T_SIM, "dt": DT, "output_rate_hz": 1000}}
+    if bergeron:
+        from zigrid_cli.grid import load_grid
+
+        g = load_grid(grid)
+        w = 2 * math.pi * g.frequency_hz
+        doc["lines"] = {ln.label: {"model": "bergeron"} for ln in g.lines if math.sqrt(ln.x_pu * ln.b_pu) / w >= DT}
+    here = HERE / f".scale-{grid}.yaml"
+    rs = load_scenario(here, data=doc, lines=_no_lines())
+    pf = solve_power_flow(rs.grid)
+    st = build_study_network(rs.grid, pf, rs.params, {n: k for n, k in rs.kinds.items() if k != "sg"})
+
+    def make(t_sim: float):
+        return Simulation(st.net, DT, t_max=t_sim, record_every=20, units=st.units, s_base_mva=rs.grid.s_base_mva)
+
+    return make, st.net, len(doc.get("lines", {}))
+
+
+def _no_lines():
+    from zigrid_cli.io.yaml_loader import LineMap
+
+    return LineMap({})
+
+
+def measure(grid: str, units: dict, bergeron: bool = False) -> dict:
+    make, net, n_berg = _case(grid, units, bergeron)
+    make(1e-3).advance_to(1e-3)  # the compiled kernel loaded
+    walls = []
+    for _ in range(REPEATS):
+        sim = make(T_SIM)
+        t0 = time.perf_counter()
+        sim.advance_to(T_SIM)
+        walls.append(time.perf_counter() - t0)
+        assert sim.status == "running", (grid, sim.status)
+    blocks = sim.factor.block_sizes()
+    wall = min(walls)
+    steps = int(round(T_SIM / DT))
+    return {"nodes": int(net.n_nodes), "branches": int(len(net.kind)), "blocks": len(blocks), "units": len(sim.units),
+            "bergeron_lines": n_berg, "largest_block": max(blocks) if blocks else None,
+            "wall_s": wall, "wall_s_all": walls, "us_per_step": wall / steps * 1e6, "real_time_factor": T_SIM / wall}
+
+
+def figure(res: dict) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.5, 4.2))
+    pi = [(k, v) for k, v in res.items() if not k.endswith("bergeron")]
+    ax.plot([v["nodes"] for _, v in pi], [v["us_per_step"] for _, v in pi], "o-", label="pi lines")
+    for k, v in pi:
+        ax.annotate(k, (v["nodes"], v["us_per_step"]), textcoords="offset points", xytext=(5, -10), fontsize=8)
+    for k, v in res.items():
+        if k.endswith("bergeron"):
+            ax.plot([v["nodes"]], [v["us_per_step"]], "s", color="C3", label=f"{k[:-9]}, Bergeron lines")
+    ax.set_xlabel("EMT network nodes (three phases)")
+    ax.set_ylabel("µs per step (50 µs step, one core)")
+    ax.set_title("Cost per step against grid size, all units synchronous machines", fontsize=10)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    DOCS.mkdir(parents=True, exist_ok=True)
+    out = DOCS / "bench-grid-scaling.png"
+    fig.savefig(out, dpi=110, metadata={"Software": None})
+    plt.close(fig)
+    return out
+
+
+def main() -> None:
+    res = {g: measure(g, u) for g, u in GRIDS.items()}
+    res["ieee39-bergeron"] = measure("ieee39", GRIDS["ieee39"], bergeron=True)
+    out = HERE / "grid_scaling.json"
+    tmp = out.with_suffix(".tmp")
+    tmp.write_text(json.dumps({"dt_s": DT, "simulated_s": T_SIM, "grids": res,
+                               "targets": {"ieee39 real_time_factor at 50 us": 20.0}}, indent=2) + "\n")
+    tmp.replace(out)
+    print(json.dumps(res, indent=2))
+    print(f"wrote {out} and {figure(res)}")
+
+
+if __name__ == "__main__":
+    main()
