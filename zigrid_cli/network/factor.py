@@ -23,9 +23,13 @@ from zigrid_cli.network.builder import Network
 @dataclass(frozen=True)
 class Factor:
     """Block inverses, flat. Blocks with the same matrix (the three phases of a
-    balanced network) share one inverse: inverse ``u`` (size ``size[u]``, row-major
-    at ``inv[inv_ptr[u]:]``) serves the node sets ``set_ptr[u] .. set_ptr[u+1]-1``;
-    set ``s`` has the nodes ``nodes[node_ptr[s] : node_ptr[s] + size[u]]``."""
+    balanced network) share one inverse: inverse ``u`` (size ``m = size[u]``) serves
+    the node sets ``set_ptr[u] .. set_ptr[u+1]-1``; set ``s`` has the nodes
+    ``nodes[node_ptr[s] : node_ptr[s] + m]``. Each inverse is stored column-major
+    with its leading dimension ``ld = 4 ceil(m / 4)`` (rows beyond ``m`` zero):
+    element (r, j) at ``inv[inv_ptr[u] + j ld + r]``, so that the solve takes the
+    rows in tiles of four, each column of a tile one contiguous load
+    (solver/kernel.py ``_solve``)."""
 
     size: np.ndarray
     inv_ptr: np.ndarray
@@ -41,6 +45,12 @@ class Factor:
     @property
     def n_inverses(self) -> int:
         return int(self.size.size)
+
+    def inverse(self, u: int) -> np.ndarray:
+        """Inverse ``u`` as an (m, m) matrix."""
+        m = int(self.size[u])
+        ld = (m + 3) // 4 * 4
+        return self.inv[self.inv_ptr[u] : self.inv_ptr[u] + m * ld].reshape(m, ld)[:, :m].T
 
     def block_sizes(self) -> list[int]:
         return [int(self.size[u]) for u in range(self.n_inverses) for _ in range(self.set_ptr[u], self.set_ptr[u + 1])]
@@ -87,8 +97,11 @@ def factorise(net: Network, g: np.ndarray) -> Factor:
         m = key[0]
         size.append(m)
         inv_ptr.append(off)
-        inv.append(np.linalg.inv(mats[key]).ravel(order="C"))
-        off += m * m
+        ld = (m + 3) // 4 * 4
+        col_major = np.zeros((m, ld))  # column j at [j, :], its rows r < m the inverse's
+        col_major[:, :m] = np.linalg.inv(mats[key]).T
+        inv.append(col_major.ravel())
+        off += m * ld
         for members in sets:
             node_ptr.append(len(nodes))
             nodes.extend(members.tolist())

@@ -84,47 +84,92 @@ Capture = namedtuple("Capture", "t_from t x nodes branches emfs row")
 Travelling = namedtuple("Travelling", "node y hh tau bt buf head cur ih")
 
 STATUS_DONE, STATUS_SWITCH, STATUS_DIVERGED = 0, 1, 2
+U1, U2, U3 = np.uint64(1), np.uint64(2), np.uint64(3)
 
 
 @jit_inline
 def _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf):
-    # Row-oriented products with each inverse (row-major). The right-hand sides of
-    # the node sets that share an inverse (the phases) are gathered interleaved
-    # into ``buf`` first, so each row of the inverse is loaded once for all of them
-    # and each sum is a register accumulator: about four times faster than an axpy
-    # into memory per column, and the same sums in the same order (bit for bit).
+    # Products with each inverse, stored column-major with its leading dimension
+    # padded to a multiple of 4 (network/factor.py). The right-hand sides of the node
+    # sets that share an inverse (the phases) are gathered interleaved into ``buf``
+    # first. Each output is the sum over j = 0 .. m-1 of inv[r, j] b[j], from 0.0, in
+    # that order (bit for bit the row-by-row dot product); for three sets the rows go
+    # in tiles of four: twelve independent accumulators in registers, each column of
+    # the tile one contiguous load, which LLVM turns into vector operations (a dot
+    # product per row was a chain of dependent adds: about three times slower).
     for uu in range(size.size):
         m = size[uu]
+        ld = (m + 3) // 4 * 4
+        uld = np.uint64(ld)
         s0 = set_ptr[uu]
         ns = set_ptr[uu + 1] - s0
         off = inv_ptr[uu]
         for q in range(ns):
-            p0 = node_ptr[s0 + q]
+            p0 = np.uint64(node_ptr[s0 + q])
             for j in range(m):
-                buf[j * ns + q] = rhs[nodes[p0 + j]]
-        if ns == 3:  # the three phases of a balanced network: three sums per row
-            pa, pb, pc = node_ptr[s0], node_ptr[s0 + 1], node_ptr[s0 + 2]
-            for r in range(m):
-                row = off + r * m
-                x0 = 0.0
-                x1 = 0.0
-                x2 = 0.0
+                buf[j * ns + q] = rhs[np.uint64(nodes[p0 + np.uint64(j)])]
+        if ns == 3:  # the three phases of a balanced network
+            pa, pb, pc = np.uint64(node_ptr[s0]), np.uint64(node_ptr[s0 + 1]), np.uint64(node_ptr[s0 + 2])
+            for r0 in range(0, m, 4):
+                a0 = 0.0
+                a1 = 0.0
+                a2 = 0.0
+                a3 = 0.0
+                b0 = 0.0
+                b1 = 0.0
+                b2 = 0.0
+                b3 = 0.0
+                c0 = 0.0
+                c1 = 0.0
+                c2 = 0.0
+                c3 = 0.0
+                # unsigned: an index numba does not wrap around (a negative index's
+                # test on each load kept LLVM from loading the four as one vector)
+                col = np.uint64(off + r0)
                 for j in range(m):
-                    w = inv[row + j]
-                    x0 += w * buf[3 * j]
-                    x1 += w * buf[3 * j + 1]
-                    x2 += w * buf[3 * j + 2]
-                v[nodes[pa + r]] = x0
-                v[nodes[pb + r]] = x1
-                v[nodes[pc + r]] = x2
+                    w0 = inv[col]
+                    w1 = inv[col + U1]
+                    w2 = inv[col + U2]
+                    w3 = inv[col + U3]
+                    xa = buf[3 * j]
+                    xb = buf[3 * j + 1]
+                    xc = buf[3 * j + 2]
+                    a0 += w0 * xa
+                    a1 += w1 * xa
+                    a2 += w2 * xa
+                    a3 += w3 * xa
+                    b0 += w0 * xb
+                    b1 += w1 * xb
+                    b2 += w2 * xb
+                    b3 += w3 * xb
+                    c0 += w0 * xc
+                    c1 += w1 * xc
+                    c2 += w2 * xc
+                    c3 += w3 * xc
+                    col += uld
+                r = np.uint64(r0)
+                v[np.uint64(nodes[pa + r])] = a0
+                v[np.uint64(nodes[pb + r])] = b0
+                v[np.uint64(nodes[pc + r])] = c0
+                if r0 + 1 < m:
+                    v[np.uint64(nodes[pa + r + U1])] = a1
+                    v[np.uint64(nodes[pb + r + U1])] = b1
+                    v[np.uint64(nodes[pc + r + U1])] = c1
+                if r0 + 2 < m:
+                    v[np.uint64(nodes[pa + r + U2])] = a2
+                    v[np.uint64(nodes[pb + r + U2])] = b2
+                    v[np.uint64(nodes[pc + r + U2])] = c2
+                if r0 + 3 < m:
+                    v[np.uint64(nodes[pa + r + U3])] = a3
+                    v[np.uint64(nodes[pb + r + U3])] = b3
+                    v[np.uint64(nodes[pc + r + U3])] = c3
         else:
             for q in range(ns):
                 p0 = node_ptr[s0 + q]
                 for r in range(m):
-                    row = off + r * m
                     x = 0.0
                     for j in range(m):
-                        x += inv[row + j] * buf[j * ns + q]
+                        x += inv[off + j * ld + r] * buf[j * ns + q]
                     v[nodes[p0 + r]] = x
 
 
@@ -169,44 +214,56 @@ def _update(cls, f, t, d, v, rh):
     """u, i from the solved v; the next step's history h' = a i + b u and its
     injection ``rh`` in the same pass (``rh`` is the next step's
     right-hand side: the solve is done with it). One loop per branch class, each
-    with only the operations its class needs."""
+    with only the operations its class needs. The indices are taken unsigned
+    (``np.uint64``, the same values): numba then does not test each one for a
+    negative index to wrap around, which was a third of these loops' instructions."""
     c0, c1, c2 = cls[0], cls[1], cls[2]
     for n in range(rh.size):
         rh[n] = 0.0
-    for k in range(c0):  # shunts with an EMF
-        uk = v[f[k]] - d[k, E]
+    for kk in range(c0):  # shunts with an EMF
+        k = np.uint64(kk)
+        fk = np.uint64(f[k])
+        uk = v[fk] - d[k, E]
         ik = d[k, G] * uk + d[k, H]
         d[k, U] = uk
         d[k, I] = ik
         hk = d[k, A] * ik + d[k, B] * uk
         d[k, H] = hk
-        rh[f[k]] -= hk
-    for k in range(c0, c1):  # shunts
-        uk = v[f[k]]
+        rh[fk] -= hk
+    for kk in range(c0, c1):  # shunts
+        k = np.uint64(kk)
+        fk = np.uint64(f[k])
+        uk = v[fk]
         ik = d[k, G] * uk + d[k, H]
         d[k, U] = uk
         d[k, I] = ik
         hk = d[k, A] * ik + d[k, B] * uk
         d[k, H] = hk
-        rh[f[k]] -= hk
-    for k in range(c1, c2):  # series, weights (1, -1)
-        uk = v[f[k]] - v[t[k]]
+        rh[fk] -= hk
+    for kk in range(c1, c2):  # series, weights (1, -1)
+        k = np.uint64(kk)
+        fk = np.uint64(f[k])
+        tk = np.uint64(t[k])
+        uk = v[fk] - v[tk]
         ik = d[k, G] * uk + d[k, H]
         d[k, U] = uk
         d[k, I] = ik
         hk = d[k, A] * ik + d[k, B] * uk
         d[k, H] = hk
-        rh[f[k]] -= hk
-        rh[t[k]] += hk
-    for k in range(c2, f.size):  # anything else
-        uk = d[k, WF] * v[f[k]] + d[k, WT] * v[t[k]] - d[k, E]
+        rh[fk] -= hk
+        rh[tk] += hk
+    for kk in range(c2, f.size):  # anything else
+        k = np.uint64(kk)
+        fk = np.uint64(f[k])
+        tk = np.uint64(t[k])
+        uk = d[k, WF] * v[fk] + d[k, WT] * v[tk] - d[k, E]
         ik = d[k, G] * uk + d[k, H]
         d[k, U] = uk
         d[k, I] = ik
         hk = d[k, A] * ik + d[k, B] * uk
         d[k, H] = hk
-        rh[f[k]] -= d[k, WF] * hk
-        rh[t[k]] -= d[k, WT] * hk
+        rh[fk] -= d[k, WF] * hk
+        rh[tk] -= d[k, WT] * hk
 
 
 @jit_inline
