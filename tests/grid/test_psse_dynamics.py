@@ -1,0 +1,224 @@
+"""Kundur's two-area system (``grid: kundur``, read from its PSS/E RAW/DYR) against
+ANDES 2.0.0 in the time domain and in small signal, the same data and models.
+
+Reference: ``reference/make_andes_kundur.py``: ANDES reads the same kundur.raw and
+kundur.dyr with the EXDC2 records rewritten as ANDES IEEET1 with the parameters
+zigrid's substitution maps (``andes_kundur_ieeet1.dyr``), so both tools run GENROU
++ IEEET1 + TGOV1 with identical parameters; constant-impedance loads; implicit
+trapezoidal rule at 1/600 s; outputs beside it. Method and conventions as
+tests/machines/test_against_andes.py (the 9-bus comparison).
+
+Cases (t = 1 s): ``loadstep`` +5 % of the bus-7 load (P and Q, constant impedance);
+``trip_g4`` unit G4 (700 MW of 2734 MW load) out; ``pulse`` the same load on for
+0.1 s, the small disturbance of the ringdown. Criteria: COI nadir within 0.05 Hz,
+time of nadir within 5 %, frequency at 15 s within 0.05 Hz; the inter-area mode
+(ANDES's EIG: 0.646 Hz, zeta 0.034; area 1 against area 2) from a matrix-pencil fit
+of zigrid's area speed difference: frequency within 2 %, damping ratio within 0.01.
+
+Two runs of ours per case, every unit ``kind: sg``, 50 us:
+
+- ``phasor_stator``: ``stator_speed_voltage: false``, ANDES GENROU's stator
+  convention (T_e = P_e).
+- ``emt`` (default): the speed voltage with the rotor speed, T_e = P_e / w. In the
+  load step the frequency stays low longer and the governors (T3 = 7 s) take the
+  nadir 0.95 s later (5.05 s against 4.13 s): the time of the nadir is xfail
+  (strict) with that reason, as in the 9-bus test; the nadir itself is 0.007 Hz off.
+
+``trip_g4`` nadir: xfail (strict) for both runs. The trip is a large-signal event
+(bus-7 voltage swings down to 0.70 pu, the COI frequency swings back up to 60.3 Hz
+at 2 s); over the first 3.5 s the COI frequencies agree within 0.023 Hz, then
+zigrid's bus voltages run up to 1 % above ANDES's (4-5 s), its constant-impedance loads draw 0.3-0.5 pu more and
+its nadir comes 0.065 Hz (phasor_stator) / 0.102 Hz (emt) lower, at the same time
+(5.61 / 5.63 s against 5.64 s). The small-signal cases show the equations are the
+same (load-step nadir 0.002 Hz, inter-area mode 0.05 % and 0.001 in damping),
+halving the step moves the nadir by 3e-5 Hz in zigrid and 2e-7 Hz in ANDES
+(1/1200 s), and no limiter is reached (V_R
+peaks at 4.97 of 5.2 in both tools). What is left between the two is the EMT
+network itself: its reactances and susceptances at the actual 58.7-60.3 Hz (ANDES's
+network stays at 60 Hz) and the stator/network transients. That is named, not
+proven, as the cause (it is not isolated here: zigrid has no network held at
+nominal frequency to switch to).
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from zigrid_cli.analysis.ringdown import modes
+from zigrid_cli.grid import load_grid
+from zigrid_cli.grid.units import load_unit_params
+from zigrid_cli.powerflow import solve_power_flow
+from zigrid_cli.solver.events import LoadStepEvent, UnitTripEvent
+from zigrid_cli.solver.study import run_study
+from zigrid_cli.solver.verdict import coi, unit_series
+
+REF = Path(__file__).parent / "reference"
+SUMMARY = json.loads((REF / "andes_kundur_summary.json").read_text())
+EV = SUMMARY["events"]
+T_END = 15.0  # the ANDES runs' end; a 15-s run here takes about 1.5 s of wall time
+AREA1, AREA2 = ("G1", "G2"), ("G3", "G4")
+RINGDOWN_FROM = EV["pulse"]["t_off_s"] + 1.0  # the window of the fit: 2.1-15 s
+
+
+@dataclass(frozen=True)
+class LoadPulse(LoadStepEvent):
+    """A LoadStepEvent switched off again at ``until``."""
+
+    until: float = 0.0
+
+    def actions(self, grid):
+        off = (self.until, f"load {self.name} off", lambda sim: sim.open(f"LOAD {self.name}"))
+        return super().actions(grid) + [off]
+
+
+LS = EV["loadstep"]
+CASES = {
+    "loadstep": [LoadStepEvent(EV["t_s"], LS["bus"], LS["p_pu"], LS["q_pu"], "ls7")],
+    "trip_g4": [UnitTripEvent(EV["t_s"], EV["trip"])],
+    "pulse": [LoadPulse(EV["t_s"], LS["bus"], LS["p_pu"], LS["q_pu"], "lp7", until=EV["pulse"]["t_off_s"])],
+}
+SPEED_VOLTAGE = (
+    "EMT stator has the speed voltage (T_e = P_e / w); ANDES GENROU does not: the "
+    "governor-driven recovery lags and the nadir comes later (module docstring)"
+)
+LARGE_SIGNAL = (
+    "trip of G4: large-signal swing (0.70 pu at bus 7); zigrid's voltages run up to 1 % "
+    "above ANDES's at 4-5 s, its constant-Z loads draw 0.3-0.5 pu more and the nadir is "
+    "0.065 Hz (phasor_stator) / 0.10 Hz (emt) lower; small-signal cases agree; cause "
+    "(EMT network at off-nominal frequency, stator transients) named, not isolated (docstring)"
+)
+
+
+def phasor_stator(params):
+    out = copy.deepcopy(params)
+    for p in out.values():
+        p.sg.machine.stator_speed_voltage = False
+    return out
+
+
+@pytest.fixture(scope="module")
+def kundur():
+    return load_grid("kundur")
+
+
+@pytest.fixture(scope="module")
+def results(kundur):
+    base = load_unit_params(kundur)
+    assert all(p.sg.exciter.model == "ieeet1" and p.sg.governor.model == "tgov1" for p in base.values())
+    out = {}
+    for conv, params in (("emt", base), ("phasor_stator", phasor_stator(base))):
+        for name, events in CASES.items():
+            r = run_study(kundur, params, {}, events, t_end=T_END, dt=50e-6, output_dt=1e-3)
+            assert r.sim.status not in ("diverged", "interrupted")
+            f, _ = coi(r.sim, kundur)
+            t = r.sim.t()
+            post = t >= EV["t_s"]
+            k = int(np.flatnonzero(post)[np.argmin(f[post])])
+            names, fu, _, _, w = unit_series(r.sim, kundur)
+            i1 = [names.index(n) for n in AREA1]
+            i2 = [names.index(n) for n in AREA2]
+            d = fu[:, i1] @ w[i1] / w[i1].sum() - fu[:, i2] @ w[i2] / w[i2].sum()
+            out[conv, name] = {"nadir": f[k], "t_nadir": t[k], "f_end": f[-1], "t": t, "f": f, "df_areas": d}
+    return out
+
+
+def ref(name):
+    return SUMMARY["cases"][name]
+
+
+def params_for(names, xfail=None):
+    """(conv, case) parameters; ``xfail`` maps (conv, case) to a reason."""
+    xfail = xfail or {}
+    out = []
+    for name in names:
+        for conv in ("phasor_stator", "emt"):
+            marks = [pytest.mark.xfail(strict=True, reason=xfail[conv, name])] if (conv, name) in xfail else []
+            out.append(pytest.param(conv, name, id=f"{conv}-{name}", marks=marks))
+    return out
+
+
+EVENTS = ("loadstep", "trip_g4")
+
+
+def test_reference_power_flow_is_ours(kundur):
+    """The ANDES case (its own reading of kundur.raw) solves to zigrid's operating point."""
+    pf = solve_power_flow(kundur)
+    for bus, v in SUMMARY["powerflow"]["bus"].items():
+        assert abs(abs(pf.bus_v(int(bus))) - v["v_pu"]) < 1e-6, bus
+        assert abs(np.degrees(np.angle(pf.bus_v(int(bus)))) - v["angle_deg"]) < 1e-4, bus
+
+
+def test_reference_runs_zigrids_substitution(kundur):
+    """The IEEET1 records ANDES ran carry zigrid's EXDC2 -> ieeet1 parameters."""
+    p = load_unit_params(kundur)
+    for unit, m in SUMMARY["ieeet1_from_exdc2"].items():
+        e = p[unit].sg.exciter
+        got = (e.tr_s, e.ka, e.ta_s, e.vr_max_pu, e.vr_min_pu, e.ke, e.te_s, e.kf, e.tf_s)
+        want = tuple(m[k] for k in ("TR", "KA", "TA", "VRMAX", "VRMIN", "KE", "TE", "KF", "TF"))
+        assert got == pytest.approx(want, rel=1e-12), unit
+        assert m["E1"] == 0.0  # no saturation on either side
+
+
+@pytest.mark.parametrize("conv,name", params_for(EVENTS, {
+    ("phasor_stator", "trip_g4"): LARGE_SIGNAL, ("emt", "trip_g4"): LARGE_SIGNAL}))
+def test_nadir(results, conv, name):
+    assert abs(results[conv, name]["nadir"] - ref(name)["coi_nadir_hz"]) < 0.05
+
+
+@pytest.mark.parametrize("conv,name", params_for(EVENTS, {("emt", "loadstep"): SPEED_VOLTAGE}))
+def test_time_of_nadir(results, conv, name):
+    got, want = results[conv, name]["t_nadir"], ref(name)["t_nadir_s"]
+    assert abs(got - want) < 0.05 * want
+
+
+@pytest.mark.parametrize("conv,name", params_for(EVENTS))
+def test_final_frequency(results, conv, name):
+    """The COI frequency at 15 s (still recovering: T3 = 7 s)."""
+    assert abs(results[conv, name]["f_end"] - ref(name)["coi_freq_final_hz"]) < 0.05
+
+
+@pytest.mark.parametrize("conv,name", params_for(EVENTS))
+def test_initial_response(results, conv, name):
+    """Before the governors act both tools follow the same swing equations: the COI
+    frequency 0.2 s after the event within 0.01 Hz."""
+    data = np.loadtxt(REF / ref(name)["csv"], delimiter=",", skiprows=1)
+    r = results[conv, name]
+    assert abs(np.interp(1.2, r["t"], r["f"]) - np.interp(1.2, data[:, 0], data[:, 5])) < 0.01
+
+
+@pytest.mark.parametrize("conv", ["phasor_stator", "emt"])
+def test_load_step_trajectory(results, conv):
+    """The whole load-step COI trajectory (0.01-s samples, 15 s): within 0.005 Hz of
+    ANDES for the phasor-stator run (0.0018 Hz measured), 0.02 Hz for the EMT run
+    (0.0105 Hz at 6.2 s: the lag of the recovery, module docstring)."""
+    data = np.loadtxt(REF / ref("loadstep")["csv"], delimiter=",", skiprows=1)
+    r = results[conv, "loadstep"]
+    err = np.max(np.abs(np.interp(data[:, 0], r["t"], r["f"]) - data[:, 5]))
+    assert err < (0.005 if conv == "phasor_stator" else 0.02), err
+
+
+@pytest.mark.parametrize("conv", ["phasor_stator", "emt"])
+def test_inter_area_mode(results, conv):
+    """Ringdown after the 0.1-s load pulse: the matrix pencil of the area-1 minus
+    area-2 speed (H-weighted, Hz) over 2.1-15 s; its largest 0.2-4 Hz mode is the
+    inter-area mode of ANDES's eigenvalues (frequency within 2 %, zeta within 0.01)."""
+    want = SUMMARY["eig"]["inter_area"]
+    r = results[conv, "pulse"]
+    m = r["t"] >= RINGDOWN_FROM
+    got = modes(r["t"][m], r["df_areas"][m])[0]
+    assert abs(got.freq_hz - want["freq_hz"]) < 0.02 * want["freq_hz"], got
+    assert abs(got.zeta - want["zeta"]) < 0.01, got
+
+
+def test_andes_ringdown_is_its_eigenvalue():
+    """The fit itself, on ANDES's own pulse run: it gives back ANDES's eigenvalue."""
+    rd = SUMMARY["cases"]["pulse"]["ringdown_of_andes_series"]
+    want = SUMMARY["eig"]["inter_area"]
+    assert abs(rd["freq_hz"] - want["freq_hz"]) < 1e-3 * want["freq_hz"]
+    assert abs(rd["zeta"] - want["zeta"]) < 1e-3
