@@ -1,5 +1,6 @@
-"""Kundur's two-area system (``grid: kundur``, read from its PSS/E RAW/DYR) against
-ANDES 2.0.0 in the time domain and in small signal, the same data and models.
+"""The built-in PSS/E grids against ANDES 2.0.0, the same data and models: Kundur's
+two-area system (``grid: kundur``) in the time domain and in small signal, and
+ieee14 in the time domain (its section at the end of this file).
 
 Reference: ``reference/make_andes_kundur.py``: ANDES reads the same kundur.raw and
 kundur.dyr with the EXDC2 records rewritten as ANDES IEEET1 with the parameters
@@ -222,3 +223,68 @@ def test_andes_ringdown_is_its_eigenvalue():
     want = SUMMARY["eig"]["inter_area"]
     assert abs(rd["freq_hz"] - want["freq_hz"]) < 1e-3 * want["freq_hz"]
     assert abs(rd["zeta"] - want["zeta"]) < 1e-3
+
+
+# --------------------------------------------------------------------------
+# ieee14 (reference/make_andes_ieee14.py): ESST3A, EXST1 -> IEEET1, IEEEG1 -> TGOV1,
+# GENROU saturation off, stabilisers dropped, on both sides. +50 % of the bus-9 load
+# (14.75 MW, 8.3 Mvar, constant impedance) and the trip of G6 (30 MW, the smallest
+# unit), 10 s. Every criterion holds for both stator conventions (the EMT one puts
+# the nadirs 2-2.5 % later: T3 of the governors is 0.1-2.1 s here, not 7 s).
+# --------------------------------------------------------------------------
+SUMMARY14 = json.loads((REF / "andes_ieee14_summary.json").read_text())
+EV14 = SUMMARY14["events"]
+CASES14 = {
+    "loadstep": [LoadStepEvent(EV14["t_s"], EV14["loadstep"]["bus"], EV14["loadstep"]["p_pu"],
+                               EV14["loadstep"]["q_pu"], "ls9")],
+    "trip_g6": [UnitTripEvent(EV14["t_s"], EV14["trip"])],
+}
+
+
+@pytest.fixture(scope="module")
+def ieee14():
+    return load_grid("ieee14")
+
+
+@pytest.fixture(scope="module")
+def results14(ieee14):
+    base = load_unit_params(ieee14)
+    out = {}
+    for conv, params in (("emt", base), ("phasor_stator", phasor_stator(base))):
+        for name, events in CASES14.items():
+            r = run_study(ieee14, params, {}, events, t_end=SUMMARY14["integration"]["tf_s"], dt=50e-6, output_dt=1e-3)
+            f, _ = coi(r.sim, ieee14)
+            t = r.sim.t()
+            k = int(np.argmin(f))
+            out[conv, name] = {"nadir": f[k], "t_nadir": t[k], "f_end": f[-1], "t": t, "f": f}
+    return out
+
+
+def test_ieee14_reference_is_ours(ieee14):
+    """Same operating point, and the ANDES models carry zigrid's mapped parameters."""
+    pf = solve_power_flow(ieee14)
+    for bus, v in SUMMARY14["powerflow"]["bus"].items():
+        assert abs(abs(pf.bus_v(int(bus))) - v["v_pu"]) < 1e-6, bus
+    p = load_unit_params(ieee14)
+    for unit, m in SUMMARY14["models"].items():
+        e, g = p[unit].sg.exciter, p[unit].sg.governor
+        x = m["exciter"]
+        assert (e.tr_s, e.ka, e.ta_s, e.vr_max_pu, e.vr_min_pu, e.ke, e.te_s, e.kf, e.tf_s) == pytest.approx(
+            tuple(x[k] for k in ("TR", "KA", "TA", "VRMAX", "VRMIN", "KE", "TE", "KF", "TF")), rel=1e-12), unit
+        assert e.saturation is None and x["E1"] == 0.0
+        y = m["governor"]
+        assert (g.r_pu, g.t1_s, g.t2_s, g.t3_s, g.dt_pu, g.v_max_pu, g.v_min_pu) == pytest.approx(
+            tuple(y[k] for k in ("R", "T1", "T2", "T3", "Dt", "VMAX", "VMIN")), rel=1e-12), unit
+        assert p[unit].sg.machine.h_s == SUMMARY14["h_s"][unit[1:]]
+
+
+@pytest.mark.parametrize("conv,name", params_for(CASES14))
+def test_ieee14_nadir_time_final(results14, conv, name):
+    """Nadir within 0.05 Hz, its time within 5 %, f(10 s) within 0.05 Hz, and the
+    whole trajectory within 0.01 Hz."""
+    r, a = results14[conv, name], SUMMARY14["cases"][name]
+    assert abs(r["nadir"] - a["coi_nadir_hz"]) < 0.05
+    assert abs(r["t_nadir"] - a["t_nadir_s"]) < 0.05 * a["t_nadir_s"]
+    assert abs(r["f_end"] - a["coi_freq_final_hz"]) < 0.05
+    data = np.loadtxt(REF / a["csv"], delimiter=",", skiprows=1)
+    assert np.max(np.abs(np.interp(data[:, 0], r["t"], r["f"]) - data[:, 6])) < 0.01

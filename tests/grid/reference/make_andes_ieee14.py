@@ -1,0 +1,216 @@
+#!/usr/bin/env python3
+"""Independent phasor-domain (RMS) reference for zigrid: the IEEE 14-bus system in ANDES.
+
+What
+----
+ANDES 2.0.0 reads the SAME ieee14.raw zigrid ships (``zigrid_cli/data/configs/grids/``)
+and a DYR written by this script beside it (``andes_ieee14_zigrid_models.dyr``) that
+holds exactly the models zigrid simulates for ``grid: ieee14`` (kundur's method,
+make_andes_kundur.py), from ``ieee14.dyr`` with the substitutions of
+``ieee14.yaml`` / docs/grids.md applied here, record by record:
+
+* GENROU unchanged except S(1.0) = 0, S(1.2) = 1 (ANDES's "saturation off";
+  zigrid's genrou has no saturation; SAT_B == 0 asserted).
+* ESST3A -> IEEET1: TR, KA, TA = max(TA, 0.01), KE = 1, TE = 0.01, KF = 0, TF = 1,
+  VRMAX/VRMIN = +-VBMAX, no saturation (E1 = 0).
+* EXST1 -> IEEET1: TR, KA, TA = max(TA, 0.01), KE = 1, TE = 0.01, KF, TF,
+  VRMAX/VRMIN, no saturation.
+* IEEEG1 -> TGOV1: R = 1/K, T1 = T3, T2 = 0, T3 = T4, VMAX = PMAX, VMIN = PMIN, Dt = 0.
+* TGOV1 unchanged. ST2CUT and IEEEST (stabilisers) dropped.
+
+The mapped values are written into the summary (``models``) and the test checks
+them against zigrid's unit parameters. All MBASE are 100 MVA = the system base.
+
+Loads constant impedance in the time domain (PQ p2z = q2z = 1, the rest 0; ANDES
+Shunt devices, the switched shunts fixed at BINIT, are constant admittance anyway).
+
+Events (t = 1.0 s): ``loadstep`` +50 % of the bus-9 load (29.5 MW, 16.6 Mvar) as a
+constant impedance (ANDES Shunt g = 0.1475/|V9|^2, b = -0.083/|V9|^2, toggled on);
+``trip_g6`` the smallest unit (G6, 30 MW) with its exciter and governor.
+Trapezoidal rule, fixed h = 1/600 s, tol 1e-6, tf = 10 s, TDS.criteria = 0.
+COI frequency over the machines in service, H on 100 MVA (4, 6.5, 5, 5, 5 s).
+CSV columns: time_s, G1, G2, G3, G6, G8 speed (pu), coi_freq_hz, every 0.01 s.
+
+How to re-run::
+
+    /tmp/andesvenv/bin/python tests/grid/reference/make_andes_ieee14.py
+"""
+
+import json
+import os
+import re
+import sys
+
+import numpy as np
+
+import andes
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+GRIDS = os.path.join(HERE, '..', '..', '..', 'zigrid_cli', 'data', 'configs', 'grids')
+RAW = os.path.join(GRIDS, 'ieee14.raw')
+DYR_IN = os.path.join(GRIDS, 'ieee14.dyr')
+DYR_OUT = os.path.join(HERE, 'andes_ieee14_zigrid_models.dyr')
+F_N, S_BASE, H_STEP = 60.0, 100.0, 1.0 / 600.0
+T_EVENT, T_FINAL = 1.0, 10.0
+UNITS = (1, 2, 3, 6, 8)
+STEP_BUS, STEP_P, STEP_Q = 9, 0.5 * 0.295, 0.5 * 0.166
+TRIP = 6
+CONFIG = {
+    'PQ': dict(pq2z=0, p2p=0.0, p2i=0.0, p2z=1.0, q2q=0.0, q2i=0.0, q2z=1.0),
+    'TDS': dict(method='trapezoid', tf=T_FINAL, tstep=H_STEP, fixt=1,
+                shrinkt=0, tol=1e-6, no_tqdm=1, criteria=0),
+    'PFlow': dict(tol=1e-10, max_iter=30),
+}
+
+
+def dyr_records(text):
+    out = []
+    for rec in text.split('/'):
+        m = re.match(r"\s*(\d+)\s*,?\s*'([^']*)'\s*,?\s*(\S+)(.*)", rec, re.S)
+        if not m:
+            assert not rec.strip(), rec
+            continue
+        out.append((int(m[1]), m[2].strip(), m[3].strip("'"),
+                    [float(x) for x in m[4].replace(',', ' ').split()]))
+    return out
+
+
+def ieeet1(TR, KA, TA, VRMAX, VRMIN, KE, TE, KF, TF):
+    return dict(TR=TR, KA=KA, TA=TA, VRMAX=VRMAX, VRMIN=VRMIN, KE=KE, TE=TE, KF=KF, TF=TF,
+                Switch=0.0, E1=0.0, SE1=0.0, E2=1.0, SE2=1.0)
+
+
+def write_dyr():
+    lines, models, H = [], {}, {}
+    for bus, model, ident, v in dyr_records(open(DYR_IN).read()):
+        g = f'G{bus}'
+        if model == 'GENROU':
+            v = list(v)
+            assert len(v) == 14
+            H[bus] = v[4]
+            v[12], v[13] = 0.0, 1.0        # S(1.0), S(1.2): saturation off
+            models.setdefault(g, {})
+            rec = ('GENROU', v)
+        elif model == 'ESST3A':
+            (TR, VIMAX, VIMIN, KM, TC, TB, KA, TA, VRMAX, VRMIN, KG, KP, KI, VBMAX, KC, XL,
+             VGMAX, THETAP, TM, VMMAX, VMMIN) = v
+            p = ieeet1(TR, KA, max(TA, 0.01), VBMAX, -VBMAX, 1.0, 0.01, 0.0, 1.0)
+            rec = ('IEEET1', list(p.values()))
+            models[g]['exciter'] = dict(p, from_='ESST3A')
+        elif model == 'EXST1':
+            TR, VIMAX, VIMIN, TC, TB, KA, TA, VRMAX, VRMIN, KC, KF, TF = v
+            p = ieeet1(TR, KA, max(TA, 0.01), VRMAX, VRMIN, 1.0, 0.01, KF, TF)
+            rec = ('IEEET1', list(p.values()))
+            models[g]['exciter'] = dict(p, from_='EXST1')
+        elif model == 'IEEEG1':
+            (JBUS, M, K, T1, T2, T3, UO, UC, PMAX, PMIN, T4, K1, K2, T5, K3, K4, T6, K5, K6,
+             T7, K7, K8) = v
+            p = dict(R=1.0 / K, T1=T3, VMAX=PMAX, VMIN=PMIN, T2=0.0, T3=T4, Dt=0.0)
+            rec = ('TGOV1', list(p.values()))
+            models[g]['governor'] = dict(p, from_='IEEEG1')
+        elif model == 'TGOV1':
+            p = dict(zip(('R', 'T1', 'VMAX', 'VMIN', 'T2', 'T3', 'Dt'), v))
+            rec = ('TGOV1', v)
+            models[g]['governor'] = dict(p, from_='TGOV1')
+        elif model in ('ST2CUT', 'IEEEST'):
+            continue
+        else:
+            raise ValueError(model)
+        lines.append(f"{bus} '{rec[0]}' {ident} " + ' '.join(f'{x:.10g}' for x in rec[1]) + ' /')
+    with open(DYR_OUT, 'w') as fh:
+        fh.write('\n'.join(lines) + '\n')
+    return models, H
+
+
+def load(case, vpf=None):
+    ss = andes.load(RAW, addfile=DYR_OUT, default_config=True, no_output=True, setup=False)
+    if case == 'loadstep':
+        ss.add('Shunt', dict(idx='SH9', u=0, name='Step9', bus=STEP_BUS, Sn=S_BASE, Vn=ss.Bus.Vn.v[ss.Bus.idx.v.index(STEP_BUS)],
+                             fn=F_N, g=STEP_P / vpf ** 2, b=-STEP_Q / vpf ** 2))
+        ss.add('Toggle', dict(idx='ON_SH9', u=1, model='Shunt', dev='SH9', t=T_EVENT))
+    elif case == 'trip_g6':
+        gi = ss.GENROU.idx.v[[int(b) for b in ss.GENROU.bus.v].index(TRIP)]
+        ss.add('Toggle', dict(idx='TRIP_G6', u=1, model='GENROU', dev=gi, t=T_EVENT))
+    ss.setup()
+    for sec, kvs in CONFIG.items():
+        cfg = getattr(ss, sec).config
+        for k, val in kvs.items():
+            setattr(cfg, k, val)
+    assert ss.TDS.config.fixt == 1 and ss.PQ.config.p2z == 1 and ss.PQ.config.q2z == 1
+    assert ss.PQ.config.p2p == 0 and ss.PQ.config.q2q == 0
+    assert ss.GENROU.n == 5 and ss.IEEET1.n == 5 and ss.TGOV1.n == 5
+    assert all(b == 0.0 for b in ss.GENROU.SAT_B.v) and all(b == 0.0 for b in ss.IEEET1.SAT_B.v)
+    return ss
+
+
+def run_pf(ss):
+    if not ss.PFlow.run() or not ss.PFlow.converged:
+        raise RuntimeError('power flow did not converge')
+
+
+def run_tds(ss):
+    ss.TDS.init()
+    assert ss.TDS.initialized
+    x0, y0 = ss.dae.x.copy(), ss.dae.y.copy()
+    ok = ss.TDS.run()
+    if ok is False or ss.exit_code != 0:
+        raise RuntimeError(f'TDS failed ({ss.exit_code})')
+    ss.dae.ts.unpack()
+    t = np.asarray(ss.dae.ts.t, dtype=float)
+    x, y = ss.dae.ts.x, ss.dae.ts.y
+    if t[0] > 1e-12:
+        t, x, y = np.concatenate([[0.0], t]), np.vstack([x0, x]), np.vstack([y0, y])
+    keep = np.ones(len(t), dtype=bool)
+    keep[:-1] = np.diff(t) > 1e-9
+    return t[keep], x[keep], y[keep]
+
+
+def main():
+    andes.config_logger(stream_level=30)
+    models, H = write_dyr()
+    base = load('base')
+    run_pf(base)
+    bus = {str(b): dict(v_pu=float(v), angle_deg=float(np.degrees(a)))
+           for b, v, a in zip(base.Bus.idx.v, base.Bus.v.v, base.Bus.a.v)}
+    vpf = float(base.Bus.v.v[base.Bus.idx.v.index(STEP_BUS)])
+    summary = dict(description='ANDES phasor-domain reference, ieee14 with zigrid\'s substitutions '
+                               'as ANDES IEEET1/TGOV1; see make_andes_ieee14.py',
+                   andes_version=andes.__version__, python=sys.version.split()[0],
+                   integration=dict(method='trapezoid', h_s=H_STEP, tf_s=T_FINAL),
+                   models=models, h_s=H,
+                   events=dict(t_s=T_EVENT, loadstep=dict(bus=STEP_BUS, p_pu=STEP_P, q_pu=STEP_Q),
+                               trip=f'G{TRIP}'),
+                   powerflow=dict(bus=bus), cases={})
+    grid = np.round(np.arange(0, int(round(T_FINAL / 0.01)) + 1) * 0.01, 10)
+    for case in ('loadstep', 'trip_g6'):
+        ss = load(case, vpf)
+        run_pf(ss)
+        t, x, y = run_tds(ss)
+        pos = [[int(b) for b in ss.GENROU.bus.v].index(g) for g in UNITS]
+        w = x[:, [int(ss.GENROU.omega.a[p]) for p in pos]]
+        hw = np.tile(np.array([H[g] for g in UNITS]), (len(t), 1))
+        if case == 'trip_g6':
+            hw[t > T_EVENT + 1e-9, UNITS.index(TRIP)] = 0.0
+            assert ss.TGOV1.ue.v[ss.TGOV1.syn.v.index(ss.GENROU.idx.v[pos[UNITS.index(TRIP)]])] == 0
+        f = F_N * (hw * w).sum(axis=1) / hw.sum(axis=1)
+        post = t > T_EVENT + 1e-9
+        cols = np.column_stack([w, f])
+        s = np.array([cols[int(np.argmin(np.abs(t - tg)))] if tg <= T_EVENT + 1e-9 else
+                      [np.interp(tg, t[post], cols[post, c]) for c in range(cols.shape[1])] for tg in grid])
+        csv = f'andes_ieee14_{case}.csv'
+        with open(os.path.join(HERE, csv), 'w') as fh:
+            fh.write('time_s,' + ','.join(f'G{g}_speed_pu' for g in UNITS) + ',coi_freq_hz\n')
+            for tg, r in zip(grid, s):
+                fh.write(f'{tg:.2f},' + ','.join(f'{v:.10f}' for v in r[:-1]) + f',{r[-1]:.8f}\n')
+        m = t >= T_EVENT
+        k = int(np.argmin(np.where(m, f, np.inf)))
+        res = dict(coi_nadir_hz=float(f[k]), t_nadir_s=float(t[k]), coi_freq_final_hz=float(f[-1]),
+                   t_final_s=float(t[-1]), csv=csv)
+        summary['cases'][case] = res
+        print(case, res)
+    with open(os.path.join(HERE, 'andes_ieee14_summary.json'), 'w') as fh:
+        json.dump(summary, fh, indent=2)
+
+
+if __name__ == '__main__':
+    main()
