@@ -10,7 +10,8 @@ trapezoidal rule at 1/600 s; outputs beside it. Method and conventions as
 tests/machines/test_against_andes.py (the 9-bus comparison).
 
 Cases (t = 1 s): ``loadstep`` +5 % of the bus-7 load (P and Q, constant impedance);
-``trip_g4`` unit G4 (700 MW of 2734 MW load) out; ``pulse`` the same load on for
+``trip_g4`` unit G4 (700 MW of 2734 MW load) out; ``trip_g2`` unit G2
+(700 MW, the other area; a diagnostic); ``pulse`` the same load on for
 0.1 s, the small disturbance of the ringdown. Criteria: COI nadir within 0.05 Hz,
 time of nadir within 5 %, frequency at 15 s within 0.05 Hz; the inter-area mode
 (ANDES's EIG: 0.646 Hz, zeta 0.034; area 1 against area 2) from a matrix-pencil fit
@@ -26,19 +27,26 @@ Two runs of ours per case, every unit ``kind: sg``, 50 us:
   (strict) with that reason, as in the 9-bus test; the nadir itself is 0.007 Hz off.
 
 ``trip_g4`` nadir: xfail (strict) for both runs. The trip is a large-signal event
-(bus-7 voltage swings down to 0.70 pu, the COI frequency swings back up to 60.3 Hz
-at 2 s); over the first 3.5 s the COI frequencies agree within 0.023 Hz, then
-zigrid's bus voltages run up to 1 % above ANDES's (4-5 s), its constant-impedance loads draw 0.3-0.5 pu more and
-its nadir comes 0.065 Hz (phasor_stator) / 0.102 Hz (emt) lower, at the same time
-(5.61 / 5.63 s against 5.64 s). The small-signal cases show the equations are the
-same (load-step nadir 0.002 Hz, inter-area mode 0.05 % and 0.001 in damping),
-halving the step moves the nadir by 3e-5 Hz in zigrid and 2e-7 Hz in ANDES
-(1/1200 s), and no limiter is reached (V_R
-peaks at 4.97 of 5.2 in both tools). What is left between the two is the EMT
-network itself: its reactances and susceptances at the actual 58.7-60.3 Hz (ANDES's
-network stays at 60 Hz) and the stator/network transients. That is named, not
-proven, as the cause (it is not isolated here: zigrid has no network held at
-nominal frequency to switch to).
+(the bus-7 voltage swings down to 0.65 pu in both tools, the COI frequency swings
+back up to 60.3 Hz at 2 s); over the first 3.5 s the COI frequencies agree within
+0.023 Hz, then zigrid's bus voltages run up to 1 % above ANDES's (4-5 s), its
+constant-impedance loads draw 0.3-0.5 pu more (27 pu of load: 1 % of voltage is
+0.55 pu) and its nadir comes 0.065 Hz (phasor_stator) / 0.102 Hz (emt) lower, at
+the same time (5.61 / 5.63 s against 5.64 s). The small-signal cases show the
+equations are the same (load-step nadir 0.002 Hz, inter-area mode 0.05 % and
+0.001 in damping), halving the step moves the nadir by 3e-5 Hz in zigrid and
+2e-7 Hz in ANDES (1/1200 s), and no limiter is reached (V_R peaks at 4.97 of 5.2
+in both tools). ``trip_g2`` (the same 700 MW lost in the exporting area 1: the tie
+flow falls, the bus-7 voltage only down to 0.80 pu) is the diagnostic: there the
+phasor-stator nadir is 0.037 Hz low (within the criterion), so the difference grows
+with the depth of the voltage swing, and in both trips zigrid is the lower one.
+What is left between the two tools is the EMT network itself: its reactances and
+susceptances at the actual 58.7-60.3 Hz (ANDES's network stays at 60 Hz: at 59 Hz
+the series reactances of the heavily loaded ties are 1.7 % lower in zigrid) and
+the stator/network transients. That is named, not proven, as the cause (not
+isolated here: zigrid has no network held at nominal frequency to switch to).
+The EMT runs add the speed voltage on top (0.037-0.054 Hz lower than our own
+phasor-stator runs): their trip nadirs are xfail (strict) for both reasons.
 """
 
 from __future__ import annotations
@@ -82,6 +90,7 @@ LS = EV["loadstep"]
 CASES = {
     "loadstep": [LoadStepEvent(EV["t_s"], LS["bus"], LS["p_pu"], LS["q_pu"], "ls7")],
     "trip_g4": [UnitTripEvent(EV["t_s"], EV["trip"])],
+    "trip_g2": [UnitTripEvent(EV["t_s"], EV["trip_diagnostic"])],
     "pulse": [LoadPulse(EV["t_s"], LS["bus"], LS["p_pu"], LS["q_pu"], "lp7", until=EV["pulse"]["t_off_s"])],
 }
 SPEED_VOLTAGE = (
@@ -89,10 +98,14 @@ SPEED_VOLTAGE = (
     "governor-driven recovery lags and the nadir comes later (module docstring)"
 )
 LARGE_SIGNAL = (
-    "trip of G4: large-signal swing (0.70 pu at bus 7); zigrid's voltages run up to 1 % "
+    "trip of G4: large-signal swing (0.65 pu at bus 7); zigrid's voltages run up to 1 % "
     "above ANDES's at 4-5 s, its constant-Z loads draw 0.3-0.5 pu more and the nadir is "
-    "0.065 Hz (phasor_stator) / 0.10 Hz (emt) lower; small-signal cases agree; cause "
-    "(EMT network at off-nominal frequency, stator transients) named, not isolated (docstring)"
+    "0.065 Hz lower; small-signal cases agree; cause (EMT network at off-nominal "
+    "frequency, stator transients) named, not isolated (module docstring)"
+)
+EMT_TRIP = (
+    "EMT stator speed voltage (0.037-0.054 Hz below our phasor-stator run) on top of "
+    "the large-signal difference of the phasor-stator run (module docstring)"
 )
 
 
@@ -144,7 +157,7 @@ def params_for(names, xfail=None):
     return out
 
 
-EVENTS = ("loadstep", "trip_g4")
+EVENTS = ("loadstep", "trip_g4", "trip_g2")
 
 
 def test_reference_power_flow_is_ours(kundur):
@@ -167,7 +180,7 @@ def test_reference_runs_zigrids_substitution(kundur):
 
 
 @pytest.mark.parametrize("conv,name", params_for(EVENTS, {
-    ("phasor_stator", "trip_g4"): LARGE_SIGNAL, ("emt", "trip_g4"): LARGE_SIGNAL}))
+    ("phasor_stator", "trip_g4"): LARGE_SIGNAL, ("emt", "trip_g4"): EMT_TRIP, ("emt", "trip_g2"): EMT_TRIP}))
 def test_nadir(results, conv, name):
     assert abs(results[conv, name]["nadir"] - ref(name)["coi_nadir_hz"]) < 0.05
 

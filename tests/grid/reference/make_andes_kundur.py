@@ -34,6 +34,9 @@ Events (t = 1.0 s), each its own case:
   0.5795, -0.03675) (P, Q at the power-flow voltage).
 * ``trip_g4``: GENROU of G4 (bus 4, 700 MW) toggled off; its IEEET1 and TGOV1
   go with it (ue == 0 asserted).
+* ``trip_g2``: the same for G2 (bus 2, 700 MW, area 1, the exporting area): the same
+  power lost, but the tie flow falls instead of rising (a diagnostic of the
+  trip_g4 difference, see tests/grid/test_psse_dynamics.py).
 * ``pulse``: the same shunt as ``loadstep`` on at 1.0 s and off again at 1.1 s:
   the small disturbance of the ringdown (a check that the ringdown fit recovers the
   eigenvalue from ANDES's own time series).
@@ -95,7 +98,7 @@ AREA1, AREA2 = (1, 2), (3, 4)
 STEP_BUS = 7
 STEP_P = 0.05 * 11.59      # pu on 100 MVA at the power-flow voltage
 STEP_Q = 0.05 * -0.735     # pu, capacitive (as L7)
-TRIP = 4
+TRIPS = {'trip_g4': 4, 'trip_g2': 2}
 
 CONFIG = {
     'PQ': dict(pq2z=0, p2p=0.0, p2i=0.0, p2z=1.0, q2q=0.0, q2i=0.0, q2z=1.0),
@@ -151,8 +154,9 @@ def load(case, vpf7=None):
         ss.add('Toggle', dict(idx='ON_SH7', u=1, model='Shunt', dev='SH7', t=T_EVENT))
         if case == 'pulse':
             ss.add('Toggle', dict(idx='OFF_SH7', u=1, model='Shunt', dev='SH7', t=T_PULSE_OFF))
-    elif case == 'trip_g4':
-        ss.add('Toggle', dict(idx='TRIP_G4', u=1, model='GENROU', dev=gen_idx_of(ss, TRIP), t=T_EVENT))
+    elif case in TRIPS:
+        ss.add('Toggle', dict(idx=f'TRIP_G{TRIPS[case]}', u=1, model='GENROU',
+                              dev=gen_idx_of(ss, TRIPS[case]), t=T_EVENT))
     elif case != 'base':
         raise ValueError(case)
     ss.setup()
@@ -244,9 +248,10 @@ def bus_cols(ss, buses):
 
 
 def coi(t, w, trip):
+    """``trip``: the unit out after T_EVENT, or None."""
     hw = np.tile(np.array([H_SYS[g] for g in UNITS]), (len(t), 1))
     if trip:
-        hw[t > T_EVENT + 1e-9, UNITS.index(TRIP)] = 0.0
+        hw[t > T_EVENT + 1e-9, UNITS.index(trip)] = 0.0
     return F_N * np.sum(hw * w, axis=1) / np.sum(hw, axis=1)
 
 
@@ -371,7 +376,7 @@ def main():
         ieeet1_from_exdc2=mapping,
         events=dict(t_s=T_EVENT, loadstep=dict(bus=STEP_BUS, p_pu=STEP_P, q_pu=STEP_Q),
                     pulse=dict(bus=STEP_BUS, p_pu=STEP_P, q_pu=STEP_Q, t_off_s=T_PULSE_OFF),
-                    trip='G4'),
+                    trip='G4', trip_diagnostic='G2'),
         cases={})
     base = load('base')
     run_pf(base)
@@ -379,7 +384,7 @@ def main():
     vpf7 = float(base.Bus.v.v[base.Bus.idx.v.index(STEP_BUS)])
     grid = np.round(np.arange(0, int(round(T_FINAL / 0.01)) + 1) * 0.01, 10)
 
-    for case in ('loadstep', 'trip_g4', 'pulse'):
+    for case in ('loadstep', 'trip_g4', 'trip_g2', 'pulse'):
         ss = load(case, vpf7)
         check_params(ss, mapping)
         run_pf(ss)
@@ -388,21 +393,24 @@ def main():
         assert abs(t[-1] - T_FINAL) < 1e-9
         w = ts.x[:, speed_cols(ss)]
         v = ts.y[:, bus_cols(ss, (7, 9))]
-        f = coi(t, w, trip=(case == 'trip_g4'))
+        f = coi(t, w, trip=TRIPS.get(case))
         tev = [T_EVENT, T_PULSE_OFF] if case == 'pulse' else [T_EVENT]
         s = sample(t, np.column_stack([w, f, v]), grid, tev)
         csv = f'andes_kundur_{case}.csv'
         write_csv(os.path.join(HERE, csv), grid, s)
         res = nadir(t, f)
         res['csv'] = csv
-        if case == 'trip_g4':
-            ig = [int(b) for b in ss.GENROU.bus.v].index(TRIP)
+        if case in TRIPS:
+            g = TRIPS[case]
+            ig = [int(b) for b in ss.GENROU.bus.v].index(g)
             syn = ss.GENROU.idx.v[ig]
             assert ss.GENROU.u.v[ig] == 0
             assert ss.IEEET1.ue.v[ss.IEEET1.syn.v.index(syn)] == 0
             assert ss.TGOV1.ue.v[ss.TGOV1.syn.v.index(syn)] == 0
-            res['tripped_P_MW'] = summary['powerflow']['units']['G4']['P_MW']
-            res['coi_note'] = 'f_coi over G1, G2, G3 after t = 1.0 s'
+            res['tripped_P_MW'] = summary['powerflow']['units'][f'G{g}']['P_MW']
+            res['coi_note'] = (f'f_coi over ' + ', '.join(f'G{u}' for u in UNITS if u != g)
+                               + ' after t = 1.0 s')
+        res['min_bus7_v_pu'] = float(v[:, 0].min())
         if case == 'pulse':
             res['ringdown_of_andes_series'] = ringdown_check(t, w)
         summary['cases'][case] = res
