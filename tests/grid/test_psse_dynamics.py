@@ -38,8 +38,13 @@ equations are the same (load-step nadir 0.002 Hz, inter-area mode 0.05 % and
 2e-7 Hz in ANDES (1/1200 s), and no limiter is reached (V_R peaks at 4.97 of 5.2
 in both tools). ``trip_g2`` (the same 700 MW lost in the exporting area 1: the tie
 flow falls, the bus-7 voltage only down to 0.80 pu) is the diagnostic: there the
-phasor-stator nadir is 0.037 Hz low (within the criterion), so the difference grows
-with the depth of the voltage swing, and in both trips zigrid is the lower one.
+phasor-stator nadir is 0.037 Hz low (within the criterion). Relative to the
+frequency drop the nadir difference grows with the event: 1.9 % (load step),
+3.5 % (G2 trip), 5.4 % (G4 trip); zigrid is the lower one every time. Checked by
+hand, not in this test: with every H x 10 on both sides the G4 trip swings the
+bus-7 voltage about as deep (0.73 pu) but the frequency falls only 0.48 Hz in 15 s,
+and the tools stay within 0.008 Hz (1.6 %): the difference follows the frequency
+excursion more than the voltage swing.
 What is left between the two tools is the EMT network itself: its reactances and
 susceptances at the actual 58.7-60.3 Hz (ANDES's network stays at 60 Hz: at 59 Hz
 the series reactances of the heavily loaded ties are 1.7 % lower in zigrid) and
