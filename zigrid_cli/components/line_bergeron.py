@@ -23,6 +23,7 @@ import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, ClassVar
 
+from zigrid_cli.components.line_pi import section_ends
 from zigrid_cli.network.bergeron import constants
 from zigrid_cli.network.builder import PHASES, NetworkBuilder
 
@@ -63,16 +64,7 @@ class LineBergeron:
         if not self.b_pu > 0:
             raise ValueError(f"line {self.name}: the Bergeron model needs a shunt susceptance b_pu > 0")
         wb = 2 * math.pi * nb.frequency_hz
-        cuts = sorted(set(self.split_at))
-        if any(not 0.0 < x < 1.0 for x in cuts):
-            raise ValueError(f"line {self.name}: split points must be inside (0, 1), got {cuts}")
-        ends = [self.f_nodes or nb.bus_nodes[self.bus_f]]
-        inner: dict[float, tuple[int, int, int]] = {}
-        for x in cuts:
-            inner[x] = nb.add_phase_nodes(f"line{self.name}@{x:g}")
-            ends.append(inner[x])
-        ends.append(self.t_nodes or nb.bus_nodes[self.bus_t])
-        fractions = [b - a for a, b in zip([0.0] + cuts, cuts + [1.0])]
+        ends, inner, fractions = section_ends(nb, self)
         for s, frac in enumerate(fractions):
             zc, tau, _ = constants(frac * self.r_pu, frac * self.x_pu / wb, frac * self.b_pu / wb)
             n0, n1 = ends[s], ends[s + 1]

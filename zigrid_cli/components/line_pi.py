@@ -55,16 +55,7 @@ class LinePi:
     def build(self, nb: NetworkBuilder) -> dict[float, tuple[int, int, int]]:
         """Add the sections; return the internal nodes by cut fraction."""
         wb = 2 * math.pi * nb.frequency_hz
-        cuts = sorted(set(self.split_at))
-        if any(not 0.0 < x < 1.0 for x in cuts):
-            raise ValueError(f"line {self.name}: split points must be inside (0, 1), got {cuts}")
-        ends = [self.f_nodes or nb.bus_nodes[self.bus_f]]
-        inner: dict[float, tuple[int, int, int]] = {}
-        for x in cuts:
-            inner[x] = nb.add_phase_nodes(f"line{self.name}@{x:g}")
-            ends.append(inner[x])
-        ends.append(self.t_nodes or nb.bus_nodes[self.bus_t])
-        fractions = [b - a for a, b in zip([0.0] + cuts, cuts + [1.0])]
+        ends, inner, fractions = section_ends(nb, self)
         for s, frac in enumerate(fractions):
             n0, n1 = ends[s], ends[s + 1]
             for p, ph in enumerate(PHASES):
@@ -77,3 +68,19 @@ class LinePi:
                     nb.capacitor(n0[p], -1, c_half, name=f"{self.name}.s{s}.cf.{ph}", group=self.name)
                     nb.capacitor(n1[p], -1, c_half, name=f"{self.name}.s{s}.ct.{ph}", group=self.name)
         return inner
+
+
+def section_ends(nb: NetworkBuilder, line) -> tuple[list, dict[float, tuple[int, int, int]], list[float]]:
+    """The nodes between a line's sections (cut at its ``split_at`` fractions, e.g. for a
+    fault on it): every section's end nodes in order, the inner nodes by cut fraction,
+    and each section's fraction of the line. Shared by the pi and Bergeron models."""
+    cuts = sorted(set(line.split_at))
+    if any(not 0.0 < x < 1.0 for x in cuts):
+        raise ValueError(f"line {line.name}: split points must be inside (0, 1), got {cuts}")
+    ends = [line.f_nodes or nb.bus_nodes[line.bus_f]]
+    inner: dict[float, tuple[int, int, int]] = {}
+    for x in cuts:
+        inner[x] = nb.add_phase_nodes(f"line{line.name}@{x:g}")
+        ends.append(inner[x])
+    ends.append(line.t_nodes or nb.bus_nodes[line.bus_t])
+    return ends, inner, [b - a for a, b in zip([0.0] + cuts, cuts + [1.0])]

@@ -408,7 +408,7 @@ def main():
             assert ss.IEEET1.ue.v[ss.IEEET1.syn.v.index(syn)] == 0
             assert ss.TGOV1.ue.v[ss.TGOV1.syn.v.index(syn)] == 0
             res['tripped_P_MW'] = summary['powerflow']['units'][f'G{g}']['P_MW']
-            res['coi_note'] = (f'f_coi over ' + ', '.join(f'G{u}' for u in UNITS if u != g)
+            res['coi_note'] = ('f_coi over ' + ', '.join(f'G{u}' for u in UNITS if u != g)
                                + ' after t = 1.0 s')
         res['min_bus7_v_pu'] = float(v[:, 0].min())
         if case == 'pulse':
