@@ -58,6 +58,7 @@ validate: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench.py
+	$(PY) benchmarks/grid_scaling.py
 
 clean:
 	rm -rf $(VENV) .pytest_cache

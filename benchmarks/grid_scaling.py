@@ -85,7 +85,7 @@ def figure(res: dict) -> Path:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(6.5, 4.2))
-    pi = [(k, v) for k, v in res.items() if not k.endswith("bergeron")]
+    pi = sorted(((k, v) for k, v in res.items() if not k.endswith("bergeron")), key=lambda kv: kv[1]["nodes"])
     ax.plot([v["nodes"] for _, v in pi], [v["us_per_step"] for _, v in pi], "o-", label="pi lines")
     for k, v in pi:
         ax.annotate(k, (v["nodes"], v["us_per_step"]), textcoords="offset points", xytext=(5, -10), fontsize=8)
@@ -118,4 +118,9 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    import sys
+
+    if "--plot-only" in sys.argv:  # redraw the figure from the last grid_scaling.json
+        print(figure(json.loads((HERE / "grid_scaling.json").read_text())["grids"]))
+    else:
+        main()
