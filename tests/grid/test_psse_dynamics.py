@@ -56,7 +56,6 @@ phasor-stator runs): their trip nadirs are xfail (strict) for both reasons.
 
 from __future__ import annotations
 
-import copy
 import json
 from dataclasses import dataclass
 from pathlib import Path
@@ -64,6 +63,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tests.machines.test_against_andes import phasor_stator  # the same convention switch
 from zigrid_cli.analysis.ringdown import modes
 from zigrid_cli.grid import load_grid
 from zigrid_cli.grid.units import load_unit_params
@@ -112,13 +112,6 @@ EMT_TRIP = (
     "EMT stator speed voltage (0.037-0.054 Hz below our phasor-stator run) on top of "
     "the large-signal difference of the phasor-stator run (module docstring)"
 )
-
-
-def phasor_stator(params):
-    out = copy.deepcopy(params)
-    for p in out.values():
-        p.sg.machine.stator_speed_voltage = False
-    return out
 
 
 @pytest.fixture(scope="module")

@@ -82,7 +82,7 @@ def _frequencies(t, cols, unit_names, title):
         ax.plot(t, cols["system_freq_hz"], "k--", lw=1, label="system (COI)")
     ax.set(xlabel="time (s)", ylabel="frequency (Hz)", title=f"{title}: unit frequencies")
     ax.grid(alpha=0.3)
-    ax.legend()
+    ax.legend(loc="upper right")  # not "best": its search over every point is slow on long runs
     return fig
 
 
@@ -107,7 +107,7 @@ def _bus_voltages(t, cols, buses, title):
         ax.plot(t, cols[f"bus{b}_v_pu"], label=f"bus {b}")
     ax.set(xlabel="time (s)", ylabel="voltage (pu, positive sequence RMS)", title=f"{title}: bus voltages")
     ax.grid(alpha=0.3)
-    ax.legend(ncol=3, fontsize=8)
+    ax.legend(ncol=3, fontsize=8, loc="upper right")
     return fig
 
 
