@@ -6,7 +6,7 @@ from pydantic import BaseModel, ConfigDict, Field, RootModel
 
 from zigrid_cli.configs import configs_dir
 from zigrid_cli.errors import InputError
-from zigrid_cli.grid.model import Grid
+from zigrid_cli.grid.model import Grid, UnitSetpoint
 from zigrid_cli.io.validation import validate
 from zigrid_cli.io.yaml_loader import load_yaml
 from zigrid_cli.inverters.unit import IbrParams
@@ -36,6 +36,22 @@ class UnitParams(BaseModel):
 
 class UnitParamSet(RootModel[dict[str, UnitParams]]):
     pass
+
+
+#: Headroom of a default inverter over the dispatch of the machine it replaces: the
+#: paper's dynamic VSG works on the distance to its power limit, and a unit dispatched
+#: at its limit has none.
+DEFAULT_IBR_HEADROOM = 1.25
+
+
+def default_ibr(unit: UnitSetpoint, rating_mva: float) -> IbrParams:
+    """An inverter for a generator bus whose parameter set has none (the PSS/E grids):
+    capacities sized to the machine it replaces, ``p_max_mw = q_max_mvar =
+    max(rating, 1.25 P_dispatch)`` (MW, Mvar; the slack's dispatch is not known before
+    the power flow, so its rating), every other block at its default, which is per
+    unit on that rating (docs/grids.md, "Inverters on any generator bus")."""
+    p = rating_mva if unit.p_mw is None else max(rating_mva, DEFAULT_IBR_HEADROOM * unit.p_mw)
+    return IbrParams(p_max_mw=p, q_max_mvar=p)
 
 
 def load_unit_params(grid: Grid | str) -> dict[str, UnitParams]:

@@ -24,7 +24,7 @@ from zigrid_cli.configs import configs_dir, grid_path
 from zigrid_cli.errors import InputError
 from zigrid_cli.grid.load import check_grid, load_grid
 from zigrid_cli.grid.model import Grid
-from zigrid_cli.grid.units import UnitParams, load_unit_params
+from zigrid_cli.grid.units import UnitParams, default_ibr, load_unit_params
 from zigrid_cli.io.validation import validate
 from zigrid_cli.inverters.controls import CONTROLS, NEEDS_DC_CAPACITOR
 from zigrid_cli.inverters.converter import MAX_STEP_PER_CARRIER
@@ -118,7 +118,10 @@ def load_scenario(
         kinds[name] = choice.kind
         if choice.kind == "ibr":
             if params[name].ibr is None:
-                fail(("units", name, "kind"), f"unit {name} has no inverter parameter set in configs/units/")
+                # a generator bus without inverter data (the PSS/E grids): one sized to its machine
+                setpoint = next(u for u in grid.units if u.name == name)
+                params[name] = params[name].model_copy(
+                    update={"ibr": default_ibr(setpoint, params[name].rating_mva)})
             control = choice.control or "dynamic_vsg"
             if control not in CONTROLS:
                 fail(("units", name, "control"), f"unknown control {control!r} (one of {', '.join(CONTROLS)})")
