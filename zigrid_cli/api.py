@@ -15,7 +15,6 @@ import yaml
 from zigrid_cli._numba import SOURCE_HASH
 from zigrid_cli.io import results as R
 from zigrid_cli.report import metrics as M
-from zigrid_cli.report import plots
 from zigrid_cli.report import timeseries as TS
 from zigrid_cli.schema.load import ResolvedScenario, waveform_every
 from zigrid_cli.solver.study import run_study
@@ -94,9 +93,11 @@ def _duration(s: float) -> str:
 
 
 def run_scenario(rs: ResolvedScenario, out_dir: Path, *, quiet: bool = True, plot: bool = True,
-                 plot_jobs: int = 1) -> RunOutcome:
+                 plot_jobs: int = 1, plotter=None) -> RunOutcome:
     """Run a resolved scenario and write its folder; ``plot_jobs`` = 2 draws the figures in
-    two processes (``zigrid run``; a sweep runs its cases in parallel already)."""
+    two processes (a sweep runs its cases in parallel already); ``plotter``, a
+    :class:`~zigrid_cli.report.plot_worker.PlotWorker` forked before the run (``zigrid
+    run``), draws them instead, the figures drawn here if it fails."""
     sc = rs.scenario
     sim_cfg = sc.simulation
     dt = sim_cfg.dt
@@ -164,9 +165,27 @@ def run_scenario(rs: ResolvedScenario, out_dir: Path, *, quiet: bool = True, plo
     R.write_yaml(out_dir / "scenario.resolved.yaml", resolved)
     R.write_json(out_dir / "metrics.json", _clean(metrics))
     if plot:
-        plots.draw(cols, unit_names, {u.name: u.bus for u in rs.grid.units}, buses, sc.name, out_dir / "plots",
-                   jobs=plot_jobs)
+        args = (_plotted(cols), unit_names, {u.name: u.bus for u in rs.grid.units}, buses, sc.name, out_dir / "plots")
+        drawn = False
+        if plotter is not None and plotter.ok:
+            plotter.submit(*args)
+            drawn = plotter.wait()
+        if not drawn:
+            from zigrid_cli.report import plots
+
+            plots.draw(*args, jobs=plot_jobs)
+    elif plotter is not None:
+        plotter.close()
     return RunOutcome(out_dir, metrics, wall)
+
+
+#: the columns the run's figures draw (report/plots.py), by their name's end
+_PLOTTED = ("_freq_hz", "_v_kv", "_v_pu", "_p_mw", "_q_mvar")
+
+
+def _plotted(cols: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """The columns the figures need: what the plot worker is sent."""
+    return {c: v for c, v in cols.items() if c == "time_s" or c.endswith(_PLOTTED)}
 
 
 def _ratings(rs: ResolvedScenario, sim) -> dict[str, dict[str, float]]:
@@ -202,4 +221,6 @@ def redraw(out_dir: Path) -> list[Path]:
     units = [c[: -len("_freq_hz")] for c in cols if c.endswith("_freq_hz") and not c.startswith(("bus", "system"))]
     buses = sorted(int(c[3:-5]) for c in cols if c.startswith("bus") and c.endswith("_v_pu"))
     ub = {u["name"]: u["bus"] for u in sc["grid_data"]["units"]}
+    from zigrid_cli.report import plots
+
     return plots.draw(cols, units, ub, buses, sc["name"], out_dir / "plots")

@@ -49,10 +49,8 @@ def run(
 
     Example: zigrid run scenarios/paper/sg3-loadstep.yaml --out results/loadstep
     """
-    from zigrid_cli.api import run_scenario
-    from zigrid_cli.schema.load import load_scenario
-
     from zigrid_cli.configs import scenario_path
+    from zigrid_cli.schema.load import load_scenario
 
     scenario = scenario_path(scenario)
     rs = load_scenario(scenario, t_end=t_end, dt=dt, inverter_model=_model_option(inverter_model))
@@ -61,8 +59,21 @@ def run(
     out_dir = out or Path("results") / rs.name
     if out_dir.exists() and not out_dir.is_dir():
         raise InputError("exists and is not a folder", file=out_dir, field="--out")
-    _compile_notice(quiet)
-    outcome = run_scenario(rs, out_dir, quiet=quiet, plot=not no_plots, plot_jobs=min(2, os.cpu_count() or 1))
+    plotter = None
+    if not no_plots and (os.cpu_count() or 1) > 1:
+        # forked before the run and its imports: matplotlib loads while the run computes
+        from zigrid_cli.report.plot_worker import PlotWorker
+
+        plotter = PlotWorker()
+    try:
+        from zigrid_cli.api import run_scenario
+
+        _compile_notice(quiet)
+        outcome = run_scenario(rs, out_dir, quiet=quiet, plot=not no_plots, plot_jobs=min(2, os.cpu_count() or 1),
+                               plotter=plotter)
+    finally:
+        if plotter is not None:
+            plotter.close()
     typer.echo(run_line(rs.name, outcome.metrics, outcome.wall_s, out_dir))
     raise typer.Exit(outcome.exit_code)
 

@@ -237,6 +237,35 @@ def test_ieee9_all_lines_bergeron_against_pi(ieee9, ieee9_params):
     assert dv2 < dv / 1.5 and dq2 < dq / 3
 
 
+def test_all_bergeron_9bus_starts_at_its_power_flow(ieee9, ieee9_params):
+    """The power flow takes a Bergeron line as the distributed line's exact two-port
+    (powerflow/ybus.py); the EMT's discrete travelling-wave model (lumped losses,
+    interpolated delay) then starts at it: one-cycle RMS bus voltages and the units'
+    P, Q against the power flow, from independent code paths."""
+    from zigrid_cli.machines import layout as ML
+    from zigrid_cli.powerflow import solve_power_flow
+    from zigrid_cli.solver.grid_network import build_study_network
+    from zigrid_cli.solver.measure import positive_sequence_rms
+
+    grid = ieee9.model_copy(update={"lines": [ln.model_copy(update={"model": "bergeron"}) for ln in ieee9.lines]})
+    pf = solve_power_flow(grid)
+    st = build_study_network(grid, pf, ieee9_params, {})
+    sim = Simulation(st.net, 50e-6, t_max=0.2, record_every=4, units=st.units, s_base_mva=grid.s_base_mva)
+    sim.advance_to(0.2)
+    t = sim.t()
+    m = t >= 1 / 60
+    for k, b in enumerate(grid.buses):
+        v = positive_sequence_rms(sim.bus_v(b.id), t, sim.omega)[m]
+        assert np.max(np.abs(v - pf.vm()[k])) < 1e-4, b.id  # 3.3e-5 measured; 4.9e-4 with the pi power flow
+    for u in st.units:
+        s = pf.unit_s[u.name]
+        p = _cycle_mean(sim.unit_alg(u.name, ML.PE), t, sim.omega)[m]
+        q = _cycle_mean(sim.unit_alg(u.name, ML.QE), t, sim.omega)[m]
+        # 3.5e-4 pu (0.035 MW) measured, the lumped losses against the distributed
+        # ones; 3.0e-3 pu with the pi power flow
+        assert np.max(np.abs(p - s.real)) < 5e-4 and np.max(np.abs(q - s.imag)) < 5e-4, u.name
+
+
 def test_a_scenario_chooses_bergeron_per_line_and_stays_one_island(tmp_path):
     """``lines: {"5-7": {model: bergeron}}`` in a scenario: the run is one grid (the verdict's
     islands follow the line's two ends, which share no matrix entry), and a line shorter than
@@ -261,3 +290,29 @@ def test_a_scenario_chooses_bergeron_per_line_and_stays_one_island(tmp_path):
     doc["lines"] = {"5-9": {"model": "bergeron"}}
     r = zigrid("run", write(tmp_path, doc, "unknown.yaml"), "--out", tmp_path / "bad2", "--quiet")
     assert r.returncode == 2 and "lines.5-9: unknown line 5-9" in r.stderr, r.stderr
+
+
+def test_history_overflow_stops_the_run():
+    """Three stored steps per step for longer than one travel time outgrow the ring
+    buffer (2 tau/dt + 64 slots): the run stops with an error instead of reading
+    overwritten history."""
+    from zigrid_cli.errors import SimulationError
+
+    nb = NetworkBuilder(frequency_hz=60.0)
+    nb.add_bus(1)
+    nb.add_bus(2)
+    VoltageSource("S", 1, 1.0 + 0j, RS, 0.0).build(nb)
+    LineBergeron("L12", 1, 2, R, X, B).build(nb)  # tau = 589 us: 118 steps of 5 us
+    ConstantImpedanceLoad("LD", 2, P, Q, 1.0).build(nb)
+    dt = 5e-6
+    sim = Simulation(nb.build(), dt, t_max=0.01, start="steady")
+    with pytest.raises(SimulationError, match="history buffer overflowed"):
+        for k in range(400):
+            for f in (0.3, 0.6, 1.0):  # two shortened steps, then back on the grid
+                sim.advance_to((k + f) * dt)
+    # two stored steps per step fit
+    sim = Simulation(nb.build(), dt, t_max=0.01, start="steady")
+    for k in range(400):
+        for f in (0.5, 1.0):
+            sim.advance_to((k + f) * dt)
+    assert sim.status == "running"

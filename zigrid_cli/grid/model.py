@@ -36,7 +36,7 @@ class Line(_Strict):
         default="pi",
         description="EMT model: pi (nominal pi section) or bergeron (travelling waves, Dommel, with R/4, "
                     "R/2, R/4 lumped losses; needs a travel time sqrt(X B)/w of at least one step); the "
-                    "power flow uses the pi section either way",
+                    "power flow uses the distributed line's exact two-port at the rated frequency",
     )
 
     @property

@@ -23,6 +23,16 @@ def subplots(nrows: int = 1, ncols: int = 1, **kw):
     return fig, fig.subplots(nrows, ncols, **kw)
 
 
+def warm_up() -> None:
+    """Render a small figure with text to nowhere: loads the font and the glyph
+    caches, which the first real figure would otherwise pay for."""
+    fig, ax = subplots(figsize=(2, 1.5))
+    ax.plot([0.0, 1.0], [0.0, 1.0], label="x")
+    ax.set(xlabel="time (s)", ylabel="frequency (Hz)", title="warm-up")
+    ax.legend(loc="upper right")
+    fig.canvas.draw()
+
+
 def _save(fig, path: Path) -> None:
     tmp = path.with_name(path.stem + f".tmp{os.getpid()}.png")
     # zlib level 1: a fifth of the encoding time of matplotlib's default 6, files ~30 % larger

@@ -78,8 +78,8 @@ Capture = namedtuple("Capture", "t_from t x nodes branches emfs row")
 #: Bergeron line phases (network/bergeron.py), L of them. node: the 2L end nodes
 #: (2j: end k, 2j+1: end m of phase j); y: 1/(Z_c + R/4); hh: h; tau: travel time
 #: (s); ring buffer of S stored steps: bt (S,) their times, buf (S, 4L) per step
-#: and phase j the values v_k, i_km, v_m, i_mk at columns 4j..4j+3; head: slot of
-#: the newest step; cur: per phase, the slot of the newest stored step at or
+#: and phase j the values v_k, i_km, v_m, i_mk at columns 4j..4j+3; head[0]: slot of
+#: the newest step, head[1]: slots overwritten while still needed; cur: per phase, the slot of the newest stored step at or
 #: before t - tau; ih: the history sources I_k of the step (2L).
 Travelling = namedtuple("Travelling", "node y hh tau bt buf head cur ih")
 
@@ -323,8 +323,9 @@ def _tw_store(t_b, node, y, bt, buf, head, cur, ih, v):
     head[0] = hd
     bt[hd] = t_b
     for j in range(y.size):
-        if cur[j] == hd:  # only if the buffer were too short (see simulation.py)
+        if cur[j] == hd:  # the buffer is too short: history lost (simulation.py stops the run)
             cur[j] = hd + 1 if hd + 1 < ns else 0
+            head[1] += 1
         q = 4 * j
         vk = v[node[2 * j]]
         vm = v[node[2 * j + 1]]

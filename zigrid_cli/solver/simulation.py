@@ -214,7 +214,8 @@ class Simulation:
         # slot s holds step n = s - (S - 1) (time n dt); the newest is the last slot,
         # so the oldest (where every cursor starts) is slot 0
         bt = (np.arange(S) - (S - 1)) * self.dt
-        return K.Travelling(node, y, hh, tau, bt, np.zeros((S, 4 * L)), np.array([S - 1], np.int64),
+        # head[0]: the newest slot; head[1]: how often a slot still needed was overwritten
+        return K.Travelling(node, y, hh, tau, bt, np.zeros((S, 4 * L)), np.array([S - 1, 0], np.int64),
                             np.zeros(L, np.int64), np.zeros(2 * L))
 
     # -- topology
@@ -345,6 +346,10 @@ class Simulation:
                 self.status = "diverged"
             if self.rec.row[0] >= self.rec.t.size:
                 raise SimulationError("the recorder is full (more shortened steps than it was sized for)")
+            if self.tw is not None and self.tw.head[1] > 0:
+                raise SimulationError(
+                    f"a Bergeron line's history buffer overflowed at t = {self.time:.6f} s: more than {RING_MARGIN} "
+                    "shortened steps within one travel time (switchings closer than the buffer allows)")
 
     def advance_to(self, t: float) -> None:
         """Step to time ``t`` exactly (a shortened last step if it is off the grid)."""

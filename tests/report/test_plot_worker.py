@@ -1,0 +1,50 @@
+"""The plot worker of ``zigrid run`` (report/plot_worker.py): forked before the run,
+it draws the figures it is sent, reports a failure so that the caller can draw them,
+and writes nothing when it is closed without data."""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import pytest
+
+from zigrid_cli.report.plot_worker import PlotWorker
+
+pytestmark = pytest.mark.skipif(not hasattr(os, "fork"), reason="no os.fork")
+
+
+def _cols():
+    t = np.linspace(0.0, 1.0, 101)
+    cols = {"time_s": t, "system_freq_hz": 60 - 0.1 * t}
+    for u, b in (("G1", 1), ("G2", 2)):
+        cols |= {f"{u}_freq_hz": 60 - 0.1 * t, f"bus{b}_v_kv": 16.5 + 0 * t, f"{u}_p_mw": 100 + t, f"{u}_q_mvar": 10 + t}
+    for b in (1, 2):
+        cols[f"bus{b}_v_pu"] = 1.0 + 0 * t
+    return cols
+
+
+def test_draws_every_figure(tmp_path):
+    w = PlotWorker()
+    assert w.ok
+    w.submit(_cols(), ["G1", "G2"], {"G1": 1, "G2": 2}, [1, 2], "t", tmp_path / "plots")
+    assert w.wait()
+    names = sorted(p.name for p in (tmp_path / "plots").iterdir())
+    assert names == ["bus_voltages.png", "frequencies.png", "unit_G1.png", "unit_G2.png"]
+    for n in names:
+        assert (tmp_path / "plots" / n).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_failure_is_reported(tmp_path):
+    w = PlotWorker()
+    cols = _cols()
+    del cols["G2_p_mw"]  # unit G2's figure cannot be drawn
+    w.submit(cols, ["G1", "G2"], {"G1": 1, "G2": 2}, [1, 2], "t", tmp_path / "plots")
+    assert not w.wait()
+
+
+def test_closed_without_data_writes_nothing(tmp_path):
+    w = PlotWorker()
+    w.close()
+    assert not (tmp_path / "plots").exists()
+    assert not w.wait()  # already reaped
