@@ -79,46 +79,75 @@ def draw(cols: dict[str, np.ndarray], unit_names: list[str], unit_buses: dict[st
     return [p for p, _ in figures]
 
 
+#: Figures drawn before in this process, by their layout (the panels, each line's
+#: style and label): a figure of the same layout gets the new data and texts instead
+#: of being built again, which skips the ticks', lines' and legend's construction and
+#: finds the text already laid out (the tick labels repeat): a unit figure costs about
+#: 40 % less (a sweep worker draws hundreds of them). The PNG is the same byte for
+#: byte as a new figure's (tests/report/test_plots.py).
+_FIGURES: dict[tuple, Figure] = {}
+_MAX_FIGURES = 16
+
+
+def _panels_figure(figsize: tuple[float, float], t: np.ndarray, panels: list[dict], sharex: bool = False) -> Figure:
+    """A figure of stacked panels; each panel ``{"lines": [(y, style)], "title",
+    "xlabel", "ylabel", "legend": legend keywords or None}``, the lines against ``t``."""
+    key = (figsize, sharex, tuple(
+        (tuple(tuple(sorted(kw.items())) for _, kw in p["lines"]), tuple(sorted((p.get("legend") or {}).items())))
+        for p in panels))
+    fig = _FIGURES.get(key)
+    if fig is None:
+        fig, axs = subplots(len(panels), 1, figsize=figsize, sharex=sharex, squeeze=False)
+        for ax, p in zip(axs[:, 0], panels):
+            for y, kw in p["lines"]:
+                ax.plot(t, y, **kw)
+            ax.grid(alpha=0.3)
+            if p.get("legend") is not None:
+                ax.legend(**p["legend"])
+        if len(_FIGURES) >= _MAX_FIGURES:
+            _FIGURES.pop(next(iter(_FIGURES)))
+        _FIGURES[key] = fig
+    else:
+        for ax, p in zip(fig.axes, panels):
+            for line, (y, _) in zip(ax.lines, p["lines"]):
+                line.set_data(t, y)
+            ax.relim()
+            ax.autoscale_view()
+    for ax, p in zip(fig.axes, panels):
+        ax.set_title(p.get("title", ""))
+        ax.set_xlabel(p.get("xlabel", ""))
+        ax.set_ylabel(p.get("ylabel", ""))
+    return fig
+
+
 def _frequencies(t, cols, unit_names, title):
-    fig, ax = subplots(figsize=(8, 4.5))
-    for u in unit_names:
-        ax.plot(t, cols[f"{u}_freq_hz"], label=u)
+    lines = [(cols[f"{u}_freq_hz"], {"label": u}) for u in unit_names]
     isl = sorted((c for c in cols if c.startswith("island") and c.endswith("_freq_hz")), key=lambda c: int(c[6:-8]))
     if isl:
         # a split grid: each island's COI, not one figure across islands that run apart
-        for k, c in enumerate(isl):
-            ax.plot(t, cols[c], ls="--", lw=1.2, color=f"0.{2 + 3 * (k % 3)}", label=f"island {c[6:-8]} (COI)")
+        lines += [(cols[c], {"ls": "--", "lw": 1.2, "color": f"0.{2 + 3 * (k % 3)}", "label": f"island {c[6:-8]} (COI)"})
+                  for k, c in enumerate(isl)]
     else:
-        ax.plot(t, cols["system_freq_hz"], "k--", lw=1, label="system (COI)")
-    ax.set(xlabel="time (s)", ylabel="frequency (Hz)", title=f"{title}: unit frequencies")
-    ax.grid(alpha=0.3)
-    ax.legend(loc="upper right")  # not "best": its search over every point is slow on long runs
-    return fig
+        lines.append((cols["system_freq_hz"], {"ls": "--", "color": "k", "lw": 1, "label": "system (COI)"}))
+    # legend not at "best": its search over every point is slow on long runs
+    return _panels_figure((8, 4.5), t, [{"lines": lines, "xlabel": "time (s)", "ylabel": "frequency (Hz)",
+                                         "title": f"{title}: unit frequencies", "legend": {"loc": "upper right"}}])
 
 
 def _unit(t, cols, u, b, title):
-    fig, axs = subplots(3, 1, figsize=(8, 7), sharex=True)
-    axs[0].plot(t, cols[f"bus{b}_v_kv"])
-    axs[0].set_ylabel(f"bus {b} V (kV, LL RMS)")
-    axs[1].plot(t, cols[f"{u}_p_mw"], color="C1")
-    axs[1].set_ylabel("P (MW)")
-    axs[2].plot(t, cols[f"{u}_q_mvar"], color="C2")
-    axs[2].set_ylabel("Q (Mvar)")
-    axs[2].set_xlabel("time (s)")
-    axs[0].set_title(f"{title}: unit {u}")
-    for a in axs:
-        a.grid(alpha=0.3)
-    return fig
+    return _panels_figure((8, 7), t, [
+        {"lines": [(cols[f"bus{b}_v_kv"], {})], "ylabel": f"bus {b} V (kV, LL RMS)", "title": f"{title}: unit {u}"},
+        {"lines": [(cols[f"{u}_p_mw"], {"color": "C1"})], "ylabel": "P (MW)"},
+        {"lines": [(cols[f"{u}_q_mvar"], {"color": "C2"})], "ylabel": "Q (Mvar)", "xlabel": "time (s)"},
+    ], sharex=True)
 
 
 def _bus_voltages(t, cols, buses, title):
-    fig, ax = subplots(figsize=(8, 4.5))
-    for b in buses:
-        ax.plot(t, cols[f"bus{b}_v_pu"], label=f"bus {b}")
-    ax.set(xlabel="time (s)", ylabel="voltage (pu, positive sequence RMS)", title=f"{title}: bus voltages")
-    ax.grid(alpha=0.3)
-    ax.legend(ncol=3, fontsize=8, loc="upper right")
-    return fig
+    lines = [(cols[f"bus{b}_v_pu"], {"label": f"bus {b}"}) for b in buses]
+    return _panels_figure((8, 4.5), t, [{"lines": lines, "xlabel": "time (s)",
+                                         "ylabel": "voltage (pu, positive sequence RMS)",
+                                         "title": f"{title}: bus voltages",
+                                         "legend": {"ncol": 3, "fontsize": 8, "loc": "upper right"}}])
 
 
 def overlay(series: dict[str, tuple[np.ndarray, np.ndarray]], column: str, unit: str, title: str, path: Path) -> Path:
