@@ -80,6 +80,8 @@ def load_scenario(
     if not isinstance(data, dict):
         raise InputError("expected a mapping of scenario fields", file=path, line=1)
     data = copy.deepcopy(data)
+    # a scenario.resolved.yaml: run it on the grid and unit data it recorded
+    recorded = {k: data.pop(k) for k in RESOLVED_KEYS if k in data}
     sim = data.setdefault("simulation", {}) if isinstance(data.get("simulation", {}), dict) else data["simulation"]
     overrides = {"t_end": t_end, "dt": dt, "inverter_model": inverter_model}
     if isinstance(sim, dict):
@@ -91,16 +93,22 @@ def load_scenario(
     def fail(loc: tuple, msg: str) -> None:
         raise InputError(msg, file=path, line=lines.line_of(loc), field=format_path(loc))
 
+    if recorded:
+        grid, params = _recorded_data(recorded, lines, path)
     # The grid, relative to the scenario file when it is a path.
     gp = sc.grid
     if gp.lower().endswith((".yaml", ".yml", ".raw")) and not Path(gp).is_absolute():
         gp = str(path.parent / gp)
-    if not grid_path(gp).exists():
+    if recorded:
+        pass
+    elif not grid_path(gp).exists():
         fail(("grid",), f"unknown grid {sc.grid!r} (a built-in name such as ieee9, or a path to a grid YAML or a PSS/E RAW file)")
     from zigrid_cli.grid.psse import load_psse, psse_source
 
-    src = psse_source(grid_path(gp))
-    if src is not None and src.dyr is not None:
+    src = None if recorded else psse_source(grid_path(gp))
+    if recorded:
+        pass
+    elif src is not None and src.dyr is not None:
         grid, params = load_psse(grid_path(gp))  # unit data from the DYR
     elif src is not None and not (configs_dir() / "units" / f"{src.name}.yaml").exists():
         fail(("grid",), f"grid {sc.grid!r} has no dynamic data: put {src.raw.with_suffix('.dyr').name} beside the RAW "
@@ -109,7 +117,7 @@ def load_scenario(
         grid = load_grid(gp)
         params = load_unit_params(grid)
     names = [u.name for u in grid.units]
-    grid = _line_models(grid, sc, sc.simulation.dt, grid_path(gp), fail)
+    grid = _line_models(grid, sc, sc.simulation.dt, path if recorded else grid_path(gp), fail)
 
     kinds: dict[str, str] = {}
     for name, choice in sc.units.items():
@@ -195,7 +203,40 @@ def load_scenario(
             events.append(E.LineCloseEvent(ev.at, ev.line))
         labels.append(f"events[{i}] {ev.type}")
     _check_waveforms(sc.simulation, grid, fail, warnings)
-    return ResolvedScenario(path, sc, grid, params, {n: ("sg" if k == "sg" else k) for n, k in kinds.items()}, events, labels, warnings)
+    rs = ResolvedScenario(path, sc, grid, params, {n: ("sg" if k == "sg" else k) for n, k in kinds.items()}, events, labels, warnings)
+    if recorded and not any(v is not None for v in overrides.values()):
+        version, digest = recorded.get("zigrid_version"), recorded.get("hash")
+        if digest is not None and rs.resolved_dict()["hash"] != digest:
+            warnings.append(f"this zigrid ({__version__}) resolves the recorded scenario (zigrid {version}) differently: "
+                            "its hash changed, the run may differ from the recorded one")
+    return rs
+
+
+#: The fields ``scenario.resolved.yaml`` adds to a scenario (ResolvedScenario.resolved_dict)
+RESOLVED_KEYS = ("zigrid_version", "hash", "unit_parameters", "grid_data")
+
+
+def _recorded_data(recorded: dict, lines: LineMap, path: Path) -> tuple[Grid, dict[str, UnitParams]]:
+    """The grid and unit data a resolved scenario recorded (both are needed)."""
+    for k in ("grid_data", "unit_parameters"):
+        if not isinstance(recorded.get(k), dict):
+            raise InputError("a resolved scenario (it has zigrid_version or hash) needs its grid_data and "
+                             "unit_parameters", file=path, line=1, field=k)
+    try:
+        grid = Grid.model_validate(recorded["grid_data"])
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        loc = ("grid_data",) + tuple(err["loc"])
+        raise InputError(err["msg"], file=path, line=lines.line_of(loc), field=format_path(loc)) from None
+    params = {}
+    for n, p in recorded["unit_parameters"].items():
+        try:
+            params[n] = UnitParams.model_validate(p)
+        except ValidationError as exc:
+            err = exc.errors()[0]
+            loc = ("unit_parameters", n) + tuple(err["loc"])
+            raise InputError(err["msg"], file=path, line=lines.line_of(loc), field=format_path(loc)) from None
+    return grid, params
 
 
 #: waveforms.parquet estimated larger than this (bytes, before compression): a warning
