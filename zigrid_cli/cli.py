@@ -103,15 +103,27 @@ def validate_cmd(
     scenario: Path = typer.Argument(..., help="scenario YAML, or a built-in name (zigrid scenarios)"),
     t_end: Optional[float] = typer.Option(None, "--t-end", help="simulated time, s"),
 ) -> None:
-    """Check a scenario without running it.
+    """Check a scenario (or a sweep: each of its cases) without running it.
 
     Example: zigrid validate scenarios/paper/sg3-fault300ms.yaml
     """
     from zigrid_cli.schema.load import load_scenario
 
     from zigrid_cli.configs import scenario_path
+    from zigrid_cli.io.yaml_loader import load_yaml
 
     scenario = scenario_path(scenario)
+    data, _ = load_yaml(scenario)
+    if isinstance(data, dict) and "base" in data and "axes" in data:  # a sweep file
+        from zigrid_cli.sweep import load_sweep
+
+        loaded = load_sweep(scenario)
+        for name, rs in loaded.resolved.items():
+            for w in rs.warnings:
+                _warn(f"{name}: {w}")
+        typer.echo(f"{scenario}: ok (sweep {loaded.sweep.name}: {len(loaded.cases)} cases, base "
+                   f"{loaded.base_path.name}, axes {', '.join(loaded.sweep.axes)})")
+        return
     rs = load_scenario(scenario, t_end=t_end)
     for w in rs.warnings:
         _warn(w)

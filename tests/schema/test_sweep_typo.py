@@ -118,3 +118,16 @@ def test_the_check_uses_the_inverter_model_of_the_run(tmp_path):
 def test_shipped_sweeps_load(name):
     sw, cases = load_sweep(scenarios_dir() / f"{name}.yaml")[:2]
     assert len(cases) == len(sw.axes["mix"]) * len(sw.axes["event"])
+
+
+def test_validate_checks_a_sweep(tmp_path, monkeypatch, capsys):
+    """``zigrid validate`` on a sweep file checks every case as ``zigrid sweep`` would."""
+    good = files(tmp_path, "tau_omega: 1.0")
+    monkeypatch.setattr(sys, "argv", ["zigrid", "validate", str(good)])
+    with pytest.raises(SystemExit) as exc:
+        cli.main()
+    assert exc.value.code == 0
+    assert "ok (sweep tw: 2 cases" in capsys.readouterr().out
+    bad = files(tmp_path, "tau_omegaa: 0.1")
+    code, err = run_main(monkeypatch, capsys, "validate", bad)
+    assert code == 2 and err.startswith(f"zigrid: {bad}:{line_of(bad, 'tau_omegaa')}: "), err
