@@ -96,6 +96,8 @@ CASES = [
     ("unknown-grid", doc_with(grid="ieee118"), "grid", "unknown grid"),
     ("load-step-nothing", doc_with(events=[{"type": "load_step", "bus": 5, "at": 1.0, "p_mw": 0}]), "events[0]", "does nothing"),
     ("duplicate-key", GOOD.replace("grid: ieee9\n", "grid: ieee9\ngrid: ieee9\n"), "grid", "duplicate key"),
+    ("alpha-bounds-swapped", doc_with(units__G1={"kind": "ibr", "params": {"alpha_min": 0.05}}),
+     "units.G1.params.control", "must not exceed alpha_max"),
 ]
 
 

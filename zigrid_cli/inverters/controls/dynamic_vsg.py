@@ -33,7 +33,7 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from zigrid_cli._numba import jit_inline
 from zigrid_cli.inverters import layout as L
@@ -60,6 +60,13 @@ class DynamicVsgParams(BaseModel):
                            json_schema_extra={"unit": "pu/pu"})
     tau_gamma: float = Field(default=0.1, gt=0, description="time constant of the filter of the power-limit penalty gamma",
                              json_schema_extra={"unit": "s"})
+
+    @model_validator(mode="after")
+    def _alpha_range(self) -> "DynamicVsgParams":
+        # clip(., alpha_min, alpha_max) with the bounds swapped would pin alpha at alpha_max
+        if self.alpha_min > self.alpha_max:
+            raise ValueError(f"alpha_min ({self.alpha_min:g}) must not exceed alpha_max ({self.alpha_max:g})")
+        return self
 
     def pack(self, row: np.ndarray) -> None:
         row[L.CONTROL] = L.CONTROL_DYNAMIC_VSG
