@@ -14,6 +14,10 @@ Figures (one core, the machine otherwise idle):
 
 - ``sweep_cases_per_min``: a sweep of 8 short cases on a local Dask cluster of
   1, 2 and 4 worker processes (benchmarks/sweep_scaling.py).
+- ``dpsim``: when ``import dpsim`` works in this interpreter (the optional extra
+  ``.[dpsim]``), the same 9-bus with three sixth-order machines in DPsim's EMT domain
+  at 50 us (benchmarks/dpsim_9bus.py): its loop time and the ratio to ``ieee9_3sg``;
+  otherwise ``"not installed"``.
 
 Run: ``make bench`` (or ``python benchmarks/bench.py``).
 """
@@ -23,6 +27,7 @@ from __future__ import annotations
 import json
 import os
 import platform
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -206,6 +211,23 @@ def _sweep_scaling() -> dict:
     return cases_per_minute()
 
 
+def dpsim_comparison(zigrid_3sg: dict) -> dict | str:
+    """DPsim's figure for the 3-SG 9-bus at 50 us (benchmarks/dpsim_9bus.py) and its
+    ratio to zigrid's, both medians; ``"not installed"`` without dpsim."""
+    try:
+        import dpsim  # noqa: F401
+    except ImportError:
+        return "not installed"
+    sys.path.insert(0, str(HERE))
+    from dpsim_9bus import run_benchmark
+
+    res = run_benchmark(repeats=3)
+    z = statistics.median(zigrid_3sg["wall_s_all"])
+    res["zigrid_ieee9_3sg_median_wall_s"] = z
+    res["ratio_dpsim_to_zigrid"] = res["wall_s"] / z
+    return res
+
+
 def main() -> None:
     import numba
     import numpy
@@ -272,6 +294,7 @@ def main() -> None:
             "cli_run_1s_sg_wall_s": 3.0,
         },
     }
+    res["dpsim"] = dpsim_comparison(res["ieee9_3sg"]["dt_50us"])
     out = HERE / "results.json"
     tmp = out.with_suffix(".tmp")
     tmp.write_text(json.dumps(res, indent=2) + "\n")
