@@ -190,17 +190,61 @@ def cold_first_run() -> dict:
 def cli_run_overhead_s() -> float:
     """Wall time of ``zigrid run`` of a 1 s all-SG scenario in a fresh process, the
     kernels already compiled (target < 3 s): imports, power flow, run, files, plots."""
+    return cli_run_wall("1.0")["min_s"]
+
+
+def cli_run_wall(t_end: str = "1.5", repeats: int = 5) -> dict:
+    """``zigrid run`` of paper/sg3-loadstep cut to ``t_end`` s, plots included, in a
+    fresh process with the kernels cached (the issue's target: <= 1.2 s for 1.5 s):
+    median and min of ``repeats`` after a warm-up, and the user + system CPU seconds."""
+    import resource
+
     root = HERE.parent
     exe = Path(sys.executable).parent / "zigrid"
     with tempfile.TemporaryDirectory() as out:
-        cmd = [str(exe), "run", str(root / "scenarios/paper/sg3-loadstep.yaml"), "--t-end", "1.0", "--out", out, "-q"]
+        cmd = [str(exe), "run", str(root / "scenarios/paper/sg3-loadstep.yaml"), "--t-end", t_end, "--out", out, "-q"]
         subprocess.run(cmd, check=True, capture_output=True)  # warm the cache
-        best = float("inf")
-        for _ in range(3):
+        walls, cpus = [], []
+        for _ in range(repeats):
+            before = resource.getrusage(resource.RUSAGE_CHILDREN)
             t0 = time.perf_counter()
             subprocess.run(cmd, check=True, capture_output=True)
-            best = min(best, time.perf_counter() - t0)
-    return best
+            walls.append(time.perf_counter() - t0)
+            after = resource.getrusage(resource.RUSAGE_CHILDREN)
+            cpus.append(after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime)
+    return {"scenario": f"paper/sg3-loadstep --t-end {t_end}, plots included", "median_s": statistics.median(walls),
+            "min_s": min(walls), "cpu_s_median": statistics.median(cpus)}
+
+
+#: the paper matrix as the issue timed it (25 cases): the first five mixes of
+#: scenarios/paper/matrix.yaml (3sg, 1ibr2sg, 2ibr1sg, 3ibr, 3ibr-cascaded) x its five events
+MATRIX_MIXES = 5
+
+
+def paper_matrix_warm(workers: int = 2) -> dict:
+    """``zigrid sweep`` of the 25-case paper matrix on ``workers`` local processes,
+    kernels cached (a first sweep warms them), ``--force`` (every case computed):
+    wall seconds of the whole command (target <= 10 s on 2 workers)."""
+    import yaml
+
+    root = HERE.parent
+    matrix = yaml.safe_load((root / "scenarios/paper/matrix.yaml").read_text())
+    matrix["axes"]["mix"] = dict(list(matrix["axes"]["mix"].items())[:MATRIX_MIXES])
+    matrix["name"] = "matrix25"
+    matrix["base"] = str(root / "scenarios/paper" / matrix["base"])
+    exe = Path(sys.executable).parent / "zigrid"
+    with tempfile.TemporaryDirectory() as tmp:
+        sweep = Path(tmp) / "matrix25.yaml"
+        sweep.write_text(yaml.safe_dump(matrix, sort_keys=False))
+        cmd = [str(exe), "sweep", str(sweep), "--out", str(Path(tmp) / "out"), "--workers", str(workers), "--force", "--quiet"]
+        subprocess.run(cmd, capture_output=True)  # warm (exit 1 allowed: some cases do not survive)
+        walls = []
+        for _ in range(2):
+            t0 = time.perf_counter()
+            subprocess.run(cmd, capture_output=True)
+            walls.append(time.perf_counter() - t0)
+    n = len(matrix["axes"]["mix"]) * len(matrix["axes"]["event"])
+    return {"cases": n, "workers": workers, "wall_s_min": min(walls), "wall_s_all": walls}
 
 
 def _sweep_scaling() -> dict:
@@ -281,6 +325,8 @@ def main() -> None:
         },
         "calibration_ns": calibration_ns(),
         "cli_run_1s_sg_wall_s": cli_run_overhead_s(),
+        "cli_run_1p5s_sg_with_plots": cli_run_wall("1.5"),
+        "paper_matrix_25_warm": paper_matrix_warm(2),
         "sweep_cases_per_min": _sweep_scaling(),
         "targets": {
             "ieee9_sources dt_50us wall_s for 10 s": 0.1,
@@ -292,6 +338,13 @@ def main() -> None:
             "cached_start_s": 2.0,
             "cold_first_run_s wall on 2 cores": 15.0,
             "cli_run_1s_sg_wall_s": 3.0,
+            # issue 13's targets (its machine: calibration ~34 ns)
+            "issue13 ieee9_3sg dt_50us wall_s for 10 s": 0.1,
+            "issue13 ieee9_3ibr dt_20us wall_s for 10 s": 0.33,
+            "issue13 ieee39 10 SG dt_50us wall_s for 10 s (grid_scaling.json)": 0.5,
+            "issue13 cli_run_1p5s_sg_with_plots median_s": 1.2,
+            "issue13 paper_matrix_25_warm wall_s_min on 2 workers": 10.0,
+            "issue13 dpsim ratio_dpsim_to_zigrid at least": 50.0,
         },
     }
     res["dpsim"] = dpsim_comparison(res["ieee9_3sg"]["dt_50us"])
