@@ -8,15 +8,32 @@ Per phase, per unit, with ``|V|`` the power-flow voltage magnitude::
 
 so the load draws exactly P + jQ at |V| and rated frequency, and ``|V|^2`` times
 that at another voltage. A load step connects another such load.
+
+A load with P < 0 (an equivalent injection, as PSS/E cases carry: NPCC's buses 46,
+95, 96) is NOT a negative resistance: a negative R beside the node's capacitance
+(charging, capacitive loads) is an oscillator, growing at ``1/(2 R C)`` (about
+750 /s at NPCC's bus 96; the flat start diverged in 30 ms). It is an injection of
+``-(P + jQ)`` instead: a fixed EMF at the rated frequency behind a reactance
+``INJECTION_X_FACTOR`` times ``|V|^2 / |S|`` (passive, so nothing to destabilise),
+set so that it delivers exactly ``-(P + jQ)`` at the power-flow voltage; a change of
+the bus voltage moves its current by only ``1/INJECTION_X_FACTOR`` of that change.
+Being at the rated frequency, its angle slips against the grid's when the frequency
+moves (``360 deg * delta f * t``): exact at the power flow and in a flat start, an
+approximation in a long frequency excursion (docs/grids.md, NPCC).
 """
 
 from __future__ import annotations
 
+import cmath
 import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, ClassVar
 
 from zigrid_cli.network.builder import PHASES, NetworkBuilder
+
+A120 = cmath.exp(-2j * math.pi / 3)
+#: the reactance behind a P < 0 load's injection, in multiples of its own |V|^2/|S|
+INJECTION_X_FACTOR = 50.0
 
 if TYPE_CHECKING:
     from zigrid_cli.components.context import GridContext
@@ -31,6 +48,7 @@ class ConstantImpedanceLoad:
     q_pu: float
     v_pu: float = 1.0
     nodes: tuple[int, int, int] | None = None  # override (a load behind its own breaker)
+    v_angle_rad: float = 0.0  # power-flow voltage angle (the injection of a P < 0 load)
 
     grid_section: ClassVar[str] = "loads"
 
@@ -38,16 +56,18 @@ class ConstantImpedanceLoad:
     def from_grid(cls, ld: "Load", ctx: "GridContext") -> "ConstantImpedanceLoad":
         sb = ctx.grid.s_base_mva
         vm = abs(ctx.pf.bus_v(ld.bus))
-        return cls(ld.name or f"load{ld.bus}", ld.bus, ld.p_mw / sb, ld.q_mvar / sb, vm)
+        v = ctx.pf.bus_v(ld.bus)
+        return cls(ld.name or f"load{ld.bus}", ld.bus, ld.p_mw / sb, ld.q_mvar / sb, vm, v_angle_rad=cmath.phase(v))
 
     def build(self, nb: NetworkBuilder) -> None:
         wb = 2 * math.pi * nb.frequency_hz
         v2 = self.v_pu**2
         nodes = self.nodes or nb.bus_nodes[self.bus]
-        if self.p_pu < 0:
-            raise ValueError(f"load {self.name}: P must be >= 0 (a negative load is a source)")
         if self.p_pu == 0 and self.q_pu == 0:
             raise ValueError(f"load {self.name}: P and Q are both zero")
+        if self.p_pu < 0:
+            self._build_injection(nb, wb, nodes)
+            return
         for p, ph in enumerate(PHASES):
             if self.p_pu > 0:
                 nb.resistor(nodes[p], -1, v2 / self.p_pu, name=f"{self.name}.r.{ph}", group=self.name)
@@ -55,3 +75,13 @@ class ConstantImpedanceLoad:
                 nb.inductor(nodes[p], -1, v2 / (self.q_pu * wb), name=f"{self.name}.l.{ph}", group=self.name)
             elif self.q_pu < 0:
                 nb.capacitor(nodes[p], -1, -self.q_pu / (v2 * wb), name=f"{self.name}.c.{ph}", group=self.name)
+
+    def _build_injection(self, nb: NetworkBuilder, wb: float, nodes) -> None:
+        v = cmath.rect(self.v_pu, self.v_angle_rad)
+        s_inj = -complex(self.p_pu, self.q_pu)
+        i = (s_inj / v).conjugate()  # out of the source into the bus
+        x = INJECTION_X_FACTOR * self.v_pu**2 / abs(s_inj)
+        emf = v + 1j * x * i
+        for p, ph in enumerate(PHASES):
+            nb.series_rl(nodes[p], -1, 0.0, x / wb, name=f"{self.name}.inj.{ph}", group=self.name,
+                         emf=emf * A120**p)

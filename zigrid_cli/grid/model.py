@@ -60,10 +60,13 @@ class Transformer(_Strict):
 
 
 class Load(_Strict):
-    """Load given as P, Q at the power-flow voltage; modelled as constant impedance in EMT."""
+    """Load given as P, Q at the power-flow voltage; modelled as constant impedance in EMT.
+    A negative P (a PSS/E equivalent of external generation, e.g. in the NPCC case)
+    is an injection of ``-(P + jQ)`` in the EMT (components/load.py says why not a
+    negative resistance)."""
 
     bus: int
-    p_mw: float = Field(ge=0, json_schema_extra={"unit": "MW"})
+    p_mw: float = Field(json_schema_extra={"unit": "MW"})
     q_mvar: float = Field(json_schema_extra={"unit": "Mvar"})
     name: str | None = None
 

@@ -123,8 +123,6 @@ def raw_grid(path: str | Path, name: str | None = None) -> PsseGrid:
         p = v["PL"] + v["IP"] * vm0[b]
         q = v["QL"] + v["IQ"] * vm0[b]
         add_shunt(b, complex(v["YP"], v["YQ"]) / sb)
-        if p < 0:
-            _fail(rec, path, "PL", f"load at bus {b} with P = {p:g} MW < 0 (a generation? zigrid loads draw power)")
         if p == 0 and q == 0:
             continue
         loads.append(Load(bus=b, p_mw=p, q_mvar=q, name=f"L{b}" + ("" if v["ID"] in ("1", "") else f"_{v['ID']}")))
@@ -158,9 +156,12 @@ def raw_grid(path: str | Path, name: str | None = None) -> PsseGrid:
         ckt = v["CKT"].strip() or "1"
         label = f"{f}-{t}" if ckt == "1" else f"{f}-{t}-{ckt}"
         if kv[f] != kv[t]:
-            if v["B"] != 0:
-                _fail(rec, path, "J", f"branch {f}-{t} joins {kv[f]:g} kV and {kv[t]:g} kV with charging B: "
-                      "zigrid lines join one voltage level")
+            # a per-unit branch between two voltage levels (cases converted from other
+            # formats, e.g. NPCC from PST): an ideal 1:1 transformer with the series
+            # impedance, its charging B/2 at each end as constant-admittance shunts
+            # (the same pi circuit in per unit)
+            add_shunt(f, complex(0.0, v["B"] / 2))
+            add_shunt(t, complex(0.0, v["B"] / 2))
             transformers.append(Transformer(**{"from": f, "to": t}, r_pu=abs(v["R"]), x_pu=v["X"], ratio=1.0, name=f"T{label}"))
             continue
         lines.append(Line(**{"from": f, "to": t}, r_pu=abs(v["R"]), x_pu=v["X"], b_pu=v["B"], name=label if ckt != "1" else None))

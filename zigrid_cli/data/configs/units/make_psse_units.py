@@ -1,4 +1,4 @@
-"""Write ieee14.yaml and kundur.yaml (the unit parameter sets of the built-in
+"""Write ieee14.yaml, kundur.yaml and npcc.yaml (the unit parameter sets of the built-in
 PSS/E grids) from their DYR files with zigrid's own reader and the substitutions
 their grid YAML names; a scenario on these grids reads the DYR itself, these files
 serve ``zigrid params`` and ``zigrid steady-state`` (tests/grid/test_psse_builtin.py
@@ -12,7 +12,7 @@ from pathlib import Path
 from zigrid_cli.configs import configs_dir
 from zigrid_cli.grid.psse import load_psse, psse_source, units_yaml
 
-for name in ("ieee14", "kundur"):
+for name in ("ieee14", "kundur", "npcc"):
     src = psse_source(configs_dir() / "grids" / f"{name}.yaml")
     _, params = load_psse(configs_dir() / "grids" / f"{name}.yaml")
     subs = ", ".join(f"{k} -> {v}" for k, v in src.substitute.items())

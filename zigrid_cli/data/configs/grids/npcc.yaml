@@ -1,0 +1,10 @@
+# NPCC 140-bus, 48-machine system (CURENT's testbed, converted from PST by B. Wang,
+# revised by Y. Lei) as distributed with ANDES 2.0.0 (andes/cases/npcc/): npcc.raw
+# (PSS/E v32) and npcc_full.dyr (here npcc.dyr; GENROU, GENCLS, IEEEX1, TGOV1),
+# read by zigrid's PSS/E reader. Sources and conversions: docs/grids.md and
+# README.md in this folder.
+name: npcc
+psse:
+  raw: npcc.raw
+  dyr: npcc.dyr
+  dyr_substitute: {IEEEX1: ieeet1}   # until IEEEX1 is native (docs/grids.md)
