@@ -4,11 +4,14 @@ and ``docs/figures/bench-grid-scaling.png``.
 Every unit a synchronous machine (GENROU or two-axis, IEEE T1 or the documented
 substitutes, TGOV1), no event, 50 µs, 2 s simulated, the time loop only (building
 and the power flow excluded; the minimum of 3 runs, the machine being shared):
-IEEE 9-bus, IEEE 14-bus, Kundur's two-area system, IEEE 39-bus, and the 39-bus with
-every line whose travel time is at least one step as a Bergeron line (the network
-then splits at those lines into smaller blocks, docs/method.md). For each: nodes and
-branches of the EMT network, the largest block of the solve after merging, µs per
-step, real-time factor.
+IEEE 9-bus, IEEE 14-bus, Kundur's two-area system, IEEE 39-bus, NPCC 140-bus
+(48 machines), and the 39-bus and NPCC with every line whose travel time is at
+least one step as a Bergeron line (the network then splits at those lines into
+smaller blocks, docs/method.md). Where a block reaches network/factor.py's
+``SPARSE_MIN_SIZE`` (NPCC) the grid is also run with the dense inverse only
+(``<grid>-dense``) to show what the sparse LU saves. For each: nodes and branches
+of the EMT network, the blocks of the solve after merging (how many of them
+sparse), µs per step, real-time factor.
 
 Run alone: ``python benchmarks/grid_scaling.py``; ``make bench`` runs it after
 ``bench.py``.
@@ -26,7 +29,8 @@ DOCS = HERE.parent / "docs" / "figures"
 DT, T_SIM, REPEATS = 50e-6, 2.0, 3
 GRIDS = {"ieee9": {}, "ieee14": {}, "kundur": {},
          # the RAW's slack produces less than the spreadsheet's valve minimum (docs/grids.md)
-         "ieee39": {"G39": {"kind": "sg", "params": {"governor": {"v_min_pu": 0.0}}}}}
+         "ieee39": {"G39": {"kind": "sg", "params": {"governor": {"v_min_pu": 0.0}}}},
+         "npcc": {}}
 
 
 def _case(grid: str, units: dict, bergeron: bool):
@@ -60,21 +64,32 @@ def _no_lines():
     return LineMap({})
 
 
-def measure(grid: str, units: dict, bergeron: bool = False) -> dict:
+def measure(grid: str, units: dict, bergeron: bool = False, dense_only: bool = False) -> dict:
+    from zigrid_cli.network import factor
+
     make, net, n_berg = _case(grid, units, bergeron)
-    make(1e-3).advance_to(1e-3)  # the compiled kernel loaded
-    walls = []
-    for _ in range(REPEATS):
-        sim = make(T_SIM)
-        t0 = time.perf_counter()
-        sim.advance_to(T_SIM)
-        walls.append(time.perf_counter() - t0)
-        assert sim.status == "running", (grid, sim.status)
+    keep = factor.SPARSE_MIN_SIZE
+    if dense_only:
+        factor.SPARSE_MIN_SIZE = 10**9
+    try:
+        make(1e-3).advance_to(1e-3)  # the compiled kernel loaded
+        walls = []
+        for _ in range(REPEATS):
+            sim = make(T_SIM)
+            t0 = time.perf_counter()
+            sim.advance_to(T_SIM)
+            walls.append(time.perf_counter() - t0)
+            assert sim.status == "running", (grid, sim.status)
+    finally:
+        factor.SPARSE_MIN_SIZE = keep
     blocks = sim.factor.block_sizes()
+    sparse_blocks = sum(int(sim.factor.set_ptr[u + 1] - sim.factor.set_ptr[u])
+                        for u in range(sim.factor.n_inverses) if sim.factor.sparse[u])
     wall = min(walls)
     steps = int(round(T_SIM / DT))
     return {"nodes": int(net.n_nodes), "branches": int(len(net.kind)), "blocks": len(blocks), "units": len(sim.units),
             "bergeron_lines": n_berg, "largest_block": max(blocks) if blocks else None,
+            "sparse_blocks": sparse_blocks, "solve": "dense only" if dense_only else "dense/sparse by size",
             "wall_s": wall, "wall_s_all": walls, "us_per_step": wall / steps * 1e6, "real_time_factor": T_SIM / wall}
 
 
@@ -84,19 +99,31 @@ def figure(res: dict) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(6.5, 4.2))
-    pi = sorted(((k, v) for k, v in res.items() if not k.endswith("bergeron")), key=lambda kv: kv[1]["nodes"])
-    ax.plot([v["nodes"] for _, v in pi], [v["us_per_step"] for _, v in pi], "o-", label="pi lines")
+    fig, ax = plt.subplots(figsize=(7.0, 4.6))
+    pi = sorted(((k, v) for k, v in res.items() if "-" not in k), key=lambda kv: kv[1]["nodes"])
+    ax.plot([v["nodes"] for _, v in pi], [v["us_per_step"] for _, v in pi], "o-",
+            label="pi lines (sparse LU for blocks >= 64 nodes)")
     for k, v in pi:
         ax.annotate(k, (v["nodes"], v["us_per_step"]), textcoords="offset points", xytext=(5, -10), fontsize=8)
-    for k, v in res.items():
-        if k.endswith("bergeron"):
-            ax.plot([v["nodes"]], [v["us_per_step"]], "s", color="C3", label=f"{k[:-9]}, Bergeron lines")
+    berg = sorted(((k, v) for k, v in res.items() if k.endswith("-bergeron")), key=lambda kv: kv[1]["nodes"])
+    if berg:
+        ax.plot([v["nodes"] for _, v in berg], [v["us_per_step"] for _, v in berg], "s", color="C3",
+                label="Bergeron lines (" + ", ".join(k[:-9] for k, _ in berg) + ")")
+    dense = [(k, v) for k, v in res.items() if k.endswith("-dense")]
+    if dense:
+        ax.plot([v["nodes"] for _, v in dense], [v["us_per_step"] for _, v in dense], "x", color="k", ms=8,
+                label="dense block inverses only (" + ", ".join(k[:-6] for k, _ in dense) + ")")
+    # linear in nodes through the 39-bus point: the reference for "at most linear"
+    if "ieee39" in res:
+        r = res["ieee39"]
+        xs = [r["nodes"], max(v["nodes"] for v in res.values())]
+        ax.plot(xs, [r["us_per_step"] * x / r["nodes"] for x in xs], ":", color="0.5",
+                label="linear in nodes from ieee39")
     ax.set_xlabel("EMT network nodes (three phases)")
     ax.set_ylabel("µs per step (50 µs step, one core)")
     ax.set_title("Cost per step against grid size, all units synchronous machines", fontsize=10)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="upper left")
     fig.tight_layout()
     DOCS.mkdir(parents=True, exist_ok=True)
     out = DOCS / "bench-grid-scaling.png"
@@ -108,6 +135,11 @@ def figure(res: dict) -> Path:
 def main() -> None:
     res = {g: measure(g, u) for g, u in GRIDS.items()}
     res["ieee39-bergeron"] = measure("ieee39", GRIDS["ieee39"], bergeron=True)
+    res["npcc-bergeron"] = measure("npcc", GRIDS["npcc"], bergeron=True)
+    for k in list(res):  # the grids with a sparse block, again with dense inverses only
+        if res[k]["sparse_blocks"]:
+            g = k.split("-")[0]
+            res[f"{k}-dense"] = measure(g, GRIDS[g], bergeron=k.endswith("bergeron"), dense_only=True)
     out = HERE / "grid_scaling.json"
     tmp = out.with_suffix(".tmp")
     tmp.write_text(json.dumps({"dt_s": DT, "simulated_s": T_SIM, "grids": res,

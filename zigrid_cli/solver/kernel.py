@@ -65,7 +65,8 @@ Emfs = namedtuple("Emfs", "branch ec es")
 Switches = namedtuple("Switches", "branch pending i_last fired")
 #: Block inverses (see network.factor.Factor); rhs and v have n + 1 entries
 #: (ground last); buf: work.
-Solve = namedtuple("Solve", "size inv_ptr inv set_ptr node_ptr nodes rhs v buf")
+Solve = namedtuple("Solve", "size inv_ptr inv set_ptr node_ptr nodes rhs v buf sparse perm_ptr perm_r perm_c "
+                   "row_ptr l_ptr l_idx l_val u_ptr u_idx u_val u_dinv")
 #: Recorder: every-th step, rows of node voltages, chosen branch currents, the
 #: states (ux) and algebraic values (ua) of the synchronous units and those (ix,
 #: ia) of the inverter units.
@@ -88,7 +89,43 @@ U1, U2, U3 = np.uint64(1), np.uint64(2), np.uint64(3)
 
 
 @jit_inline
-def _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf):
+def _solve_lu(m, ns, s0, o, p, node_ptr, nodes, perm_r, perm_c, l_ptr, l_idx, l_val, u_ptr, u_idx, u_val, u_dinv,
+              rhs, v, buf):
+    # One sparse LU (network/factor.py) for the ns node sets that share it, their
+    # right-hand sides interleaved (row i of set q at i ns + q): y = P_r b, forward
+    # substitution with L (unit diagonal), back substitution with U, x = P_c y.
+    # Every sum in a fixed order: bit for bit the same from run to run.
+    y0 = m * ns
+    for q in range(ns):
+        p0 = node_ptr[s0 + q]
+        for i in range(m):
+            buf[y0 + perm_r[o + i] * ns + q] = rhs[nodes[p0 + i]]
+    for i in range(m):
+        a = l_ptr[p + i]
+        b = l_ptr[p + i + 1]
+        for q in range(ns):
+            x = buf[y0 + i * ns + q]
+            for k in range(a, b):
+                x -= l_val[k] * buf[y0 + l_idx[k] * ns + q]
+            buf[y0 + i * ns + q] = x
+    for i in range(m - 1, -1, -1):
+        a = u_ptr[p + i]
+        b = u_ptr[p + i + 1]
+        dinv = u_dinv[o + i]
+        for q in range(ns):
+            x = buf[y0 + i * ns + q]
+            for k in range(a, b):
+                x -= u_val[k] * buf[y0 + u_idx[k] * ns + q]
+            buf[y0 + i * ns + q] = x * dinv
+    for q in range(ns):
+        p0 = node_ptr[s0 + q]
+        for i in range(m):
+            v[nodes[p0 + i]] = buf[y0 + perm_c[o + i] * ns + q]
+
+
+@jit_inline
+def _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf, sparse, perm_ptr, perm_r, perm_c, row_ptr,
+           l_ptr, l_idx, l_val, u_ptr, u_idx, u_val, u_dinv):
     # Products with each inverse, stored column-major with its leading dimension
     # padded to a multiple of 4 (network/factor.py). The right-hand sides of the node
     # sets that share an inverse (the phases) are gathered interleaved into ``buf``
@@ -104,6 +141,10 @@ def _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf):
         s0 = set_ptr[uu]
         ns = set_ptr[uu + 1] - s0
         off = inv_ptr[uu]
+        if sparse[uu] != 0:
+            _solve_lu(m, ns, s0, perm_ptr[uu], row_ptr[uu], node_ptr, nodes, perm_r, perm_c, l_ptr, l_idx, l_val,
+                      u_ptr, u_idx, u_val, u_dinv, rhs, v, buf)
+            continue
         for q in range(ns):
             p0 = np.uint64(node_ptr[s0 + q])
             for j in range(m):
@@ -366,7 +407,8 @@ def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec
     # a field of ``un`` or ``iv`` is a plain load, so those stay tuples that may be None)
     d, f, t, cls = br
     eb, ec, es = emf
-    size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf = sol
+    (size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf, sparse, perm_ptr, perm_r, perm_c, row_ptr,
+     l_ptr, l_idx, l_val, u_ptr, u_idx, u_val, u_dinv) = sol
     sbr, pending, i_last, fired_flag = sw
     every, rt, rv, ri, rbranches, rux, rua, rix, ria, row = rec
     c_from, ct, cx, cnodes, cbranches, cemfs, crow = cap
@@ -404,7 +446,8 @@ def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec
                                   d, f, rhs, casc, conv)
             if tw is not None:
                 _tw_inject(t_b, tw.node, tw.y, tw.hh, tw.tau, tw.bt, tw.buf, tw.head, tw.cur, tw.ih, rhs)
-            _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf)
+            _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf, sparse, perm_ptr, perm_r, perm_c, row_ptr,
+                   l_ptr, l_idx, l_val, u_ptr, u_idx, u_val, u_dinv)
             if tw is not None:
                 _tw_store(t_b, tw.node, tw.y, tw.bt, tw.buf, tw.head, tw.cur, tw.ih, v)
             if damped and last and cda == 0:
@@ -463,3 +506,14 @@ def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec
         if fired:
             return s + 1, STATUS_SWITCH, cda
     return n_steps, STATUS_DONE, cda
+
+
+@jit
+def solve_repeat(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf, sparse, perm_ptr, perm_r, perm_c, row_ptr,
+                 l_ptr, l_idx, l_val, u_ptr, u_idx, u_val, u_dinv, n):
+    """The network solve alone, ``n`` times (``v`` from ``rhs``; ``Solve``'s fields
+    in order): the tests of the sparse path and benchmarks/sparse_threshold.py."""
+    for _ in range(n):
+        _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf, sparse, perm_ptr, perm_r, perm_c, row_ptr,
+               l_ptr, l_idx, l_val, u_ptr, u_idx, u_val, u_dinv)
+    return 0

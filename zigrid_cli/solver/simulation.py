@@ -240,12 +240,8 @@ class Simulation:
             fac = factorise(self.net, coef[:, 0])
             self._factors[key] = fac
         self.factor = fac
-        work = max(int(fac.size[u]) * int(fac.set_ptr[u + 1] - fac.set_ptr[u]) for u in range(fac.n_inverses))
-        n1 = self.net.n_nodes + 1
-        self.sol = K.Solve(
-            fac.size, fac.inv_ptr, fac.inv, fac.set_ptr, fac.node_ptr, fac.nodes,
-            np.zeros(n1), self.v, np.zeros(work),
-        )
+        # work: the gathered right-hand sides (and, for a sparse LU, its solution vector)
+        self.sol = K.Solve(*fac.solve_args(np.zeros(self.net.n_nodes + 1), self.v))
 
     def _set_poles(self, poles: np.ndarray, closed: int) -> None:
         self.closed[poles] = closed
