@@ -24,7 +24,7 @@ from zigrid_cli.io.yaml_loader import LineMap
 from zigrid_cli.machines.unit import MACHINE_MODELS
 from zigrid_cli.schema.load import load_scenario
 
-UNITS = {"pu", "s", "1/s", "Hz", "MW", "Mvar", "MVA", "rad", "-", "pu/pu", "rad/pu", "1/pu"}
+UNITS = {"pu", "s", "1/s", "Hz", "MW", "Mvar", "MVA", "rad", "-", "pu/pu", "rad/pu", "1/pu", "s^2", "deg"}
 SCENARIO = {"name": "p", "grid": "ieee9", "units": {"G1": {"kind": "sg"}, "G2": {"kind": "sg"}, "G3": {"kind": "sg"}},
             "simulation": {"t_end": 1.0}}
 
@@ -81,12 +81,13 @@ def test_every_field_has_description_and_unit():
     # the walk reaches every block (a block left out would go unchecked)
     assert {"IbrParams", "FilterParams", "CascadedParams", "ConverterParams", "DcLinkParams", "DynamicVsgParams",
             "VsmParams", "DroopParams", "SgParams", "GenrouParams", "TwoAxisParams", "Ieeet1Params", "Saturation",
-            "Tgov1Params", "SourceParams"} <= names, names
+            "Tgov1Params", "SourceParams", "Exdc2Params", "Ieeex1Params", "SexsParams", "Exst1Params", "Esst3aParams",
+            "IeeestParams", "QuadSaturation"} <= names, names
     for m in models:
         for k, f in m.model_fields.items():
             assert f.description, f"{m.__name__}.{k}: no description"
             sub = isinstance(f.annotation, type) and issubclass(f.annotation, BaseModel)
-            if m.__name__ in ("UnitParams", "IbrParams", "SgParams") and (sub or k in ("control", "machine", "exciter", "governor", "source", "sg", "ibr")):
+            if m.__name__ in ("UnitParams", "IbrParams", "SgParams") and (sub or k in ("control", "machine", "exciter", "stabilizer", "governor", "source", "sg", "ibr")):
                 continue  # a block: its fields carry the units
             unit = (f.json_schema_extra or {}).get("unit") if isinstance(f.json_schema_extra, dict) else None
             assert unit in UNITS, f"{m.__name__}.{k}: unit {unit!r}"

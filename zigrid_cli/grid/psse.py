@@ -26,9 +26,11 @@ from zigrid_cli.errors import InputError
 from zigrid_cli.grid.model import Bus, Grid, Line, Load, Transformer, UnitSetpoint
 from zigrid_cli.io.psse import DyrRecord, RawCase, Record, read_dyr, read_raw
 
-#: PSS/E models zigrid reads as they are
-NATIVE = {"GENROU": "machine", "GENCLS": "machine", "IEEET1": "exciter", "TGOV1": "governor"}
-#: models that need an opt-in ``dyr_substitute`` entry, and what they may become
+#: PSS/E models zigrid reads as they are (docs/grids.md: the conversion of each)
+NATIVE = {"GENROU": "machine", "GENCLS": "machine", "IEEET1": "exciter", "EXDC2": "exciter", "IEEEX1": "exciter",
+          "SEXS": "exciter", "EXST1": "exciter", "ESST3A": "exciter", "IEEEST": "stabilizer", "TGOV1": "governor"}
+#: models that may be replaced by an opt-in ``dyr_substitute`` entry, and what they may
+#: become; the ones not in NATIVE need one
 SUBSTITUTABLE = {
     "EXDC2": ("exciter", ("ieeet1", "none")), "IEEEX1": ("exciter", ("ieeet1", "none")),
     "ESST3A": ("exciter", ("ieeet1", "none")), "EXST1": ("exciter", ("ieeet1", "none")),
@@ -43,6 +45,10 @@ N_VALUES = {"GENROU": 14, "GENCLS": 2, "IEEET1": 14, "TGOV1": 7, "EXDC2": 16, "I
 STATIC_TE_S = 0.01
 #: the smallest regulator time constant of a mapped exciter (ieeet1 needs T_A > 0)
 MIN_TA_S = 0.01
+#: IEEEST input codes (ICS) zigrid has
+IEEEST_ICS = {1: "rotor speed deviation", 3: "electrical power"}
+IEEEST_ICS_ALL = {0: "none", 1: "rotor speed deviation", 2: "bus frequency deviation", 3: "electrical power",
+                  4: "accelerating power", 5: "bus voltage", 6: "derivative of the bus voltage"}
 
 
 @dataclass
@@ -310,8 +316,53 @@ def _saturation(e1: float, se1: float, e2: float, se2: float) -> dict | None:
     return None
 
 
+def _quad_saturation(e1: float, se1: float, e2: float, se2: float) -> dict | None:
+    """The DC exciters' quadratic saturation through (E1, SE1), (E2, SE2), when both
+    points are given (as ANDES: none when E1 SE1 = 0 or SE2 = 0)."""
+    if e1 > 0 and e2 > 0 and se1 > 0 and se2 > 0 and e1 != e2 and se1 * e1 != se2 * e2:
+        return {"e1_pu": e1, "se1": se1, "e2_pu": e2, "se2": se2}
+    return None
+
+
+def _native_exciter(model: str, c: list[float]) -> dict:
+    """The zigrid exciter block of a DYR exciter record (CONs in PSS/E's order)."""
+    if model in ("EXDC2", "IEEEX1"):  # TR KA TA TB TC VRMAX VRMIN KE TE KF TF1 SWITCH E1 SE1 E2 SE2
+        tr, ka, ta, tb, tc, vrmax, vrmin, ke, te, kf, tf = c[:11]
+        out = {"model": model.lower(), "tr_s": tr, "ka": ka, "ta_s": ta, "tb_s": tb, "tc_s": tc,
+               "vr_max_pu": vrmax, "vr_min_pu": vrmin, "ke": ke, "te_s": te, "kf": kf, "tf_s": tf}
+        sat = _quad_saturation(*c[12:16])
+        if sat is not None:
+            out["saturation"] = sat
+        return out
+    if model == "SEXS":  # TA/TB TB K TE EMIN EMAX
+        return dict(zip(("ta_tb", "tb_s", "k", "te_s", "e_min_pu", "e_max_pu"), c[:6]), model="sexs")
+    if model == "EXST1":  # TR VIMAX VIMIN TC TB KA TA VRMAX VRMIN KC KF TF
+        keys = ("tr_s", "vi_max_pu", "vi_min_pu", "tc_s", "tb_s", "ka", "ta_s", "vr_max_pu", "vr_min_pu", "kc", "kf", "tf_s")
+        return dict(zip(keys, c[:12]), model="exst1")
+    if model == "ESST3A":  # TR VIMAX VIMIN KM TC TB KA TA VRMAX VRMIN KG KP KI VBMAX KC XL VGMAX THETAP TM VMMAX VMMIN
+        keys = ("tr_s", "vi_max_pu", "vi_min_pu", "km", "tc_s", "tb_s", "ka", "ta_s", "vr_max_pu", "vr_min_pu", "kg",
+                "kp", "ki", "vb_max_pu", "kc", "xl_pu", "vg_max_pu", "theta_p_deg", "tm_s", "vm_max_pu", "vm_min_pu")
+        return dict(zip(keys, c[:21]), model="esst3a")
+    return _exciter(model, c)  # IEEET1
+
+
+def _stabilizer(c: list[float], fail) -> dict:
+    """IEEEST: ICS IB A1 .. A6 T1 .. T6 KS LSMAX LSMIN VCU VCL."""
+    ics, ib = c[0], c[1]
+    if ics not in IEEEST_ICS:
+        what = IEEEST_ICS_ALL.get(int(ics), "unknown") if float(ics).is_integer() else "unknown"
+        fail(f"input signal code ICS = {ics:g} ({what}) is not supported (zigrid has "
+             + ", ".join(f"{k}: {v}" for k, v in IEEEST_ICS.items()) + ")", field="ICS")
+    if ib != 0:
+        fail(f"a remote bus for the input (IB = {ib:g}) is not supported", field="IB")
+    keys = ("a1_s", "a2_s2", "a3_s", "a4_s2", "a5_s", "a6_s2", "t1_s", "t2_s", "t3_s", "t4_s", "t5_s", "t6_s", "ks",
+            "ls_max_pu", "ls_min_pu", "vcu_pu", "vcl_pu")
+    return {"model": "ieeest", "input_code": int(ics), **dict(zip(keys, c[2:19]))}
+
+
 def _exciter(model: str, c: list[float]) -> dict:
-    """An ieeet1 parameter block from an exciter record's CONs (docs/grids.md)."""
+    """An ieeet1 parameter block from an exciter record's CONs: IEEET1 itself, or the
+    opt-in substitution of another exciter (docs/grids.md)."""
     if model == "IEEET1":
         tr, ka, ta, vrmax, vrmin, ke, te, kf, tf = c[:9]
         sat = _saturation(*c[10:14])
@@ -353,6 +404,7 @@ def dyr_params(pg: PsseGrid, dyr_path: str | Path, substitute: dict[str, str] | 
     """Unit parameter sets (``UnitParams``) from a DYR file. A record zigrid does not
     have is an InputError unless ``substitute`` maps its model to a zigrid one."""
     from zigrid_cli.grid.units import UnitParams
+    from zigrid_cli.machines.unit import MODEL_TAGS
 
     dyr_path = Path(dyr_path)
     substitute = {k.upper(): v for k, v in (substitute or {}).items()}
@@ -378,7 +430,7 @@ def dyr_params(pg: PsseGrid, dyr_path: str | Path, substitute: dict[str, str] | 
             fail(f"model {rec.model} ({kind}) is not in zigrid; opt in to a substitution with "
                  f"dyr_substitute: {{{rec.model}: {opts[0]}}} (docs/grids.md states the mapping)")
         else:
-            fail(f"model {rec.model} is not supported (zigrid reads GENROU, GENCLS, IEEET1, TGOV1; substitutions "
+            fail(f"model {rec.model} is not supported (zigrid reads {', '.join(NATIVE)}; substitutions "
                  f"for {', '.join(k for k in SUBSTITUTABLE if k not in NATIVE)})")
         gen = pg.gens.get((rec.bus, rec.id or "1"))
         if gen is None:
@@ -386,7 +438,7 @@ def dyr_params(pg: PsseGrid, dyr_path: str | Path, substitute: dict[str, str] | 
         need = N_VALUES[rec.model]
         if len(rec.values) < need:
             fail(f"expected {need} values, got {len(rec.values)}")
-        if kind == "stabilizer" or target == "none":
+        if target == "none":
             blocks[gen.unit].setdefault(kind, (None, rec))
             continue
         if kind in blocks[gen.unit] and blocks[gen.unit][kind][0] is not None:
@@ -409,7 +461,9 @@ def dyr_params(pg: PsseGrid, dyr_path: str | Path, substitute: dict[str, str] | 
             data = {"model": "two_axis", "h_s": h / k, "d_pu": d / k, "ra_pu": gen.zr * k,
                     "xd_pu": x, "xq_pu": x, "xd1_pu": x, "xq1_pu": x, "td10_s": 1.0, "tq10_s": 1.0}
         elif kind == "exciter":
-            data = _exciter(rec.model, c)
+            data = _exciter(rec.model, c) if target == "ieeet1" else _native_exciter(rec.model, c)
+        elif kind == "stabilizer":
+            data = _stabilizer(c, fail)
         else:
             data = _governor(rec.model, c)
         blocks[gen.unit][kind] = (data, rec)
@@ -421,14 +475,15 @@ def dyr_params(pg: PsseGrid, dyr_path: str | Path, substitute: dict[str, str] | 
             raise InputError(f"generator {gen.id!r} at bus {gen.bus} (unit {gen.unit}) has no machine record "
                              "(GENROU or GENCLS) in the DYR", file=dyr_path, field=gen.unit)
         m, mrec = b["machine"]
-        sg = {"machine": m, "exciter": b.get("exciter", (None,))[0], "governor": b.get("governor", (None,))[0]}
+        sg = {"machine": m, "exciter": b.get("exciter", (None,))[0], "governor": b.get("governor", (None,))[0],
+              "stabilizer": b.get("stabilizer", (None,))[0]}
         x_src = gen.zx * sb / gen.mbase if gen.zx > 0 else m.get("xd2_pu", m["xd1_pu"])
         doc = {"rating_mva": gen.mbase, "source": {"r_pu": gen.zr * sb / gen.mbase, "x_pu": x_src}, "sg": sg}
         try:
             out[gen.unit] = UnitParams.model_validate(doc)
         except ValidationError as exc:
             err = exc.errors()[0]
-            loc = [p for p in err["loc"] if isinstance(p, str) and p not in ("genrou", "two_axis")]
+            loc = [p for p in err["loc"] if isinstance(p, str) and p not in MODEL_TAGS]
             blk = loc[1] if len(loc) > 1 else "machine"
             rec = b[blk][1] if blk in b else mrec
             raise InputError(f"unit {gen.unit}: {err['msg']} (after conversion to the system base)", file=dyr_path,
@@ -517,7 +572,9 @@ def units_yaml(params: dict[str, Any], header: str) -> str:
         out.append(f"  rating_mva: {d['rating_mva']!r}")
         out.append("  source: " + yaml.safe_dump(d["source"], default_flow_style=True, width=10_000).strip())
         out.append("  sg:")
-        for blk in ("machine", "exciter", "governor"):
+        for blk in ("machine", "exciter", "stabilizer", "governor"):
             if blk in d["sg"]:
-                out.append(f"    {blk}: " + yaml.safe_dump(d["sg"][blk], default_flow_style=True, width=10_000, sort_keys=False).strip())
+                b = d["sg"][blk]
+                b = {"model": b["model"], **b}  # the tag first
+                out.append(f"    {blk}: " + yaml.safe_dump(b, default_flow_style=True, width=10_000, sort_keys=False).strip())
     return "\n".join(out) + "\n"

@@ -8,7 +8,8 @@ Per unit; ``V_t`` the terminal voltage magnitude::
     T_F dR_F/dt  = -R_F + (K_F / T_F) Efd
 
 Initialised at equilibrium: V_R = (K_E + S_E) Efd, R_F = K_F Efd / T_F,
-V_ref = V_t + V_R / K_A.
+V_ref = V_t + V_R / K_A. A stabiliser's output V_S adds to V_ref - V_m.
+Columns (layout.py): the states VM, VR, RF, EFD; model code EXC_IEEET1.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from zigrid_cli.machines import layout as L
+from zigrid_cli.machines.limits import check_within
 
 
 class Saturation(BaseModel):
@@ -53,22 +55,18 @@ class Ieeet1Params(BaseModel):
         return 0.0 if self.saturation is None else self.saturation.a * math.exp(self.saturation.b * efd)
 
     def pack(self, row: np.ndarray) -> None:
-        row[L.EXC_ON] = 1.0
+        row[L.EXC] = L.EXC_IEEET1
         row[L.KA], row[L.TA], row[L.KE], row[L.TE] = self.ka, self.ta_s, self.ke, self.te_s
         row[L.KF], row[L.TF], row[L.TR] = self.kf, self.tf_s, self.tr_s
         row[L.VRMAX], row[L.VRMIN] = self.vr_max_pu, self.vr_min_pu
         row[L.SEA] = 0.0 if self.saturation is None else self.saturation.a
         row[L.SEB] = 0.0 if self.saturation is None else self.saturation.b
 
-    def init_states(self, efd: float, vt: float, x: np.ndarray, row: np.ndarray) -> None:
+    def init_states(self, efd: float, vt: float, x: np.ndarray, row: np.ndarray, **_) -> None:
         x[L.EFD] = efd
         x[L.VM] = vt
         x[L.VR] = (self.ke + self.se(efd)) * efd
-        if not self.vr_min_pu <= x[L.VR] <= self.vr_max_pu:
-            from zigrid_cli.errors import SimulationError
-
-            raise SimulationError(
-                f"exciter: initial V_R = {x[L.VR]:.3f} pu (Efd {efd:.3f}) is outside [{self.vr_min_pu:g}, {self.vr_max_pu:g}]"
-            )
+        check_within("V_R", x[L.VR], self.vr_min_pu, self.vr_max_pu, "vr_max_pu" if x[L.VR] > 0 else "vr_min_pu",
+                     f" (Efd {efd:.3f})")
         x[L.RF] = self.kf / self.tf_s * efd
         row[L.VREF] = vt + x[L.VR] / self.ka

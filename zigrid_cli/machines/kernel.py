@@ -30,8 +30,13 @@ above the step (the fastest, T''d0 = 30 ms, is 600 steps of 50 us):
     correct   x_{n+1} = x_n + h/2 (f_n + f(x*, i_{n+1}))                    (trapezoidal)
     evaluate  f_{n+1} = f(x_{n+1}, i_{n+1})
 
-Limits (exciter V_R, governor valve) are non-windup: the state is clamped and its
-derivative is zero while it pushes against the limit.
+Limits on states (exciter regulators, governor valve) are non-windup: the state is
+clamped and its derivative is zero while it pushes against the limit; limits on
+signals (input limiters, output clamps) clamp the signal. Exciters and the
+stabiliser are dispatched on the integer model codes of ``P[m, EXC]`` and
+``P[m, PSS]`` (layout.py); each unit integrates its first ``P[m, NX]`` states
+only (a unit with IEEET1 and no stabiliser: the 12 it had before the other
+models came).
 
 Implementation note: these functions take their arrays as arguments and index
 rows as ``P[m, COL]``, never making row views or unpacking tuples inside the step:
@@ -48,11 +53,12 @@ import numpy as np
 from zigrid_cli._numba import jit_inline
 from zigrid_cli.network.columns import I
 from zigrid_cli.network.frames import alpha_beta, set_emf_abc
+from zigrid_cli.machines import layout as L
 from zigrid_cli.machines.layout import (
-    CD, CQ, D, DELTA, ED1, EFD, EQ1, EXC_ON, GDT, GOV_ON, GPOWER, GT23, GVMAX, GVMIN, GX1, GX2, I2H, ID, IGR, IGT1,
-    IGT3, IN_SERVICE, IQ, IQ_PREV, ITA, ITD10, ITD20, ITE, ITF, ITQ10, ITQ20, ITR, KA, KD1, KD2, KE, KFTF, KQ1,
-    KQ2, MODEL, MODEL_TWO_AXIS, OMEGA, PE, PREF, PSI1D, PSI2Q, QE, RF, SEA, SEB, SPEEDV, TE_, THETA_C, THETA_S, TM,
-    TR, VM, VR, VREF, VRMAX, VRMIN, VT, XD, XD1, XD2, XINT, XL, XQ, XQ1, XQ2,
+    CD, CQ, D, DELTA, ED1, EFD, EQ1, GDT, GOV_ON, GPOWER, GT23, GVMAX, GVMIN, GX1, GX2, I2H, ID, IGR, IGT1,
+    IGT3, IN_SERVICE, IQ, IQ_PREV, ITD10, ITD20, ITQ10, ITQ20, KD1, KD2, KQ1,
+    KQ2, MODEL, MODEL_TWO_AXIS, NX, OMEGA, PE, PREF, PSI1D, PSI2Q, QE, SEA, SEB, SPEEDV, TE_, THETA_C, THETA_S, TM,
+    VT, XD, XD1, XD2, XINT, XL, XQ, XQ1, XQ2,
 )
 
 #: P parameters, X states, F derivatives at the last step, FP the step before, XP
@@ -63,13 +69,205 @@ Units = namedtuple("Units", "P X F FP XP W A br node hp")
 
 
 @jit_inline
-def _derivs(P, m, x, i_d, i_q, vt, se, wb, out, A):
+def _lag_aw(P, m, x, out, col, ku, it, lo, hi):
+    """Output of a lag ``K/(1 + sT)`` with non-windup limits [lo, hi] whose state is
+    ``x[m, col]`` (``it`` = 1/T; T = 0: the clamped gain, no state); its derivative
+    into ``out[m, col]``."""
+    if it > 0.0:
+        y = x[m, col]
+        d = (ku - y) * it
+        if (y >= hi and d > 0.0) or (y <= lo and d < 0.0):
+            d = 0.0
+        out[m, col] = d
+        return y
+    out[m, col] = 0.0
+    return min(max(ku, lo), hi)
+
+
+@jit_inline
+def _lead_lag(P, m, x, out, u):
+    """Output of the exciter's lead-lag ``(1 + s T_C)/(1 + s T_B)`` (state ``XLL``;
+    T_B = 0: a unit gain, as ANDES's zero_out)."""
+    out[m, L.XLL] = (u - x[m, L.XLL]) * P[m, L.ITB]
+    return x[m, L.XLL] + P[m, L.LLR] * (u - x[m, L.XLL])
+
+
+@jit_inline
+def _exciter(P, m, x, vt, v_d, v_q, i_d, i_q, w, xadifd, vs, se, out):
+    """Exciter derivatives into ``out[m]``; returns the field voltage it applies.
+    ``vs`` the stabiliser's output (added at the summing junction), ``xadifd`` the
+    machine's field current X_ad I_fd (pu field voltage), ``se`` IEEET1's saturation."""
+    exc = P[m, L.EXC]
+    vm = x[m, L.VM]
+    if P[m, L.TR] > 0.0:
+        out[m, L.VM] = (vt - vm) * P[m, L.ITR]
+    else:
+        out[m, L.VM] = 0.0
+        vm = vt
+    if exc == L.EXC_IEEET1:
+        # IEEE Type 1 (DC1A): amplifier with non-windup limits, exciter with
+        # saturation S_E = A exp(B Efd), rate feedback
+        out[m, L.EFD] = (-(P[m, L.KE] + se) * x[m, L.EFD] + x[m, L.VR]) * P[m, L.ITE]
+        dvr = (-x[m, L.VR] + P[m, L.KA] * x[m, L.RF] - P[m, L.KA] * P[m, L.KFTF] * x[m, L.EFD]
+               + P[m, L.KA] * (P[m, L.VREF] - vm + vs)) * P[m, L.ITA]
+        if (x[m, L.VR] >= P[m, L.VRMAX] and dvr > 0.0) or (x[m, L.VR] <= P[m, L.VRMIN] and dvr < 0.0):
+            dvr = 0.0
+        out[m, L.VR] = dvr
+        out[m, L.RF] = (-x[m, L.RF] + P[m, L.KFTF] * x[m, L.EFD]) * P[m, L.ITF]
+        return x[m, L.EFD]
+    if exc == L.EXC_DC2:
+        # EXDC2 / IEEEX1: lead-lag, regulator lag with non-windup limits (times V_t
+        # for IEEEX1), exciter with quadratic saturation, washout feedback
+        vp = x[m, L.EFD]
+        out[m, L.XI] = 0.0
+        out[m, L.RF] = (vp - x[m, L.RF]) * P[m, L.ITF]
+        vi = P[m, L.VREF] - vm - P[m, L.KFTF] * (vp - x[m, L.RF]) + vs
+        va = _lead_lag(P, m, x, out, vi)
+        k = vt if P[m, L.VTLIM] > 0.0 else 1.0
+        vr = _lag_aw(P, m, x, out, L.VR, P[m, L.KA] * va, P[m, L.ITA], k * P[m, L.VRMIN], k * P[m, L.VRMAX])
+        sat = P[m, L.SQB] * (vp - P[m, L.SQA]) ** 2 if vp > P[m, L.SQA] else 0.0
+        out[m, L.EFD] = (vr - P[m, L.KE] * vp - sat) * P[m, L.ITE]
+        return vp * w if P[m, L.WMULT] > 0.0 else vp
+    if exc == L.EXC_SEXS:
+        # SEXS: lead-lag T_A/T_B, then K/(1 + s T_E) with non-windup limits [E_min, E_max]
+        out[m, L.VR] = 0.0
+        out[m, L.RF] = 0.0
+        out[m, L.XI] = 0.0
+        va = _lead_lag(P, m, x, out, P[m, L.VREF] - vm + vs)
+        return _lag_aw(P, m, x, out, L.EFD, P[m, L.KA] * va, P[m, L.ITE], P[m, L.VRMIN], P[m, L.VRMAX])
+    if exc == L.EXC_EXST1:
+        # EXST1: input limiter, lead-lag, regulator lag (no limits on its state), rate
+        # feedback washout, output limited to [V_Rmin, V_Rmax] - K_C X_ad I_fd
+        out[m, L.EFD] = 0.0
+        out[m, L.XI] = 0.0
+        vr = x[m, L.VR]
+        vi = P[m, L.VREF] - vm - P[m, L.KFTF] * (vr - x[m, L.RF]) + vs
+        vl = min(max(vi, P[m, L.VIMIN]), P[m, L.VIMAX])
+        va = _lead_lag(P, m, x, out, vl)
+        if P[m, L.ITA] > 0.0:
+            out[m, L.VR] = (P[m, L.KA] * va - vr) * P[m, L.ITA]
+        else:  # T_A = 0 (allowed with K_F = 0 only: no algebraic loop)
+            out[m, L.VR] = 0.0
+            vr = P[m, L.KA] * va
+        out[m, L.RF] = (vr - x[m, L.RF]) * P[m, L.ITF]
+        ifd = P[m, L.KC] * xadifd
+        return min(max(vr, P[m, L.VRMIN] - ifd), P[m, L.VRMAX] - ifd)
+    if exc == L.EXC_ESST3A:
+        # ESST3A: input limiter, lead-lag, regulator lag (non-windup), inner field
+        # regulator K_M/(1 + s T_M) (non-windup) times the power source V_B
+        out[m, L.EFD] = 0.0
+        out[m, L.RF] = 0.0
+        vi = P[m, L.VREF] - vm + vs
+        vl = min(max(vi, P[m, L.VIMIN]), P[m, L.VIMAX])
+        va = _lead_lag(P, m, x, out, vl)
+        vr = _lag_aw(P, m, x, out, L.VR, P[m, L.KA] * va, P[m, L.ITA], P[m, L.VRMIN], P[m, L.VRMAX])
+        # V_E = |K_P e^{j theta_P} V + j (K_I + K_P e^{j theta_P} X_L) I| (I on the machine base)
+        er = P[m, L.KPR] * v_d - P[m, L.KPI] * v_q - (P[m, L.KQR] * i_q + P[m, L.KQI] * i_d)
+        ei = P[m, L.KPR] * v_q + P[m, L.KPI] * v_d + (P[m, L.KQR] * i_d - P[m, L.KQI] * i_q)
+        ve = np.sqrt(er * er + ei * ei)
+        i_n = P[m, L.KC] * xadifd / ve if ve > 0.0 else 0.0
+        if i_n <= 0.0:
+            fex = 1.0
+        elif i_n <= 0.433:
+            fex = 1.0 - 0.577 * i_n
+        elif i_n <= 0.75:
+            fex = np.sqrt(0.75 - i_n * i_n)
+        elif i_n <= 1.0:
+            fex = 1.732 * (1.0 - i_n)
+        else:
+            fex = 0.0
+        vb = min(ve * fex, P[m, L.VBMAX])
+        efd = vb * x[m, L.XI]
+        vg = min(P[m, L.KG] * efd, P[m, L.VGMAX])
+        d = (P[m, L.KM] * (vr - vg) - x[m, L.XI]) * P[m, L.ITM]
+        if (x[m, L.XI] >= P[m, L.VMMAX] and d > 0.0) or (x[m, L.XI] <= P[m, L.VMMIN] and d < 0.0):
+            d = 0.0
+        out[m, L.XI] = d
+        return efd
+    return x[m, L.EFD]  # no exciter: constant field voltage
+
+
+@jit_inline
+def _clamp_exciter(P, m, X, vt):
+    """The non-windup limits on the corrected states."""
+    exc = P[m, L.EXC]
+    if exc == L.EXC_IEEET1 or exc == L.EXC_ESST3A:
+        X[m, L.VR] = min(max(X[m, L.VR], P[m, L.VRMIN]), P[m, L.VRMAX])
+        if exc == L.EXC_ESST3A:
+            X[m, L.XI] = min(max(X[m, L.XI], P[m, L.VMMIN]), P[m, L.VMMAX])
+    elif exc == L.EXC_DC2:
+        k = vt if P[m, L.VTLIM] > 0.0 else 1.0
+        X[m, L.VR] = min(max(X[m, L.VR], k * P[m, L.VRMIN]), k * P[m, L.VRMAX])
+    elif exc == L.EXC_SEXS:
+        X[m, L.EFD] = min(max(X[m, L.EFD], P[m, L.VRMIN]), P[m, L.VRMAX])
+
+
+@jit_inline
+def _pss(P, m, x, w, te, vt, out):
+    """IEEEST stabiliser derivatives into ``out[m]``; returns its output V_S."""
+    if P[m, L.PSS_IN] == 1.0:
+        u = w - 1.0  # rotor speed deviation, pu
+    else:
+        u = te * P[m, L.PSS_KIN]  # electrical power (air-gap), on the machine base
+    # F1 = 1/(1 + A1 s + A2 s^2)
+    if P[m, L.PA2] > 0.0:
+        out[m, L.S1] = x[m, L.S2]
+        out[m, L.S2] = (u - x[m, L.S1] - P[m, L.PA1] * x[m, L.S2]) / P[m, L.PA2]
+        y = x[m, L.S1]
+    elif P[m, L.PA1] > 0.0:
+        out[m, L.S1] = (u - x[m, L.S1]) / P[m, L.PA1]
+        out[m, L.S2] = 0.0
+        y = x[m, L.S1]
+    else:
+        out[m, L.S1] = 0.0
+        out[m, L.S2] = 0.0
+        y = u
+    # F2 = (1 + A5 s + A6 s^2)/(1 + A3 s + A4 s^2)
+    if P[m, L.PA4] > 0.0:
+        d3 = (y - x[m, L.S4] - P[m, L.PA3] * x[m, L.S3]) / P[m, L.PA4]
+        out[m, L.S3] = d3
+        out[m, L.S4] = x[m, L.S3]
+        y = x[m, L.S4] + P[m, L.PA5] * x[m, L.S3] + P[m, L.PA6] * d3
+    elif P[m, L.PA3] > 0.0:
+        out[m, L.S3] = (y - x[m, L.S3]) / P[m, L.PA3]
+        out[m, L.S4] = 0.0
+        y = x[m, L.S3] + P[m, L.PA5] / P[m, L.PA3] * (y - x[m, L.S3])
+    else:
+        out[m, L.S3] = 0.0
+        out[m, L.S4] = 0.0
+    # lead-lags (1 + s T1)/(1 + s T2), (1 + s T3)/(1 + s T4); T2, T4 = 0: unit gain
+    if P[m, L.PT2] > 0.0:
+        out[m, L.S5] = (y - x[m, L.S5]) / P[m, L.PT2]
+        y = x[m, L.S5] + P[m, L.PT1] / P[m, L.PT2] * (y - x[m, L.S5])
+    else:
+        out[m, L.S5] = 0.0
+    if P[m, L.PT4] > 0.0:
+        out[m, L.S6] = (y - x[m, L.S6]) / P[m, L.PT4]
+        y = x[m, L.S6] + P[m, L.PT3] / P[m, L.PT4] * (y - x[m, L.S6])
+    else:
+        out[m, L.S6] = 0.0
+    # K_S, then the washout T5 s/(1 + s T6) (T5 = 0: the lag 1/(1 + s T6))
+    y = P[m, L.PKS] * y
+    out[m, L.S7] = (y - x[m, L.S7]) / P[m, L.PT6]
+    if P[m, L.PT5] > 0.0:
+        y = P[m, L.PT5] / P[m, L.PT6] * (y - x[m, L.S7])
+    else:
+        y = x[m, L.S7]
+    y = min(max(y, P[m, L.PLSMIN]), P[m, L.PLSMAX])
+    if vt <= P[m, L.PVCL] or vt >= P[m, L.PVCU]:
+        return 0.0  # output cut off outside (V_CL, V_CU)
+    return y
+
+
+@jit_inline
+def _derivs(P, m, x, i_d, i_q, v_d, v_q, vt, se, wb, out, A):
     """State derivatives of unit ``m`` at states ``x[m]`` into ``out[m]`` (``se``: the
-    exciter saturation factor, taken once per step); also writes Te and Tm into
-    ``A[m]``. Divisions and ratios of parameters are precomputed (unit.derive)."""
+    IEEET1 exciter's saturation factor, taken once per step); also writes Te, Tm,
+    the field voltage and the stabiliser output into ``A[m]``. Divisions and ratios
+    of parameters are precomputed (unit.derive), except in the stabiliser."""
     w = x[m, OMEGA]
     if P[m, MODEL] == MODEL_TWO_AXIS:
-        out[m, EQ1] = (-x[m, EQ1] - (P[m, XD] - P[m, XD1]) * i_d + x[m, EFD]) * P[m, ITD10]
+        xadifd = x[m, EQ1] + (P[m, XD] - P[m, XD1]) * i_d
         out[m, ED1] = (-x[m, ED1] + (P[m, XQ] - P[m, XQ1]) * i_q) * P[m, ITQ10]
         out[m, PSI1D] = 0.0
         out[m, PSI2Q] = 0.0
@@ -78,9 +276,7 @@ def _derivs(P, m, x, i_d, i_q, vt, se, wb, out, A):
     else:  # GENROU, Sauer & Pai sixth-order model
         xd1l = P[m, XD1] - P[m, XL]
         xq1l = P[m, XQ1] - P[m, XL]
-        out[m, EQ1] = (
-            -x[m, EQ1] - (P[m, XD] - P[m, XD1]) * (i_d - P[m, CD] * (x[m, PSI1D] + xd1l * i_d - x[m, EQ1])) + x[m, EFD]
-        ) * P[m, ITD10]
+        xadifd = x[m, EQ1] + (P[m, XD] - P[m, XD1]) * (i_d - P[m, CD] * (x[m, PSI1D] + xd1l * i_d - x[m, EQ1]))
         out[m, PSI1D] = (-x[m, PSI1D] + x[m, EQ1] - xd1l * i_d) * P[m, ITD20]
         out[m, ED1] = (
             -x[m, ED1] + (P[m, XQ] - P[m, XQ1]) * (i_q - P[m, CQ] * (x[m, PSI2Q] + xq1l * i_q + x[m, ED1]))
@@ -109,28 +305,21 @@ def _derivs(P, m, x, i_d, i_q, vt, se, wb, out, A):
     out[m, DELTA] = wb * (w - 1.0)
     out[m, OMEGA] = (tm - te - P[m, D] * (w - 1.0)) * P[m, I2H]
 
-    # Exciter IEEE Type 1 (DC1A): transducer lag, amplifier with non-windup limits,
-    # exciter with saturation S_E = A exp(B Efd), rate feedback.
-    if P[m, EXC_ON] > 0.0:
-        vm = x[m, VM]
-        if P[m, TR] > 0.0:
-            out[m, VM] = (vt - vm) * P[m, ITR]
-        else:
-            out[m, VM] = 0.0
-            vm = vt
-        out[m, EFD] = (-(P[m, KE] + se) * x[m, EFD] + x[m, VR]) * P[m, ITE]
-        dvr = (-x[m, VR] + P[m, KA] * x[m, RF] - P[m, KA] * P[m, KFTF] * x[m, EFD] + P[m, KA] * (P[m, VREF] - vm)) * P[m, ITA]
-        if (x[m, VR] >= P[m, VRMAX] and dvr > 0.0) or (x[m, VR] <= P[m, VRMIN] and dvr < 0.0):
-            dvr = 0.0
-        out[m, VR] = dvr
-        out[m, RF] = (-x[m, RF] + P[m, KFTF] * x[m, EFD]) * P[m, ITF]
+    # Stabiliser, then the exciter (module machines/<model>.py of each)
+    vs = _pss(P, m, x, w, te, vt, out) if P[m, L.PSS] > 0.0 else 0.0
+    if P[m, L.EXC] > 0.0:
+        efd = _exciter(P, m, x, vt, v_d, v_q, i_d, i_q, w, xadifd, vs, se, out)
     else:
-        out[m, VM] = 0.0
-        out[m, EFD] = 0.0
-        out[m, VR] = 0.0
-        out[m, RF] = 0.0
+        out[m, L.VM] = 0.0
+        out[m, L.EFD] = 0.0
+        out[m, L.VR] = 0.0
+        out[m, L.RF] = 0.0
+        efd = x[m, EFD]
+    out[m, EQ1] = (-xadifd + efd) * P[m, ITD10]
     A[m, TE_] = te
     A[m, TM] = tm
+    A[m, L.VF] = efd
+    A[m, L.VS] = vs
 
 
 @jit_inline
@@ -141,7 +330,7 @@ def units_predict(t_new, h, wb, P, X, F, FP, XP, W, A, ubr, hp, d, f, rhs):
     for m in range(P.shape[0]):
         if A[m, IN_SERVICE] == 0.0:
             continue
-        for s in range(X.shape[1]):
+        for s in range(int(P[m, NX])):
             XP[m, s] = X[m, s] + h * ((1.0 + r) * F[m, s] - r * FP[m, s])
             W[m, s] = F[m, s] + q * (F[m, s] - FP[m, s])  # derivative at t_new, extrapolated
         # subtransient fluxes behind X_int and their derivatives (transformer voltage)
@@ -191,17 +380,18 @@ def units_correct(h, wb, P, X, F, FP, XP, W, A, ubr, unode, hp, d, v):
         A[m, VT] = vt
         A[m, PE] = v_d * i_d + v_q * i_q
         A[m, QE] = v_q * i_d - v_d * i_q
-        # saturation once per step, at the predicted field voltage (it moves slowly)
+        # IEEET1 saturation once per step, at the predicted field voltage (it moves slowly)
         se = P[m, SEA] * np.exp(P[m, SEB] * XP[m, EFD]) if P[m, SEA] > 0.0 else 0.0
-        _derivs(P, m, XP, i_d, i_q, vt, se, wb, W, A)  # f(x*, i_{n+1})
-        for s in range(X.shape[1]):
+        nx = int(P[m, NX])
+        _derivs(P, m, XP, i_d, i_q, v_d, v_q, vt, se, wb, W, A)  # f(x*, i_{n+1})
+        for s in range(nx):
             X[m, s] += 0.5 * h * (F[m, s] + W[m, s])
-        if P[m, EXC_ON] > 0.0:
-            X[m, VR] = min(max(X[m, VR], P[m, VRMIN]), P[m, VRMAX])
+        if P[m, L.EXC] > 0.0:
+            _clamp_exciter(P, m, X, vt)
         if P[m, GOV_ON] > 0.0:
             X[m, GX1] = min(max(X[m, GX1], P[m, GVMIN]), P[m, GVMAX])
-        _derivs(P, m, X, i_d, i_q, vt, se, wb, W, A)  # f_{n+1}
-        for s in range(X.shape[1]):
+        _derivs(P, m, X, i_d, i_q, v_d, v_q, vt, se, wb, W, A)  # f_{n+1}
+        for s in range(nx):
             FP[m, s] = F[m, s]
             F[m, s] = W[m, s]
     hp[0] = h

@@ -22,13 +22,19 @@ from dataclasses import dataclass
 from typing import Annotated, Union
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from zigrid_cli.errors import SimulationError
+from zigrid_cli.errors import InputError, SimulationError
 from zigrid_cli.machines import layout as L
+from zigrid_cli.machines.esst3a import Esst3aParams
+from zigrid_cli.machines.exdc2 import Exdc2Params, Ieeex1Params
+from zigrid_cli.machines.exst1 import Exst1Params
 from zigrid_cli.machines.genrou import GenrouParams
+from zigrid_cli.machines.ieeest import IeeestParams
 from zigrid_cli.machines.ieeet1 import Ieeet1Params
 from zigrid_cli.machines.kernel import Units
+from zigrid_cli.machines.limits import InitLimitError
+from zigrid_cli.machines.sexs import SexsParams
 from zigrid_cli.machines.tgov1 import Tgov1Params
 from zigrid_cli.machines.two_axis import TwoAxisParams
 from zigrid_cli.network.builder import PHASES, NetworkBuilder
@@ -36,16 +42,34 @@ from zigrid_cli.network.builder import PHASES, NetworkBuilder
 #: Machine models, by the ``model:`` key of their parameter block.
 MACHINE_MODELS = (GenrouParams, TwoAxisParams)
 MachineParams = Annotated[Union[GenrouParams, TwoAxisParams], Field(discriminator="model")]
+#: Exciter models, by the ``model:`` key of their parameter block (kernel code: layout.EXC_*)
+EXCITER_MODELS = (Ieeet1Params, Exdc2Params, Ieeex1Params, SexsParams, Exst1Params, Esst3aParams)
+ExciterParams = Annotated[Union[Ieeet1Params, Exdc2Params, Ieeex1Params, SexsParams, Exst1Params, Esst3aParams],
+                          Field(discriminator="model")]
+#: Stabiliser models (kernel code: layout.PSS_*)
+STABILIZER_MODELS = (IeeestParams,)
+StabilizerParams = IeeestParams
+#: the ``model:`` tags of every block (pydantic puts them in an error's location)
+MODEL_TAGS = tuple(c.model_fields["model"].default for c in (GenrouParams, TwoAxisParams, *EXCITER_MODELS, IeeestParams,
+                                                                Tgov1Params))
 
 
 class SgParams(BaseModel):
-    """A synchronous unit's data: its machine, exciter and governor (none: constant
-    field voltage / mechanical torque)."""
+    """A synchronous unit's data: its machine, exciter, stabiliser and governor (none:
+    constant field voltage / no stabiliser / constant mechanical torque)."""
 
     model_config = ConfigDict(extra="forbid")
     machine: MachineParams = Field(description="the machine model and its data")
-    exciter: Ieeet1Params | None = Field(default=None, description="the exciter (none: constant field voltage)")
+    exciter: ExciterParams | None = Field(default=None, description="the exciter (none: constant field voltage)")
     governor: Tgov1Params | None = Field(default=None, description="the governor (none: constant mechanical torque or power)")
+    stabilizer: StabilizerParams | None = Field(default=None, description="the power-system stabiliser, its output "
+                                                "into the exciter's summing junction (none: no stabiliser)")
+
+    @model_validator(mode="after")
+    def _stabilizer_needs_exciter(self) -> "SgParams":
+        if self.stabilizer is not None and self.exciter is None:
+            raise ValueError("a stabiliser needs an exciter (its output enters the exciter's summing junction)")
+        return self
 
 
 @dataclass(frozen=True)
@@ -93,6 +117,8 @@ def derive(row: np.ndarray) -> None:
         row[L.CD], row[L.CQ] = (row[L.XD1] - row[L.XD2]) / xd1l**2, (row[L.XQ1] - row[L.XQ2]) / xq1l**2
     row[L.ITA], row[L.ITE], row[L.ITF], row[L.ITR] = inv(row[L.TA]), inv(row[L.TE]), inv(row[L.TF]), inv(row[L.TR])
     row[L.KFTF] = row[L.KF] * inv(row[L.TF])
+    row[L.ITB], row[L.ITM] = inv(row[L.TB]), inv(row[L.TMI])
+    row[L.LLR] = row[L.TC] * row[L.ITB] if row[L.TB] > 0.0 else 1.0  # lead-lag: T_B = 0 is a unit gain
     row[L.IGR], row[L.IGT1], row[L.IGT3] = inv(row[L.GR]), inv(row[L.GT1]), inv(row[L.GT3])
     row[L.GT23] = row[L.GT2] * inv(row[L.GT3])
 
@@ -101,9 +127,16 @@ def pack_units(units: list[SgUnit], comp_of: np.ndarray, s_base_mva: float, dt: 
     n = len(units)
     P = np.zeros((n, L.N_PAR))
     for m, u in enumerate(units):
+        k_base = s_base_mva / u.rating_mva  # system base -> machine rating (stator current, power)
+        P[m, L.NX] = L.NX_BASE
         u.params.machine.pack(P[m])
         if u.params.exciter is not None:
-            u.params.exciter.pack(P[m])
+            if isinstance(u.params.exciter, (Exst1Params, Esst3aParams)):
+                u.params.exciter.pack(P[m], k_base)
+            else:
+                u.params.exciter.pack(P[m])
+        if u.params.stabilizer is not None:
+            u.params.stabilizer.pack(P[m], k_base)
         if u.params.governor is not None:
             u.params.governor.pack(P[m], u.rating_mva, s_base_mva)
         derive(P[m])
@@ -115,7 +148,7 @@ def pack_units(units: list[SgUnit], comp_of: np.ndarray, s_base_mva: float, dt: 
     return Units(P, z(), z(), z(), z(), z(), A, br, node, np.array([dt]))
 
 
-def init_units(units: list[SgUnit], un: Units, i_gen: list[complex], v: list[complex]) -> None:
+def init_units(units: list[SgUnit], un: Units, i_gen: list[complex], v: list[complex], s_base_mva: float = 100.0) -> None:
     """Set every state at equilibrium from the steady-state phasors (see module doc)."""
     for m, u in enumerate(units):
         mp = u.params.machine
@@ -134,10 +167,17 @@ def init_units(units: list[SgUnit], un: Units, i_gen: list[complex], v: list[com
         efd = mp.init_states(i_dq, x)
         tm = (E * I.conjugate()).real  # = T_e at w = 1 (the damping term is zero)
         vt = abs(V)
+        k_base = s_base_mva / u.rating_mva
         if u.params.exciter is not None:
-            u.params.exciter.init_states(efd, vt, x, row)
+            try:
+                u.params.exciter.init_states(efd, vt, x, row, v_dq=V * rot, i_dq=i_dq, k_base=k_base)
+            except InitLimitError as exc:
+                raise InputError(f"unit {u.name}: {u.params.exciter.model} exciter: {exc}", field=f"{u.name}.exciter.{exc.field}") from None
         else:
             x[L.EFD] = efd
+        if u.params.stabilizer is not None:
+            u.params.stabilizer.init_states(u.params.stabilizer.input_value(tm, k_base), x)
+        un.A[m, L.VF] = efd
         if u.params.governor is not None:
             g = u.params.governor
             lo, hi = row[L.GVMIN], row[L.GVMAX]

@@ -16,7 +16,7 @@ the order and with the name rules of the scenario loader
   ``dc_link: {i_max_pu: ...}``).
 
 Units (the ``unit`` key): ``pu`` (on the base the block's docstring names),
-``s``, ``1/s``, ``Hz``, ``MW``, ``Mvar``, ``MVA``, ``rad``, ratios such as
+``s``, ``s^2``, ``1/s``, ``Hz``, ``MW``, ``Mvar``, ``MVA``, ``rad``, ``deg``, ratios such as
 ``pu/pu``, and ``-`` for dimensionless gains, flags and choices. Defaults are the
 model's; ``shipped`` holds the values of the grid's unit data
 (``configs/units/<grid>.yaml``) where that data sets the field.
@@ -37,7 +37,7 @@ from zigrid_cli.inverters.controls import CONTROLS
 from zigrid_cli.inverters.unit import IbrParams
 from zigrid_cli.machines.ieeet1 import Ieeet1Params
 from zigrid_cli.machines.tgov1 import Tgov1Params
-from zigrid_cli.machines.unit import MACHINE_MODELS, SgParams
+from zigrid_cli.machines.unit import EXCITER_MODELS, MACHINE_MODELS, STABILIZER_MODELS, SgParams
 
 #: the unit kinds that take parameters (``off`` takes none)
 KINDS = {
@@ -321,8 +321,10 @@ def params_schema(kind: str, variant: str | None = None) -> dict:
                 mprops[k] = {**s, "description": f"{s.get('description', '')} ({', '.join(only)} only)".strip()}
         props["machine"] = {"type": "object", "description": SgParams.model_fields["machine"].description,
                             "properties": mprops, "additionalProperties": False}
-        for b, cls in (("exciter", Ieeet1Params), ("governor", Tgov1Params)):
-            props[b] = {"anyOf": [_block_schema(cls, SgParams.model_fields[b].description), {"type": "null"}],
+        for b, classes in (("exciter", (Ieeet1Params, *[c for c in EXCITER_MODELS if c is not Ieeet1Params])),
+                           ("governor", (Tgov1Params,)), ("stabilizer", STABILIZER_MODELS)):
+            # the first model's fields give the flat names (IEEET1: the shipped 9-bus exciter)
+            props[b] = {"anyOf": [_block_schema(c, SgParams.model_fields[b].description) for c in classes] + [{"type": "null"}],
                         "description": SgParams.model_fields[b].description}
         owners: dict[str, list[str]] = {}
         for b in SG_BLOCKS:

@@ -151,7 +151,8 @@ class Simulation:
             d[:, C.I] = self.plan.sum_current(ss.i.real)
             d[:, C.U] = self.plan.element_voltage(ss.u.real)
             self.v[:n] = ss.v.real
-            init_units(self.units, self.un, [-ss.i[u.branches[0]] for u in self.units], [ss.v[u.nodes[0]] for u in self.units])
+            init_units(self.units, self.un, [-ss.i[u.branches[0]] for u in self.units], [ss.v[u.nodes[0]] for u in self.units],
+                       s_base_mva)
             init_inverters(self.inverters, self.iv, [-ss.i[u.branches[0]] for u in self.inverters],
                            [ss.v[u.nodes[0]] for u in self.inverters],
                            [complex(ss.i[u.caps[0]]) if u.caps else 0j for u in self.inverters], self.omega)

@@ -6,6 +6,7 @@ name: ieee14
 psse:
   raw: ieee14.raw
   dyr: ieee14.dyr
-  # models zigrid does not have, replaced as docs/grids.md states (the stabilisers
-  # are dropped: their output is zero in steady state)
-  dyr_substitute: {ESST3A: ieeet1, EXST1: ieeet1, IEEEG1: tgov1, ST2CUT: none, IEEEST: none}
+  # models zigrid does not have, replaced as docs/grids.md states (ST2CUT, a
+  # stabiliser, is dropped: its output is zero in steady state); ESST3A, EXST1 and
+  # IEEEST are native
+  dyr_substitute: {IEEEG1: tgov1, ST2CUT: none}

@@ -6,4 +6,4 @@ name: kundur
 psse:
   raw: kundur.raw
   dyr: kundur.dyr
-  dyr_substitute: {EXDC2: ieeet1}   # the DC exciter as IEEE type 1 (docs/grids.md)
+  # every record is native (GENROU, EXDC2, TGOV1): no dyr_substitute

@@ -1,0 +1,142 @@
+#!/usr/bin/env python3
+"""Independent phasor-domain (RMS) references for zigrid's exciters and stabiliser:
+Kundur's two-area system in ANDES 2.0.0 with SEXS, EXST1, ESST3A, IEEEX1 exciters
+and an IEEEST stabiliser.
+
+What
+----
+ANDES reads zigrid's kundur.raw and the DYR files ``kundur_<case>.dyr`` beside this
+script (made by ``exciter_cases.py`` from zigrid's kundur.dyr: the EXDC2 records
+replaced by the exciter data of ANDES's own xlsx cases andes/cases/kundur/
+kundur_sexs.xlsx, kundur_exst1.xlsx, kundur_esst3a.xlsx; ``ieeex1`` kundur.dyr's
+EXDC2 data as IEEEX1; ``ieeest`` EXDC2 everywhere plus kundur_ieeest.xlsx's IEEEST
+on G1). zigrid reads the very same files with its PSS/E reader.
+
+GENROU unsaturated (S(1.0) = S(1.2) = 0 in kundur.dyr; asserted), TGOV1 unchanged.
+Loads constant impedance (PQ p2z = q2z = 1). Event: +5 % of the bus-7 load
+(0.5795 pu, -0.03675 pu at the power-flow voltage) as a constant-impedance Shunt
+toggled on at t = 1 s (as tests/grid/reference/make_andes_kundur.py). Trapezoidal
+rule, fixed h = 1/600 s, tol 1e-6, tf = 10 s, TDS.criteria = 0.
+
+Outputs: ``andes_exciters.json`` (per case: COI nadir, time of nadir, f(10 s), the
+initial Efd of G1, its extreme excursion and time) and ``andes_exciters_<case>.csv``
+(time_s, coi_freq_hz, G1 Efd (exciter vout), G1 terminal voltage, G1 PSS output
+(ieeest), every 0.01 s; post-event rows interpolated between solver points).
+
+How to re-run::
+
+    /tmp/andesvenv/bin/python tests/machines/reference/make_andes_exciters.py
+"""
+
+import json
+import os
+import sys
+
+import numpy as np
+
+import andes
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import exciter_cases as EC  # noqa: E402
+
+HERE = EC.HERE
+F_N, S_BASE, H_STEP = 60.0, 100.0, 1.0 / 600.0
+T_EVENT, T_FINAL = 1.0, 10.0
+UNITS = (1, 2, 3, 4)
+H_SYS = {1: 6.5 * 9, 2: 6.5 * 9, 3: 6.175 * 9, 4: 6.175 * 9}
+STEP_BUS, STEP_P, STEP_Q = 7, 0.05 * 11.59, 0.05 * -0.735
+MODEL = {"sexs": "SEXS", "exst1": "EXST1", "esst3a": "ESST3A", "ieeex1": "IEEEX1", "ieeest": "EXDC2"}
+CONFIG = {
+    'PQ': dict(pq2z=0, p2p=0.0, p2i=0.0, p2z=1.0, q2q=0.0, q2i=0.0, q2z=1.0),
+    'TDS': dict(method='trapezoid', tf=T_FINAL, tstep=H_STEP, fixt=1, shrinkt=0, tol=1e-6, no_tqdm=1, criteria=0),
+    'PFlow': dict(tol=1e-10, max_iter=30),
+}
+
+
+def load(case, vpf7=None):
+    ss = andes.load(EC.RAW, addfile=EC.dyr_path(case), default_config=True, no_output=True, setup=False)
+    if vpf7 is not None:
+        ss.add('Shunt', dict(idx='SH7', u=0, name='Step7', bus=STEP_BUS, Sn=S_BASE, Vn=230.0, fn=F_N,
+                             g=STEP_P / vpf7 ** 2, b=-STEP_Q / vpf7 ** 2))
+        ss.add('Toggle', dict(idx='ON_SH7', u=1, model='Shunt', dev='SH7', t=T_EVENT))
+    ss.setup()
+    for sec, kvs in CONFIG.items():
+        cfg = getattr(ss, sec).config
+        for k, val in kvs.items():
+            setattr(cfg, k, val)
+    assert all(b == 0.0 for b in ss.GENROU.SAT_B.v)
+    assert getattr(ss, MODEL[case]).n == 4, case
+    assert ss.IEEEST.n == (1 if case == 'ieeest' else 0)
+    return ss
+
+
+def run_pf(ss):
+    if not ss.PFlow.run() or not ss.PFlow.converged:
+        raise RuntimeError('power flow did not converge')
+
+
+def run_tds(ss):
+    ss.TDS.init()
+    assert ss.TDS.initialized
+    x0, y0 = ss.dae.x.copy(), ss.dae.y.copy()
+    ok = ss.TDS.run()
+    if ok is False or ss.exit_code != 0:
+        raise RuntimeError(f'TDS failed ({ss.exit_code})')
+    ss.dae.ts.unpack()
+    t = np.asarray(ss.dae.ts.t, dtype=float)
+    x, y = ss.dae.ts.x, ss.dae.ts.y
+    if t[0] > 1e-12:
+        t, x, y = np.concatenate([[0.0], t]), np.vstack([x0, x]), np.vstack([y0, y])
+    keep = np.ones(len(t), dtype=bool)
+    keep[:-1] = np.diff(t) > 1e-9
+    return t[keep], x[keep], y[keep]
+
+
+def main():
+    andes.config_logger(stream_level=40)
+    EC.write_all()
+    out = dict(description="ANDES phasor-domain references, Kundur with the exciters of ANDES's xlsx cases; "
+                           "see make_andes_exciters.py",
+               andes_version=andes.__version__, python=sys.version.split()[0],
+               integration=dict(method='trapezoid', h_s=H_STEP, tf_s=T_FINAL),
+               event=dict(t_s=T_EVENT, bus=STEP_BUS, p_pu=STEP_P, q_pu=STEP_Q), cases={})
+    grid = np.round(np.arange(0, int(round(T_FINAL / 0.01)) + 1) * 0.01, 10)
+    for case in EC.CASES:
+        base = load(case)
+        run_pf(base)
+        vpf7 = float(base.Bus.v.v[base.Bus.idx.v.index(STEP_BUS)])
+        ss = load(case, vpf7)
+        run_pf(ss)
+        t, x, y = run_tds(ss)
+        pos = [[int(b) for b in ss.GENROU.bus.v].index(g) for g in UNITS]
+        w = x[:, [int(ss.GENROU.omega.a[p]) for p in pos]]
+        f = F_N * (w * np.array([H_SYS[g] for g in UNITS])).sum(axis=1) / sum(H_SYS.values())
+        exc = getattr(ss, MODEL[case])
+        syn1 = ss.GENROU.idx.v[pos[0]]
+        k1 = exc.syn.v.index(syn1)
+        efd = y[:, int(exc.vout.a[k1])]
+        vt = y[:, int(ss.Bus.v.a[ss.Bus.idx.v.index(1)])]
+        vs = y[:, int(ss.IEEEST.vsout.a[0])] if case == 'ieeest' else np.zeros_like(t)
+        cols = np.column_stack([f, efd, vt, vs])
+        post = t > T_EVENT + 1e-9
+        s = np.array([cols[int(np.argmin(np.abs(t - tg)))] if tg <= T_EVENT + 1e-9 else
+                      [np.interp(tg, t[post], cols[post, c]) for c in range(cols.shape[1])] for tg in grid])
+        csv = f'andes_exciters_{case}.csv'
+        with open(os.path.join(HERE, csv), 'w') as fh:
+            fh.write('time_s,coi_freq_hz,G1_efd_pu,G1_vt_pu,G1_vs_pu\n')
+            for tg, r in zip(grid, s):
+                fh.write(f'{tg:.2f},{r[0]:.8f},{r[1]:.8f},{r[2]:.8f},{r[3]:.8f}\n')
+        m = t >= T_EVENT
+        k = int(np.argmin(np.where(m, f, np.inf)))
+        j = int(np.argmax(np.where(m, np.abs(efd - efd[0]), -1)))
+        res = dict(coi_nadir_hz=float(f[k]), t_nadir_s=float(t[k]), coi_freq_final_hz=float(f[-1]),
+                   efd0_pu=float(efd[0]), efd_peak_dev_pu=float(efd[j] - efd[0]), t_efd_peak_s=float(t[j]),
+                   vs_peak_pu=float(vs[np.argmax(np.abs(vs))]), csv=csv)
+        out['cases'][case] = res
+        print(case, res)
+    with open(os.path.join(HERE, 'andes_exciters.json'), 'w') as fh:
+        json.dump(out, fh, indent=2)
+
+
+if __name__ == '__main__':
+    main()
