@@ -12,6 +12,8 @@ import sys
 from pathlib import Path
 
 from zigrid_cli.inverters.controls import CONTROLS
+from zigrid_cli.machines.ieeet1 import Ieeet1Params
+from zigrid_cli.machines.unit import EXCITER_MODELS, STABILIZER_MODELS
 from zigrid_cli.schema import params as P
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -89,6 +91,19 @@ def page() -> str:
     out.append(table([p for p in cat if p.block == "exciter"]) + "\n")
     out.append("### Governor: `tgov1` (block `governor`)\n\nTGOV1 steam turbine, per unit on the machine rating.\n")
     out.append(table([p for p in cat if p.block == "governor"]) + "\n")
+    # the other exciters and the stabiliser: a unit's data choose the model (the PSS/E
+    # grids: kundur EXDC2, ieee14 ESST3A, EXST1, IEEEST); the defaults shown are the
+    # model's or those grids' data
+    for block, classes in (("exciter", [c for c in EXCITER_MODELS if c is not Ieeet1Params]),
+                           ("stabilizer", list(STABILIZER_MODELS))):
+        for cls in classes:
+            model = cls.model_fields["model"].default
+            grid = {"exdc2": "kundur", "esst3a": "ieee14", "exst1": "ieee14", "ieeest": "ieee14"}.get(model)
+            about = (sys.modules[cls.__module__].__doc__ or "").strip().split("\n\n")[0].replace("\n", " ").rstrip(":")
+            about = about if about.endswith(".") else about + "."
+            where = f" Shipped values: `configs/units/{grid}.yaml`." if grid else ""
+            out.append(f"### {block.capitalize()}: `{model}` (block `{block}`)\n\n{about}{where}\n")
+            out.append(table(P.block_catalogue(block, cls, grid)) + "\n")
     out.append("## Inverter units (`kind: ibr`)\n")
     cat = P.catalogue("ibr", P.DEFAULT_VARIANT["ibr"], GRID)
     out.append("### Every control: the unit, filter, inner control, converter, DC link\n")

@@ -3,9 +3,9 @@ two-area system (``grid: kundur``) in the time domain and in small signal, and
 ieee14 in the time domain (its section at the end of this file).
 
 Reference: ``reference/make_andes_kundur.py``: ANDES reads the same kundur.raw and
-kundur.dyr with the EXDC2 records rewritten as ANDES IEEET1 with the parameters
-zigrid's substitution maps (``andes_kundur_ieeet1.dyr``), so both tools run GENROU
-+ IEEET1 + TGOV1 with identical parameters; constant-impedance loads; implicit
+kundur.dyr, unchanged, so both tools run GENROU + EXDC2 + TGOV1 with identical
+parameters (zigrid's native EXDC2; until it came, both sides ran the EXDC2 data as
+IEEET1, zigrid's substitution then); constant-impedance loads; implicit
 trapezoidal rule at 1/600 s; outputs beside it. Method and conventions as
 tests/machines/test_against_andes.py (the 9-bus comparison).
 
@@ -23,7 +23,7 @@ Two runs of ours per case, every unit ``kind: sg``, 50 us:
   convention (T_e = P_e).
 - ``emt`` (default): the speed voltage with the rotor speed, T_e = P_e / w. In the
   load step the frequency stays low longer and the governors (T3 = 7 s) take the
-  nadir 0.95 s later (5.05 s against 4.13 s): the time of the nadir is xfail
+  nadir 0.95 s later (5.04 s against 4.09 s): the time of the nadir is xfail
   (strict) with that reason, as in the 9-bus test; the nadir itself is 0.007 Hz off.
 
 ``trip_g4`` nadir: xfail (strict) for both runs. The trip is a large-signal event
@@ -31,9 +31,9 @@ Two runs of ours per case, every unit ``kind: sg``, 50 us:
 back up to 60.3 Hz at 2 s); over the first 3.5 s the COI frequencies agree within
 0.023 Hz, then zigrid's bus voltages run up to 1 % above ANDES's (4-5 s), its
 constant-impedance loads draw 0.3-0.5 pu more (27 pu of load: 1 % of voltage is
-0.55 pu) and its nadir comes 0.065 Hz (phasor_stator) / 0.102 Hz (emt) lower, at
-the same time (5.61 / 5.63 s against 5.64 s). The small-signal cases show the
-equations are the same (load-step nadir 0.002 Hz, inter-area mode 0.05 % and
+0.55 pu) and its nadir comes 0.062 Hz (phasor_stator) / 0.099 Hz (emt) lower, at
+the same time (5.61 / 5.62 s against 5.64 s). The small-signal cases show the
+equations are the same (load-step nadir 0.0016 Hz, inter-area mode 0.05 % and
 0.001 in damping), halving the step moves the nadir by 3e-5 Hz in zigrid and
 2e-7 Hz in ANDES (1/1200 s), and no limiter is reached (V_R peaks at 4.97 of 5.2
 in both tools). ``trip_g2`` (the same 700 MW lost in the exporting area 1: the tie
@@ -45,6 +45,9 @@ hand, not in this test: with every H x 10 on both sides the G4 trip swings the
 bus-7 voltage about as deep (0.73 pu) but the frequency falls only 0.48 Hz in 15 s,
 and the tools stay within 0.008 Hz (1.6 %): the difference follows the frequency
 excursion more than the voltage swing.
+(The figures above are with the native EXDC2 on both sides; the voltage, load, V_R
+and trip_g2 ones were measured with the earlier IEEET1 substitution, whose
+nadirs were within 0.004 Hz of today's.)
 What is left between the two tools is the EMT network itself: its reactances and
 susceptances at the actual 58.7-60.3 Hz (ANDES's network stays at 60 Hz: at 59 Hz
 the series reactances of the heavily loaded ties are 1.7 % lower in zigrid) and
@@ -67,6 +70,7 @@ from tests.machines.test_against_andes import phasor_stator  # the same conventi
 from zigrid_cli.analysis.ringdown import modes
 from zigrid_cli.grid import load_grid
 from zigrid_cli.grid.units import load_unit_params
+from zigrid_cli.machines import layout as ML
 from zigrid_cli.powerflow import solve_power_flow
 from zigrid_cli.solver.events import LoadStepEvent, UnitTripEvent
 from zigrid_cli.solver.study import run_study
@@ -105,7 +109,7 @@ SPEED_VOLTAGE = (
 LARGE_SIGNAL = (
     "trip of G4: large-signal swing (0.65 pu at bus 7); zigrid's voltages run up to 1 % "
     "above ANDES's at 4-5 s, its constant-Z loads draw 0.3-0.5 pu more and the nadir is "
-    "0.065 Hz lower; small-signal cases agree; cause (EMT network at off-nominal "
+    "0.062 Hz lower; small-signal cases agree; cause (EMT network at off-nominal "
     "frequency, stator transients) named, not isolated (module docstring)"
 )
 EMT_TRIP = (
@@ -122,7 +126,7 @@ def kundur():
 @pytest.fixture(scope="module")
 def results(kundur):
     base = load_unit_params(kundur)
-    assert all(p.sg.exciter.model == "ieeet1" and p.sg.governor.model == "tgov1" for p in base.values())
+    assert all(p.sg.exciter.model == "exdc2" and p.sg.governor.model == "tgov1" for p in base.values())
     out = {}
     for conv, params in (("emt", base), ("phasor_stator", phasor_stator(base))):
         for name, events in CASES.items():
@@ -166,15 +170,15 @@ def test_reference_power_flow_is_ours(kundur):
         assert abs(np.degrees(np.angle(pf.bus_v(int(bus)))) - v["angle_deg"]) < 1e-4, bus
 
 
-def test_reference_runs_zigrids_substitution(kundur):
-    """The IEEET1 records ANDES ran carry zigrid's EXDC2 -> ieeet1 parameters."""
+def test_reference_runs_zigrids_data(kundur):
+    """The EXDC2 records ANDES ran carry zigrid's exdc2 parameters."""
     p = load_unit_params(kundur)
-    for unit, m in SUMMARY["ieeet1_from_exdc2"].items():
+    for unit, m in SUMMARY["exdc2"].items():
         e = p[unit].sg.exciter
-        got = (e.tr_s, e.ka, e.ta_s, e.vr_max_pu, e.vr_min_pu, e.ke, e.te_s, e.kf, e.tf_s)
-        want = tuple(m[k] for k in ("TR", "KA", "TA", "VRMAX", "VRMIN", "KE", "TE", "KF", "TF"))
+        got = (e.tr_s, e.ka, e.ta_s, e.tb_s, e.tc_s, e.vr_max_pu, e.vr_min_pu, e.ke, e.te_s, e.kf, e.tf_s)
+        want = tuple(m[k] for k in ("TR", "KA", "TA", "TB", "TC", "VRMAX", "VRMIN", "KE", "TE", "KF1", "TF1"))
         assert got == pytest.approx(want, rel=1e-12), unit
-        assert m["E1"] == 0.0  # no saturation on either side
+        assert m["E1"] == 0.0 and e.saturation is None  # no saturation on either side
 
 
 @pytest.mark.parametrize("conv,name", params_for(EVENTS, {
@@ -237,8 +241,8 @@ def test_andes_ringdown_is_its_eigenvalue():
 
 
 # --------------------------------------------------------------------------
-# ieee14 (reference/make_andes_ieee14.py): ESST3A, EXST1 -> IEEET1, IEEEG1 -> TGOV1,
-# GENROU saturation off, stabilisers dropped, on both sides. +50 % of the bus-9 load
+# ieee14 (reference/make_andes_ieee14.py): its own ESST3A, EXST1 and IEEEST (G3),
+# IEEEG1 -> TGOV1, GENROU saturation off, ST2CUT dropped, on both sides. +50 % of the bus-9 load
 # (14.75 MW, 8.3 Mvar, constant impedance) and the trip of G6 (30 MW, the smallest
 # unit), 10 s. Every criterion holds for both stator conventions (the EMT one puts
 # the nadirs 2-2.5 % later: T3 of the governors is 0.1-2.1 s here, not 7 s).
@@ -267,7 +271,9 @@ def results14(ieee14):
             f, _ = coi(r.sim, ieee14)
             t = r.sim.t()
             k = int(np.argmin(f))
-            out[conv, name] = {"nadir": f[k], "t_nadir": t[k], "f_end": f[-1], "t": t, "f": f}
+            efd = {u: r.sim.unit_alg(u, ML.VF).copy() for u in ("G1", "G2", "G3")}
+            out[conv, name] = {"nadir": f[k], "t_nadir": t[k], "f_end": f[-1], "t": t, "f": f, "efd": efd,
+                               "vs": r.sim.unit_alg("G3", ML.VS).copy()}
     return out
 
 
@@ -280,9 +286,14 @@ def test_ieee14_reference_is_ours(ieee14):
     for unit, m in SUMMARY14["models"].items():
         e, g = p[unit].sg.exciter, p[unit].sg.governor
         x = m["exciter"]
-        assert (e.tr_s, e.ka, e.ta_s, e.vr_max_pu, e.vr_min_pu, e.ke, e.te_s, e.kf, e.tf_s) == pytest.approx(
-            tuple(x[k] for k in ("TR", "KA", "TA", "VRMAX", "VRMIN", "KE", "TE", "KF", "TF")), rel=1e-12), unit
-        assert e.saturation is None and x["E1"] == 0.0
+        assert e.model == x["model"].lower()
+        assert list(e.model_dump(exclude={"model"}).values()) == pytest.approx(x["values"], rel=1e-12), unit
+        if "stabilizer" in m:
+            s = p[unit].sg.stabilizer
+            assert [s.input_code, 0] + list(s.model_dump(exclude={"model", "input_code"}).values()) == pytest.approx(
+                m["stabilizer"]["values"], rel=1e-12)
+        else:
+            assert p[unit].sg.stabilizer is None
         y = m["governor"]
         assert (g.r_pu, g.t1_s, g.t2_s, g.t3_s, g.dt_pu, g.v_max_pu, g.v_min_pu) == pytest.approx(
             tuple(y[k] for k in ("R", "T1", "T2", "T3", "Dt", "VMAX", "VMIN")), rel=1e-12), unit
@@ -299,3 +310,17 @@ def test_ieee14_nadir_time_final(results14, conv, name):
     assert abs(r["f_end"] - a["coi_freq_final_hz"]) < 0.05
     data = np.loadtxt(REF / a["csv"], delimiter=",", skiprows=1)
     assert np.max(np.abs(np.interp(data[:, 0], r["t"], r["f"]) - data[:, 6])) < 0.01
+
+
+@pytest.mark.parametrize("conv,name", params_for(CASES14))
+def test_ieee14_field_voltage(results14, conv, name):
+    """The field voltage of G1 (ESST3A), G2 (EXST1), G3 (ESST3A with the IEEEST)
+    over the whole run within 15 % of its largest excursion + 0.002 pu (measured
+    4-6 %, the comment above), the IEEEST output within 15 % of its peak."""
+    r, a = results14[conv, name], SUMMARY14["cases"][name]
+    data = np.loadtxt(REF / a["csv"], delimiter=",", skiprows=1)
+    for j, u in enumerate(("G1", "G2", "G3")):
+        err = np.max(np.abs(np.interp(data[:, 0], r["t"], r["efd"][u]) - data[:, 7 + j]))
+        assert err < 0.15 * a["efd_peak_dev_pu"][u] + 0.002, (u, err, a["efd_peak_dev_pu"][u])
+    err = np.max(np.abs(np.interp(data[:, 0], r["t"], r["vs"]) - data[:, 10]))
+    assert err < 0.15 * a["vs_peak_pu"], (err, a["vs_peak_pu"])

@@ -271,6 +271,38 @@ def catalogue(kind: str, variant: str | None = None, grid: str = "ieee9") -> lis
     return out
 
 
+def block_catalogue(block: str, cls: type[BaseModel], grid: str | None = None) -> list[Param]:
+    """The parameters of one block model (an exciter or the stabiliser of ``sg``
+    other than the catalogue's default), as the loader takes them for a unit whose
+    data hold that model: flat when no other block of the unit (the genrou machine,
+    tgov1) has the name; ``shipped`` from ``configs/units/<grid>.yaml`` (units with
+    this model)."""
+    others = {k for c in (*MACHINE_MODELS, Tgov1Params) for k in c.model_fields}
+    shipped: dict[str, dict] = {}
+    if grid is not None:
+        from zigrid_cli.grid.units import load_unit_params
+
+        for name, up in load_unit_params(grid).items():
+            b = getattr(up.sg, block, None) if up.sg is not None else None
+            if isinstance(b, cls):
+                shipped[name] = {block: b.model_dump(exclude_unset=True)}
+    out = []
+    for k in cls.model_fields:
+        if k == "model":
+            continue
+        s = field_schema(cls, k)
+        sub = [a for a in s.get("anyOf", [s]) if a.get("type") == "object"]
+        keys = [((block, k, k2), dict(s2)) for k2, s2 in sub[0]["properties"].items()] if sub else [((block, k), s)]
+        for key, sch in keys:
+            flat = k not in others
+            name = ".".join(key[1:] if flat else key)
+            vals = {u: v for u, d in shipped.items() for ok, v in [_get(d, key)] if ok}
+            out.append(Param(name=name, block=block, key=key, flat=flat, unit=str(sch.get("unit", "")), range=range_text(sch),
+                             default=sch.get("default", _NO_DEFAULT), description=sch.get("description", ""), schema=sch,
+                             shipped=vals))
+    return out
+
+
 # ---------------------------------------------------------------------------
 # JSON Schema of ``params``
 

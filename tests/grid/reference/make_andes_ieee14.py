@@ -11,15 +11,15 @@ make_andes_kundur.py), from ``ieee14.dyr`` with the substitutions of
 
 * GENROU unchanged except S(1.0) = 0, S(1.2) = 1 (ANDES's "saturation off";
   zigrid's genrou has no saturation; SAT_B == 0 asserted).
-* ESST3A -> IEEET1: TR, KA, TA = max(TA, 0.01), KE = 1, TE = 0.01, KF = 0, TF = 1,
-  VRMAX/VRMIN = +-VBMAX, no saturation (E1 = 0).
-* EXST1 -> IEEET1: TR, KA, TA = max(TA, 0.01), KE = 1, TE = 0.01, KF, TF,
-  VRMAX/VRMIN, no saturation.
+* ESST3A, EXST1 and IEEEST (on G3; input 3, electrical power) unchanged: zigrid's
+  native models since they came (before, the exciters were substituted by IEEET1
+  and the IEEEST dropped on both sides).
 * IEEEG1 -> TGOV1: R = 1/K, T1 = T3, T2 = 0, T3 = T4, VMAX = PMAX, VMIN = PMIN, Dt = 0.
-* TGOV1 unchanged. ST2CUT and IEEEST (stabilisers) dropped.
+* TGOV1 unchanged. ST2CUT (a stabiliser) dropped.
 
-The mapped values are written into the summary (``models``) and the test checks
-them against zigrid's unit parameters. All MBASE are 100 MVA = the system base.
+The governor mapping and the exciter records are written into the summary
+(``models``) and the test checks them against zigrid's unit parameters. All
+MBASE are 100 MVA = the system base.
 
 Loads constant impedance in the time domain (PQ p2z = q2z = 1, the rest 0; ANDES
 Shunt devices, the switched shunts fixed at BINIT, are constant admittance anyway).
@@ -29,7 +29,9 @@ constant impedance (ANDES Shunt g = 0.1475/|V9|^2, b = -0.083/|V9|^2, toggled on
 ``trip_g6`` the smallest unit (G6, 30 MW) with its exciter and governor.
 Trapezoidal rule, fixed h = 1/600 s, tol 1e-6, tf = 10 s, TDS.criteria = 0.
 COI frequency over the machines in service, H on 100 MVA (4, 6.5, 5, 5, 5 s).
-CSV columns: time_s, G1, G2, G3, G6, G8 speed (pu), coi_freq_hz, every 0.01 s.
+CSV columns: time_s, G1, G2, G3, G6, G8 speed (pu), coi_freq_hz, then the field
+voltage (exciter output) of G1 (ESST3A), G2 (EXST1), G3 (ESST3A with the IEEEST)
+and G3's stabiliser output, every 0.01 s.
 
 How to re-run::
 
@@ -53,6 +55,7 @@ DYR_OUT = os.path.join(HERE, 'andes_ieee14_zigrid_models.dyr')
 F_N, S_BASE, H_STEP = 60.0, 100.0, 1.0 / 600.0
 T_EVENT, T_FINAL = 1.0, 10.0
 UNITS = (1, 2, 3, 6, 8)
+EFD_UNITS = (1, 2, 3)
 STEP_BUS, STEP_P, STEP_Q = 9, 0.5 * 0.295, 0.5 * 0.166
 TRIP = 6
 CONFIG = {
@@ -75,11 +78,6 @@ def dyr_records(text):
     return out
 
 
-def ieeet1(TR, KA, TA, VRMAX, VRMIN, KE, TE, KF, TF):
-    return dict(TR=TR, KA=KA, TA=TA, VRMAX=VRMAX, VRMIN=VRMIN, KE=KE, TE=TE, KF=KF, TF=TF,
-                Switch=0.0, E1=0.0, SE1=0.0, E2=1.0, SE2=1.0)
-
-
 def write_dyr():
     lines, models, H = [], {}, {}
     for bus, model, ident, v in dyr_records(open(DYR_IN).read()):
@@ -91,17 +89,9 @@ def write_dyr():
             v[12], v[13] = 0.0, 1.0        # S(1.0), S(1.2): saturation off
             models.setdefault(g, {})
             rec = ('GENROU', v)
-        elif model == 'ESST3A':
-            (TR, VIMAX, VIMIN, KM, TC, TB, KA, TA, VRMAX, VRMIN, KG, KP, KI, VBMAX, KC, XL,
-             VGMAX, THETAP, TM, VMMAX, VMMIN) = v
-            p = ieeet1(TR, KA, max(TA, 0.01), VBMAX, -VBMAX, 1.0, 0.01, 0.0, 1.0)
-            rec = ('IEEET1', list(p.values()))
-            models[g]['exciter'] = dict(p, from_='ESST3A')
-        elif model == 'EXST1':
-            TR, VIMAX, VIMIN, TC, TB, KA, TA, VRMAX, VRMIN, KC, KF, TF = v
-            p = ieeet1(TR, KA, max(TA, 0.01), VRMAX, VRMIN, 1.0, 0.01, KF, TF)
-            rec = ('IEEET1', list(p.values()))
-            models[g]['exciter'] = dict(p, from_='EXST1')
+        elif model in ('ESST3A', 'EXST1', 'IEEEST'):
+            rec = (model, v)
+            models[g]['stabilizer' if model == 'IEEEST' else 'exciter'] = dict(model=model, values=v)
         elif model == 'IEEEG1':
             (JBUS, M, K, T1, T2, T3, UO, UC, PMAX, PMIN, T4, K1, K2, T5, K3, K4, T6, K5, K6,
              T7, K7, K8) = v
@@ -112,7 +102,7 @@ def write_dyr():
             p = dict(zip(('R', 'T1', 'VMAX', 'VMIN', 'T2', 'T3', 'Dt'), v))
             rec = ('TGOV1', v)
             models[g]['governor'] = dict(p, from_='TGOV1')
-        elif model in ('ST2CUT', 'IEEEST'):
+        elif model == 'ST2CUT':
             continue
         else:
             raise ValueError(model)
@@ -138,8 +128,9 @@ def load(case, vpf=None):
             setattr(cfg, k, val)
     assert ss.TDS.config.fixt == 1 and ss.PQ.config.p2z == 1 and ss.PQ.config.q2z == 1
     assert ss.PQ.config.p2p == 0 and ss.PQ.config.q2q == 0
-    assert ss.GENROU.n == 5 and ss.IEEET1.n == 5 and ss.TGOV1.n == 5
-    assert all(b == 0.0 for b in ss.GENROU.SAT_B.v) and all(b == 0.0 for b in ss.IEEET1.SAT_B.v)
+    assert ss.GENROU.n == 5 and ss.ESST3A.n == 4 and ss.EXST1.n == 1 and ss.IEEEST.n == 1 and ss.TGOV1.n == 5
+    assert ss.IEEET1.n == 0 and ss.ST2CUT.n == 0
+    assert all(b == 0.0 for b in ss.GENROU.SAT_B.v)
     return ss
 
 
@@ -173,8 +164,8 @@ def main():
     bus = {str(b): dict(v_pu=float(v), angle_deg=float(np.degrees(a)))
            for b, v, a in zip(base.Bus.idx.v, base.Bus.v.v, base.Bus.a.v)}
     vpf = float(base.Bus.v.v[base.Bus.idx.v.index(STEP_BUS)])
-    summary = dict(description='ANDES phasor-domain reference, ieee14 with zigrid\'s substitutions '
-                               'as ANDES IEEET1/TGOV1; see make_andes_ieee14.py',
+    summary = dict(description='ANDES phasor-domain reference, ieee14 with its ESST3A, EXST1, IEEEST and '
+                               'zigrid\'s substitutions (IEEEG1 as TGOV1, ST2CUT dropped); see make_andes_ieee14.py',
                    andes_version=andes.__version__, python=sys.version.split()[0],
                    integration=dict(method='trapezoid', h_s=H_STEP, tf_s=T_FINAL),
                    models=models, h_s=H,
@@ -194,18 +185,29 @@ def main():
             assert ss.TGOV1.ue.v[ss.TGOV1.syn.v.index(ss.GENROU.idx.v[pos[UNITS.index(TRIP)]])] == 0
         f = F_N * (hw * w).sum(axis=1) / hw.sum(axis=1)
         post = t > T_EVENT + 1e-9
-        cols = np.column_stack([w, f])
+        efd = []
+        for g in EFD_UNITS:
+            syn = ss.GENROU.idx.v[pos[UNITS.index(g)]]
+            exc = ss.EXST1 if syn in ss.EXST1.syn.v else ss.ESST3A
+            efd.append(y[:, int(exc.vout.a[exc.syn.v.index(syn)])])
+        vs = y[:, int(ss.IEEEST.vsout.a[0])]
+        cols = np.column_stack([w, f] + efd + [vs])
         s = np.array([cols[int(np.argmin(np.abs(t - tg)))] if tg <= T_EVENT + 1e-9 else
                       [np.interp(tg, t[post], cols[post, c]) for c in range(cols.shape[1])] for tg in grid])
         csv = f'andes_ieee14_{case}.csv'
         with open(os.path.join(HERE, csv), 'w') as fh:
-            fh.write('time_s,' + ','.join(f'G{g}_speed_pu' for g in UNITS) + ',coi_freq_hz\n')
+            fh.write('time_s,' + ','.join(f'G{g}_speed_pu' for g in UNITS) + ',coi_freq_hz,'
+                     + ','.join(f'G{g}_efd_pu' for g in EFD_UNITS) + ',G3_vs_pu\n')
             for tg, r in zip(grid, s):
-                fh.write(f'{tg:.2f},' + ','.join(f'{v:.10f}' for v in r[:-1]) + f',{r[-1]:.8f}\n')
+                n = len(UNITS)
+                fh.write(f'{tg:.2f},' + ','.join(f'{v:.10f}' for v in r[:n]) + f',{r[n]:.8f},'
+                         + ','.join(f'{v:.8f}' for v in r[n + 1:]) + '\n')
         m = t >= T_EVENT
         k = int(np.argmin(np.where(m, f, np.inf)))
         res = dict(coi_nadir_hz=float(f[k]), t_nadir_s=float(t[k]), coi_freq_final_hz=float(f[-1]),
-                   t_final_s=float(t[-1]), csv=csv)
+                   t_final_s=float(t[-1]), csv=csv,
+                   efd_peak_dev_pu={f'G{g}': float(np.max(np.abs(e[m] - e[0]))) for g, e in zip(EFD_UNITS, efd)},
+                   vs_peak_pu=float(np.max(np.abs(vs))))
         summary['cases'][case] = res
         print(case, res)
     with open(os.path.join(HERE, 'andes_ieee14_summary.json'), 'w') as fh:

@@ -6,18 +6,12 @@ What
 ANDES 2.0.0 reads the SAME files zigrid ships for ``grid: kundur``
 (``zigrid_cli/data/configs/grids/kundur.raw`` and ``kundur.dyr``, copies of ANDES's
 ``andes/cases/kundur/kundur.raw`` and ``kundur_full.dyr``) with its own PSS/E parser,
-with ONE change that makes both tools run identical equations:
+unchanged: both tools run GENROU + EXDC2 + TGOV1 (zigrid's native EXDC2 since the
+exciter models came; before, this reference rewrote the EXDC2 records as IEEET1,
+zigrid's substitution then).
 
-* zigrid simulates kundur's EXDC2 exciters as its IEEET1 (``dyr_substitute:
-  {EXDC2: ieeet1}`` in ``kundur.yaml``; mapping in docs/grids.md: TR, KA, TA,
-  VRMAX, VRMIN, KE, TE, KF(1), TF(1); TB/TC lead-lag dropped, V_R limits not
-  scaled by the terminal voltage, saturation none because E1 = 0). This script
-  therefore rewrites every EXDC2 record of kundur.dyr as an ANDES **IEEET1**
-  record with exactly those mapped values (TB = TC = 1 in the data, so the dropped
-  lead-lag is the identity anyway) and writes it beside this script
-  (``andes_kundur_ieeet1.dyr``); ANDES's IEEET1 with E1 = 0 has no saturation
-  (ExcQuadSat: "set E1 or E2 to 0 to disable"; SAT_B == 0 asserted) and
-  Switch = 0 (limits not scaled by V).
+* EXDC2: E1 = SE1 = 0, so no saturation on either side (ANDES ExcQuadSat B = 0;
+  asserted); TB = TC = 1 (the lead-lag is the identity).
 * GENROU (S(1.0) = S(1.2) = 0: no saturation on either side; asserted) and TGOV1
   (Tn = the generator's 900 MVA, ANDES's default; asserted) are read unchanged.
 
@@ -32,7 +26,7 @@ Events (t = 1.0 s), each its own case:
   b = +0.03675 / |V7_pf|^2 (ANDES's b > 0 is capacitive; L7 is capacitive), in the
   case from t = 0 with u = 0, switched on by a Toggle. zigrid: LoadStepEvent(1.0, 7,
   0.5795, -0.03675) (P, Q at the power-flow voltage).
-* ``trip_g4``: GENROU of G4 (bus 4, 700 MW) toggled off; its IEEET1 and TGOV1
+* ``trip_g4``: GENROU of G4 (bus 4, 700 MW) toggled off; its EXDC2 and TGOV1
   go with it (ue == 0 asserted).
 * ``trip_g2``: the same for G2 (bus 2, 700 MW, area 1, the exporting area): the same
   power lost, but the tie flow falls instead of rising (a diagnostic of the
@@ -84,7 +78,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 GRIDS = os.path.join(HERE, '..', '..', '..', 'zigrid_cli', 'data', 'configs', 'grids')
 RAW = os.path.join(GRIDS, 'kundur.raw')
 DYR_IN = os.path.join(GRIDS, 'kundur.dyr')
-DYR_OUT = os.path.join(HERE, 'andes_kundur_ieeet1.dyr')
+DYR_OUT = DYR_IN  # read unchanged
 
 F_N = 60.0
 S_BASE = 100.0
@@ -109,7 +103,7 @@ CONFIG = {
 
 
 # --------------------------------------------------------------------------
-# EXDC2 -> IEEET1 (zigrid's substitution, docs/grids.md)
+# DYR records
 # --------------------------------------------------------------------------
 def dyr_records(text):
     """(bus, model, id, [floats]) of each '/'-terminated DYR record."""
@@ -124,23 +118,14 @@ def dyr_records(text):
     return out
 
 
-def write_ieeet1_dyr():
-    mapping = {}
-    lines = []
+def exdc2_data():
+    """The EXDC2 CONs of each unit, as the DYR gives them (zigrid reads the same)."""
+    out = {}
     for bus, model, ident, v in dyr_records(open(DYR_IN).read()):
         if model == 'EXDC2':
-            TR, KA, TA, TB, TC, VRMAX, VRMIN, KE, TE, KF1, TF1, Switch, E1, SE1, E2, SE2 = v
-            assert TB == TC, 'EXDC2 lead-lag is not the identity'
-            assert E1 == 0.0 and Switch == 0.0
-            new = [TR, KA, TA, VRMAX, VRMIN, KE, TE, KF1, TF1, Switch, E1, SE1, E2, SE2]
-            mapping[f'G{bus}'] = dict(zip(
-                ['TR', 'KA', 'TA', 'VRMAX', 'VRMIN', 'KE', 'TE', 'KF', 'TF', 'Switch',
-                 'E1', 'SE1', 'E2', 'SE2'], new))
-            model, v = 'IEEET1', new
-        lines.append(f"{bus} '{model}' {ident} " + ' '.join(f'{x:.10g}' for x in v) + ' /')
-    with open(DYR_OUT, 'w') as fh:
-        fh.write('\n'.join(lines) + '\n')
-    return mapping
+            out[f'G{bus}'] = dict(zip(['TR', 'KA', 'TA', 'TB', 'TC', 'VRMAX', 'VRMIN', 'KE', 'TE', 'KF1', 'TF1',
+                                       'Switch', 'E1', 'SE1', 'E2', 'SE2'], v))
+    return out
 
 
 # --------------------------------------------------------------------------
@@ -190,16 +175,16 @@ def check_params(ss, mapping):
         assert abs(ss.GENROU.M.v[i] - 2 * H_SYS[int(b)]) < 1e-9, (b, ss.GENROU.M.v[i])
         assert abs(ss.GENROU.Sn.v[i] - 900.0) < 1e-12
         assert abs(ss.GENROU.xd2.v[i] - ss.GENROU.xq2.v[i]) < 1e-15
-    for i, syn in enumerate(ss.IEEET1.syn.v):
+    for i, syn in enumerate(ss.EXDC2.syn.v):
         b = int(ss.GENROU.bus.v[ss.GENROU.idx.v.index(syn)])
         m = mapping[f'G{b}']
-        assert ss.IEEET1.SAT_B.v[i] == 0.0, ('IEEET1 saturation not off', b)
-        for k in ('TR', 'KA', 'TA', 'KE', 'TE', 'KF', 'TF'):
-            assert abs(getattr(ss.IEEET1, k).v[i] - m[k]) < 1e-12, (b, k)
+        assert ss.EXDC2.SAT_B.v[i] == 0.0, ('EXDC2 saturation not off', b)
+        for k in ('TR', 'KA', 'TA', 'TB', 'TC', 'KE', 'TE', 'KF1', 'TF1', 'VRMAX', 'VRMIN'):
+            assert abs(getattr(ss.EXDC2, k).v[i] - m[k]) < 1e-12, (b, k)
     for i in range(ss.TGOV1.n):
         assert abs(ss.TGOV1.Sn.v[i] - 900.0) < 1e-12, 'TGOV1 not on the 900 MVA rating'
         assert abs(ss.TGOV1.R.v[i] - 0.05 * S_BASE / 900.0) < 1e-12
-    assert ss.EXDC2.n == 0
+    assert ss.EXDC2.n == 4 and ss.IEEET1.n == 0
 
 
 def pf_results(ss):
@@ -366,14 +351,14 @@ def ringdown_check(t, w):
 # --------------------------------------------------------------------------
 def main():
     andes.config_logger(stream_level=30)
-    mapping = write_ieeet1_dyr()
+    mapping = exdc2_data()
     summary = dict(
         description='ANDES phasor-domain reference, kundur (zigrid_cli/data/configs/grids/kundur.*) '
-                    'with EXDC2 as IEEET1 (zigrid\'s substitution); see make_andes_kundur.py',
+                    'as distributed (GENROU, EXDC2, TGOV1); see make_andes_kundur.py',
         andes_version=andes.__version__, python=sys.version.split()[0],
         integration=dict(method='trapezoid', h_s=H_STEP, fixed_step=True, tf_s=T_FINAL,
                          newton_tol=CONFIG['TDS']['tol']),
-        ieeet1_from_exdc2=mapping,
+        exdc2=mapping,
         events=dict(t_s=T_EVENT, loadstep=dict(bus=STEP_BUS, p_pu=STEP_P, q_pu=STEP_Q),
                     pulse=dict(bus=STEP_BUS, p_pu=STEP_P, q_pu=STEP_Q, t_off_s=T_PULSE_OFF),
                     trip='G4', trip_diagnostic='G2'),
@@ -405,7 +390,7 @@ def main():
             ig = [int(b) for b in ss.GENROU.bus.v].index(g)
             syn = ss.GENROU.idx.v[ig]
             assert ss.GENROU.u.v[ig] == 0
-            assert ss.IEEET1.ue.v[ss.IEEET1.syn.v.index(syn)] == 0
+            assert ss.EXDC2.ue.v[ss.EXDC2.syn.v.index(syn)] == 0
             assert ss.TGOV1.ue.v[ss.TGOV1.syn.v.index(syn)] == 0
             res['tripped_P_MW'] = summary['powerflow']['units'][f'G{g}']['P_MW']
             res['coi_note'] = ('f_coi over ' + ', '.join(f'G{u}' for u in UNITS if u != g)
