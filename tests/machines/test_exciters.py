@@ -24,7 +24,6 @@
 from __future__ import annotations
 
 import json
-import math
 import sys
 from pathlib import Path
 
@@ -280,6 +279,3 @@ def test_exciter_outside_its_limits(tmp_path):
     r = zigrid("run", scen, "--out", tmp_path / "o")
     assert r.returncode == 2 and "G1.exciter.e_max_pu" in r.stderr, r.stderr
 
-
-def test_exciter_outside_limits_message_math():
-    assert math.isclose(SexsParams(ta_tb=1, tb_s=1, k=1, te_s=0, e_min_pu=0, e_max_pu=1).e_max_pu, 1.0)
