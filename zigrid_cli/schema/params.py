@@ -16,7 +16,7 @@ the order and with the name rules of the scenario loader
   ``dc_link: {i_max_pu: ...}``).
 
 Units (the ``unit`` key): ``pu`` (on the base the block's docstring names),
-``s``, ``1/s``, ``Hz``, ``MW``, ``Mvar``, ``MVA``, ``rad``, ratios such as
+``s``, ``s^2``, ``1/s``, ``Hz``, ``MW``, ``Mvar``, ``MVA``, ``rad``, ``deg``, ratios such as
 ``pu/pu``, and ``-`` for dimensionless gains, flags and choices. Defaults are the
 model's; ``shipped`` holds the values of the grid's unit data
 (``configs/units/<grid>.yaml``) where that data sets the field.
@@ -37,7 +37,7 @@ from zigrid_cli.inverters.controls import CONTROLS
 from zigrid_cli.inverters.unit import IbrParams
 from zigrid_cli.machines.ieeet1 import Ieeet1Params
 from zigrid_cli.machines.tgov1 import Tgov1Params
-from zigrid_cli.machines.unit import MACHINE_MODELS, SgParams
+from zigrid_cli.machines.unit import EXCITER_MODELS, MACHINE_MODELS, STABILIZER_MODELS, SgParams
 
 #: the unit kinds that take parameters (``off`` takes none)
 KINDS = {
@@ -271,6 +271,38 @@ def catalogue(kind: str, variant: str | None = None, grid: str = "ieee9") -> lis
     return out
 
 
+def block_catalogue(block: str, cls: type[BaseModel], grid: str | None = None) -> list[Param]:
+    """The parameters of one block model (an exciter or the stabiliser of ``sg``
+    other than the catalogue's default), as the loader takes them for a unit whose
+    data hold that model: flat when no other block of the unit (the genrou machine,
+    tgov1) has the name; ``shipped`` from ``configs/units/<grid>.yaml`` (units with
+    this model)."""
+    others = {k for c in (*MACHINE_MODELS, Tgov1Params) for k in c.model_fields}
+    shipped: dict[str, dict] = {}
+    if grid is not None:
+        from zigrid_cli.grid.units import load_unit_params
+
+        for name, up in load_unit_params(grid).items():
+            b = getattr(up.sg, block, None) if up.sg is not None else None
+            if isinstance(b, cls):
+                shipped[name] = {block: b.model_dump(exclude_unset=True)}
+    out = []
+    for k in cls.model_fields:
+        if k == "model":
+            continue
+        s = field_schema(cls, k)
+        sub = [a for a in s.get("anyOf", [s]) if a.get("type") == "object"]
+        keys = [((block, k, k2), dict(s2)) for k2, s2 in sub[0]["properties"].items()] if sub else [((block, k), s)]
+        for key, sch in keys:
+            flat = k not in others
+            name = ".".join(key[1:] if flat else key)
+            vals = {u: v for u, d in shipped.items() for ok, v in [_get(d, key)] if ok}
+            out.append(Param(name=name, block=block, key=key, flat=flat, unit=str(sch.get("unit", "")), range=range_text(sch),
+                             default=sch.get("default", _NO_DEFAULT), description=sch.get("description", ""), schema=sch,
+                             shipped=vals))
+    return out
+
+
 # ---------------------------------------------------------------------------
 # JSON Schema of ``params``
 
@@ -321,8 +353,10 @@ def params_schema(kind: str, variant: str | None = None) -> dict:
                 mprops[k] = {**s, "description": f"{s.get('description', '')} ({', '.join(only)} only)".strip()}
         props["machine"] = {"type": "object", "description": SgParams.model_fields["machine"].description,
                             "properties": mprops, "additionalProperties": False}
-        for b, cls in (("exciter", Ieeet1Params), ("governor", Tgov1Params)):
-            props[b] = {"anyOf": [_block_schema(cls, SgParams.model_fields[b].description), {"type": "null"}],
+        for b, classes in (("exciter", (Ieeet1Params, *[c for c in EXCITER_MODELS if c is not Ieeet1Params])),
+                           ("governor", (Tgov1Params,)), ("stabilizer", STABILIZER_MODELS)):
+            # the first model's fields give the flat names (IEEET1: the shipped 9-bus exciter)
+            props[b] = {"anyOf": [_block_schema(c, SgParams.model_fields[b].description) for c in classes] + [{"type": "null"}],
                         "description": SgParams.model_fields[b].description}
         owners: dict[str, list[str]] = {}
         for b in SG_BLOCKS:
