@@ -7,4 +7,3 @@ name: npcc
 psse:
   raw: npcc.raw
   dyr: npcc.dyr
-  dyr_substitute: {IEEEX1: ieeet1}   # until IEEEX1 is native (docs/grids.md)
