@@ -102,3 +102,24 @@ def test_npcc_simulation_both_ways(npcc_case, monkeypatch):
     assert (n1, nd) == (1, 0)
     assert np.array_equal(v1, v2)
     assert np.abs(v1 - vd).max() < 1e-12 * np.abs(vd).max()
+
+
+def test_components_are_scipys(npcc_case):
+    """network.factor.components labels the blocks as scipy's connected_components
+    does (the order of the blocks in a Factor), on random graphs and NPCC's network."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    rng = np.random.default_rng(7)
+    cases = []
+    for n, p in ((1, 0.0), (30, 0.02), (60, 0.05), (200, 0.01)):
+        a = rng.random((n, n)) < p
+        cases.append(a | a.T | np.eye(n, dtype=bool))
+    make, net = npcc_case
+    sim = make(1e-3)
+    cases.append(F.assemble(net, sim._coef(sim.dt)[:, 0]) != 0.0)
+    for adj in cases:
+        r, c = np.nonzero(adj)
+        ref = connected_components(coo_matrix((np.ones(r.size), (r, c)), shape=adj.shape), directed=False)
+        got = F.components(adj)
+        assert got[0] == ref[0] and np.array_equal(got[1], ref[1])

@@ -27,9 +27,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.sparse import coo_matrix, csc_matrix, csr_matrix
-from scipy.sparse.csgraph import connected_components
-from scipy.sparse.linalg import splu
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from scipy.sparse import csr_matrix
+
+# scipy.sparse is imported where a block is large enough for the sparse LU: it costs
+# a quarter of a second of every run's start, and grids up to 39 buses never use it.
 
 from zigrid_cli.errors import SimulationError
 from zigrid_cli.network.builder import Network
@@ -147,9 +151,7 @@ def factorise(net: Network, g: np.ndarray, sparse_min: int | None = None) -> Fac
     sparsely) each connected block of ``G``; a block with no path to ground is an error."""
     sparse_min = SPARSE_MIN_SIZE if sparse_min is None else sparse_min
     G = assemble(net, g)
-    n = net.n_nodes
-    rows, cols = np.nonzero(G)
-    ncomp, labels = connected_components(coo_matrix((np.ones(rows.size), (rows, cols)), shape=(n, n)), directed=False)
+    ncomp, labels = components(G != 0.0)
     # Group the blocks by their matrix, bit for bit.
     groups: dict[tuple[int, bytes], list[np.ndarray]] = {}
     mats: dict[tuple[int, bytes], np.ndarray] = {}
@@ -191,9 +193,35 @@ def factorise(net: Network, g: np.ndarray, sparse_min: int | None = None) -> Fac
     )
 
 
+def components(adj: np.ndarray) -> tuple[int, np.ndarray]:
+    """Connected components of the graph of a symmetric boolean matrix: their number
+    and each node's label, numbered in the order of their lowest node (the labels of
+    scipy's ``connected_components``, checked in tests/solver/test_sparse_factor.py)."""
+    n = adj.shape[0]
+    labels = np.full(n, -1, dtype=np.int64)
+    nbrs = [np.flatnonzero(adj[i]) for i in range(n)]
+    ncomp = 0
+    for start in range(n):
+        if labels[start] >= 0:
+            continue
+        labels[start] = ncomp
+        stack = [start]
+        while stack:
+            i = stack.pop()
+            for j in nbrs[i]:
+                if labels[j] < 0:
+                    labels[j] = ncomp
+                    stack.append(j)
+        ncomp += 1
+    return ncomp, labels
+
+
 def _ill_conditioned(block: np.ndarray, sparse_min: int) -> bool:
     if block.shape[0] < sparse_min:
         return bool(np.linalg.cond(block) > 1e14)
+    from scipy.sparse import csc_matrix
+    from scipy.sparse.linalg import splu
+
     # large blocks: the 1-norm estimate from the sparse LU (cond() is an SVD, m^3)
     try:
         lu = splu(csc_matrix(block), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0)
@@ -233,6 +261,9 @@ class _SparseParts:
         self.row_ptr.append(self.n_rows)
 
     def add(self, A: np.ndarray) -> None:
+        from scipy.sparse import csc_matrix, csr_matrix
+        from scipy.sparse.linalg import splu
+
         m = A.shape[0]
         lu = splu(csc_matrix(A), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
                   options={"SymmetricMode": True})
@@ -280,6 +311,8 @@ class _SparseParts:
 
 def _strict(M: csr_matrix, lower: bool) -> csr_matrix:
     """The strictly lower (upper) part of a CSR matrix, explicit zeros kept out."""
+    from scipy.sparse import csr_matrix
+
     coo = M.tocoo()
     keep = (coo.row > coo.col) if lower else (coo.row < coo.col)
     keep &= coo.data != 0.0
