@@ -104,11 +104,6 @@ def run_tds(ss):
     return t[keep], x[keep], y[keep]
 
 
-def machine_name(bus, sub):
-    """zigrid's unit name: G<bus>, G<bus>_<id> at the two-unit buses (23, 54)."""
-    return bus, str(sub).strip()
-
-
 def main():
     andes.config_logger(stream_level=30)
     base = load('base')
