@@ -41,6 +41,9 @@ import numpy as np
 
 import andes
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import andes_tds  # noqa: E402
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 GRIDS = os.path.join(HERE, '..', '..', '..', 'zigrid_cli', 'data', 'configs', 'grids')
 RAW = os.path.join(GRIDS, 'npcc.raw')
@@ -86,22 +89,12 @@ def run_pf(ss):
         raise RuntimeError('power flow did not converge')
 
 
-def run_tds(ss):
-    ss.TDS.init()
-    assert ss.TDS.initialized
+def _check(ss):
     assert all(b == 0.0 for b in ss.GENROU.SAT_B.v), 'GENROU saturation not off'
-    x0, y0 = ss.dae.x.copy(), ss.dae.y.copy()
-    ok = ss.TDS.run()
-    if ok is False or ss.exit_code != 0:
-        raise RuntimeError(f'TDS failed ({ss.exit_code})')
-    ss.dae.ts.unpack()
-    t = np.asarray(ss.dae.ts.t, dtype=float)
-    x, y = ss.dae.ts.x, ss.dae.ts.y
-    if t[0] > 1e-12:
-        t, x, y = np.concatenate([[0.0], t]), np.vstack([x0, x]), np.vstack([y0, y])
-    keep = np.ones(len(t), dtype=bool)
-    keep[:-1] = np.diff(t) > 1e-9
-    return t[keep], x[keep], y[keep]
+
+
+def run_tds(ss):
+    return andes_tds.run_tds(ss, _check)
 
 
 def main():
