@@ -118,7 +118,9 @@ class Factor:
     def solve_args(self, rhs: np.ndarray, v: np.ndarray) -> tuple:
         """The arguments of solver/kernel.py ``solve_repeat`` (and ``Solve``) for this
         factor: ``rhs`` and ``v`` have n + 1 entries (ground last)."""
-        work = max((2 if self.sparse[u] else 1) * int(self.size[u]) * int(self.set_ptr[u + 1] - self.set_ptr[u])
+        # dense: the gathered right-hand sides, then the accumulators (ld rows per set)
+        work = max(int(self.set_ptr[u + 1] - self.set_ptr[u])
+                   * (2 * int(self.size[u]) if self.sparse[u] else int(self.size[u]) + (int(self.size[u]) + 3) // 4 * 4)
                    for u in range(self.n_inverses))
         return (self.size, self.inv_ptr, self.inv, self.set_ptr, self.node_ptr, self.nodes, rhs, v, np.zeros(work),
                 self.sparse, self.perm_ptr, self.perm_r, self.perm_c, self.row_ptr, self.l_ptr, self.l_idx,

@@ -85,7 +85,6 @@ Capture = namedtuple("Capture", "t_from t x nodes branches emfs row")
 Travelling = namedtuple("Travelling", "node y hh tau bt buf head cur ih")
 
 STATUS_DONE, STATUS_SWITCH, STATUS_DIVERGED = 0, 1, 2
-U1, U2, U3 = np.uint64(1), np.uint64(2), np.uint64(3)
 
 
 @jit_inline
@@ -129,15 +128,15 @@ def _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf, sparse, pe
     # Products with each inverse, stored column-major with its leading dimension
     # padded to a multiple of 4 (network/factor.py). The right-hand sides of the node
     # sets that share an inverse (the phases) are gathered interleaved into ``buf``
-    # first. Each output is the sum over j = 0 .. m-1 of inv[r, j] b[j], from 0.0, in
-    # that order (bit for bit the row-by-row dot product); for three sets the rows go
-    # in tiles of four: twelve independent accumulators in registers, each column of
-    # the tile one contiguous load, which LLVM turns into vector operations (a dot
-    # product per row was a chain of dependent adds: about three times slower).
+    # first; the products are then taken column by column (x += inv[:, j] b[j], the
+    # rows of a column contiguous), into accumulators after them in ``buf``. Each
+    # output is the sum over j = 0 .. m-1 of inv[r, j] b[j], from 0.0, in that order:
+    # bit for bit the row-by-row dot product. Column by column, the loop over the rows
+    # is one LLVM vectorises (four rows per operation); the earlier row tiles, twelve
+    # scalar accumulators, were not (1.8x slower at 9 nodes, 2.6x at 39).
     for uu in range(size.size):
         m = size[uu]
         ld = (m + 3) // 4 * 4
-        uld = np.uint64(ld)
         s0 = set_ptr[uu]
         ns = set_ptr[uu + 1] - s0
         off = inv_ptr[uu]
@@ -149,69 +148,39 @@ def _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf, sparse, pe
             p0 = np.uint64(node_ptr[s0 + q])
             for j in range(m):
                 buf[j * ns + q] = rhs[np.uint64(nodes[p0 + np.uint64(j)])]
-        if ns == 3:  # the three phases of a balanced network
-            pa, pb, pc = np.uint64(node_ptr[s0]), np.uint64(node_ptr[s0 + 1]), np.uint64(node_ptr[s0 + 2])
-            for r0 in range(0, m, 4):
-                a0 = 0.0
-                a1 = 0.0
-                a2 = 0.0
-                a3 = 0.0
-                b0 = 0.0
-                b1 = 0.0
-                b2 = 0.0
-                b3 = 0.0
-                c0 = 0.0
-                c1 = 0.0
-                c2 = 0.0
-                c3 = 0.0
-                # unsigned: an index numba does not wrap around (a negative index's
-                # test on each load kept LLVM from loading the four as one vector)
-                col = np.uint64(off + r0)
-                for j in range(m):
-                    w0 = inv[col]
-                    w1 = inv[col + U1]
-                    w2 = inv[col + U2]
-                    w3 = inv[col + U3]
-                    xa = buf[3 * j]
-                    xb = buf[3 * j + 1]
-                    xc = buf[3 * j + 2]
-                    a0 += w0 * xa
-                    a1 += w1 * xa
-                    a2 += w2 * xa
-                    a3 += w3 * xa
-                    b0 += w0 * xb
-                    b1 += w1 * xb
-                    b2 += w2 * xb
-                    b3 += w3 * xb
-                    c0 += w0 * xc
-                    c1 += w1 * xc
-                    c2 += w2 * xc
-                    c3 += w3 * xc
-                    col += uld
-                r = np.uint64(r0)
-                v[np.uint64(nodes[pa + r])] = a0
-                v[np.uint64(nodes[pb + r])] = b0
-                v[np.uint64(nodes[pc + r])] = c0
-                if r0 + 1 < m:
-                    v[np.uint64(nodes[pa + r + U1])] = a1
-                    v[np.uint64(nodes[pb + r + U1])] = b1
-                    v[np.uint64(nodes[pc + r + U1])] = c1
-                if r0 + 2 < m:
-                    v[np.uint64(nodes[pa + r + U2])] = a2
-                    v[np.uint64(nodes[pb + r + U2])] = b2
-                    v[np.uint64(nodes[pc + r + U2])] = c2
-                if r0 + 3 < m:
-                    v[np.uint64(nodes[pa + r + U3])] = a3
-                    v[np.uint64(nodes[pb + r + U3])] = b3
-                    v[np.uint64(nodes[pc + r + U3])] = c3
+        # unsigned indices: numba then does not test each for a negative index to
+        # wrap around (that test on every load kept LLVM from vectorising)
+        acc = np.uint64(m * ns)
+        for r in range(ns * ld):
+            buf[acc + np.uint64(r)] = 0.0
+        if ns == 3:  # the three phases of a balanced network: one load of each column for all three
+            a1 = acc + np.uint64(ld)
+            a2 = acc + np.uint64(2 * ld)
+            for j in range(m):
+                xa = buf[3 * j]
+                xb = buf[3 * j + 1]
+                xc = buf[3 * j + 2]
+                col = np.uint64(off + j * ld)
+                for rr in range(ld):
+                    r = np.uint64(rr)
+                    w = inv[col + r]
+                    buf[acc + r] += w * xa
+                    buf[a1 + r] += w * xb
+                    buf[a2 + r] += w * xc
         else:
             for q in range(ns):
-                p0 = node_ptr[s0 + q]
-                for r in range(m):
-                    x = 0.0
-                    for j in range(m):
-                        x += inv[off + j * ld + r] * buf[j * ns + q]
-                    v[nodes[p0 + r]] = x
+                aq = acc + np.uint64(q * ld)
+                for j in range(m):
+                    x = buf[j * ns + q]
+                    col = np.uint64(off + j * ld)
+                    for rr in range(ld):
+                        r = np.uint64(rr)
+                        buf[aq + r] += inv[col + r] * x
+        for q in range(ns):
+            p0 = np.uint64(node_ptr[s0 + q])
+            aq = acc + np.uint64(q * ld)
+            for r in range(m):
+                v[np.uint64(nodes[p0 + np.uint64(r)])] = buf[aq + np.uint64(r)]
 
 
 @jit_inline
