@@ -51,8 +51,9 @@ NX_EXC = S1
 (
     ID, IQ, IQ_PREV, VT, TE_, TM, PE, QE, THETA_C, THETA_S, IN_SERVICE,
     VF, VS,  # field voltage applied to the machine, stabiliser output
+    THETA_D, THETA_T, THETA_N,  # the rotor angle (c, s) were taken at, its time, steps to the next exact one
     N_ALG,
-) = range(14)
+) = range(17)
 
 MODEL_GENROU = 0
 MODEL_TWO_AXIS = 1
