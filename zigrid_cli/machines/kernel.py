@@ -22,13 +22,24 @@ exact; for the two-axis model ``X_int = X'd`` and the saliency X'q - X'd enters
 ``psi''_q`` through the q-axis current, extrapolated from the two previous steps.
 
 Integration of the unit states (rotor, exciter, governor), step ``h``: a
-predictor-corrector, second order, explicit — every unit time constant is far
-above the step (the fastest, T''d0 = 30 ms, is 600 steps of 50 us):
+predictor-corrector, second order, explicit — the unit time constants are far
+above the step (the fastest of the 9-bus data, T''d0 = 30 ms, is 600 steps of 50 us):
 
     predict   x* = x_n + h ((1 + r) f_n - r f_{n-1}),  r = h / (2 h_prev)   (AB2)
     network   e''(x*) -> solve -> i_{n+1}, v_{n+1}
     correct   x_{n+1} = x_n + h/2 (f_n + f(x*, i_{n+1}))                    (trapezoidal)
-    evaluate  f_{n+1} = f(x_{n+1}, i_{n+1})
+    evaluate  f_{n+1} = f(x_{n+1}, i_{n+1})           (PECE; PEC: f_{n+1} = f(x*, i_{n+1}))
+
+The final evaluation (PECE) is the unit's second derivative evaluation per step,
+a fifth of the unit's cost. Without it (PEC) the method is still second order but
+its stability region is smaller: on y' = lambda y, z = h lambda, PEC holds for
+|z| <= 0.5 in the left half plane (0.5 on the negative real axis, 0.64 at 95
+degrees), PECE for |z| <= 1.33 (2 on the real axis). Each unit gets PEC when the
+eigenvalues of its state Jacobian at the initial point (``unit_jacobians``, with
+its currents held: the network's coupling adds a little) are within |z| <= 1/8,
+a quarter of that bound, and PECE otherwise (``P[m, PECE]``, set by
+unit.choose_evaluation). With the machines and controls of the shipped grids
+every unit is PEC at 50 us (h |lambda|max = 0.004 for the 9-bus units).
 
 Limits on states (exciter regulators, governor valve) are non-windup: the state is
 clamped and its derivative is zero while it pushes against the limit; limits on
@@ -50,14 +61,14 @@ from collections import namedtuple
 
 import numpy as np
 
-from zigrid_cli._numba import jit_inline
+from zigrid_cli._numba import jit, jit_inline
 from zigrid_cli.network.columns import I
 from zigrid_cli.network.frames import alpha_beta, set_emf_abc
 from zigrid_cli.machines import layout as L
 from zigrid_cli.machines.layout import (
     CD, CQ, D, DELTA, ED1, EFD, EQ1, GDT, GOV_ON, GPOWER, GT23, GVMAX, GVMIN, GX1, GX2, I2H, ID, IGR, IGT1,
     IGT3, IN_SERVICE, IQ, IQ_PREV, ITD10, ITD20, ITQ10, ITQ20, KD1, KD2, KQ1,
-    KQ2, MODEL, MODEL_TWO_AXIS, NX, OMEGA, PE, PREF, PSI1D, PSI2Q, QE, SEA, SEB, SPEEDV, TE_, THETA_C, THETA_D,
+    KQ2, MODEL, MODEL_TWO_AXIS, NX, OMEGA, PE, PECE, PREF, PSI1D, PSI2Q, QE, SEA, SEB, SPEEDV, TE_, THETA_C, THETA_D,
     THETA_N, THETA_S, THETA_T, TM,
     VT, XD, XD1, XD2, XINT, XL, XQ, XQ1, XQ2,
 )
@@ -425,8 +436,40 @@ def units_correct(h, wb, P, X, F, FP, XP, W, A, ubr, unode, hp, d, v):
             _clamp_exciter(P, m, X, vt)
         if P[m, GOV_ON] > 0.0:
             X[m, GX1] = min(max(X[m, GX1], P[m, GVMIN]), P[m, GVMAX])
-        _derivs(P, m, X, i_d, i_q, v_d, v_q, vt, se, wb, W, A)  # f_{n+1}
+        if P[m, PECE] > 0.0:
+            _derivs(P, m, X, i_d, i_q, v_d, v_q, vt, se, wb, W, A)  # f_{n+1}
         for s in range(nx):
             FP[m, s] = F[m, s]
             F[m, s] = W[m, s]
     hp[0] = h
+
+
+@jit
+def unit_jacobians(wb, P, X, A, J, xp, fp, fm, a, p):
+    """The state Jacobian df/dx of every unit (``J[m, :nx, :nx]``) at its states
+    ``X[m]``, its currents and terminal voltage in ``A`` held, by central
+    differences of 1e-6 (relative to the state, at least absolute): what
+    unit.choose_evaluation reads the fastest eigenvalue from. ``xp``, ``fp``, ``fm``
+    (1 x states), ``a`` (1 x algebraic), ``p`` (1 x parameters): work rows."""
+    n = P.shape[0]
+    for m in range(n):
+        nx = int(P[m, NX])
+        for c in range(P.shape[1]):
+            p[0, c] = P[m, c]
+        i_d = A[m, ID]
+        i_q = A[m, IQ]
+        ii = i_d * i_d + i_q * i_q
+        # terminal voltage in the rotor frame from P, Q and the current
+        v_d = (A[m, PE] * i_d - A[m, QE] * i_q) / ii if ii > 0.0 else 0.0
+        v_q = (A[m, PE] * i_q + A[m, QE] * i_d) / ii if ii > 0.0 else A[m, VT]
+        for k in range(nx):
+            eps = 1e-6 * max(1.0, abs(X[m, k]))
+            for sign in range(2):
+                for c in range(X.shape[1]):
+                    xp[0, c] = X[m, c]
+                xp[0, k] += eps if sign == 0 else -eps
+                se = p[0, SEA] * np.exp(p[0, SEB] * xp[0, EFD]) if p[0, SEA] > 0.0 else 0.0
+                _derivs(p, 0, xp, i_d, i_q, v_d, v_q, A[m, VT], se, wb, fp if sign == 0 else fm, a)
+            for r in range(nx):
+                J[m, r, k] = (fp[0, r] - fm[0, r]) / (2.0 * eps)
+    return 0

@@ -30,8 +30,9 @@ from __future__ import annotations
     PSS, PSS_IN, PSS_KIN, PA1, PA2, PA3, PA4, PA5, PA6, PT1, PT2, PT3, PT4, PT5, PT6, PKS,
     PLSMAX, PLSMIN, PVCU, PVCL,
     NX,  # the number of state columns the unit uses (the loops over states stop there)
+    PECE,  # 1: the final evaluation of the derivatives (PECE), 0: PEC (kernel.py, "Integration")
     N_PAR,
-) = range(105)
+) = range(106)
 
 # States X[m, :] (their derivatives in F[m, :] with the same columns); the ones
 # most units use come first: a unit loops over its first P[m, NX] columns only

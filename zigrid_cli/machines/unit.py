@@ -192,3 +192,25 @@ def init_units(units: list[SgUnit], un: Units, i_gen: list[complex], v: list[com
         un.A[m, L.TE_] = un.A[m, L.TM] = tm
         un.A[m, L.PE] = (V * I.conjugate()).real
         un.A[m, L.QE] = (V * I.conjugate()).imag
+
+
+#: h |lambda| up to which a unit is integrated without the final evaluation (PEC):
+#: a quarter of PEC's stability radius, 0.5 (machines/kernel.py, "Integration")
+PEC_LIMIT = 0.125
+
+
+def choose_evaluation(un: Units, h: float, wb: float) -> np.ndarray:
+    """Set ``P[m, PECE]`` for every unit from its fastest eigenvalue at the initial
+    point (machines/kernel.py, "Integration"); returns h |lambda|max per unit."""
+    from zigrid_cli.machines.kernel import unit_jacobians
+
+    n = un.P.shape[0]
+    J = np.zeros((n, L.N_STATE, L.N_STATE))
+    w = lambda c: np.zeros((1, c))  # noqa: E731
+    unit_jacobians(wb, un.P, un.X, un.A, J, w(L.N_STATE), w(L.N_STATE), w(L.N_STATE), w(L.N_ALG), w(L.N_PAR))
+    z = np.zeros(n)
+    for m in range(n):
+        nx = int(un.P[m, L.NX])
+        z[m] = h * float(np.max(np.abs(np.linalg.eigvals(J[m, :nx, :nx])))) if nx else 0.0
+        un.P[m, L.PECE] = 0.0 if z[m] <= PEC_LIMIT else 1.0
+    return z

@@ -34,7 +34,7 @@ from zigrid_cli.errors import InputError, SimulationError
 from zigrid_cli.inverters import layout as IL
 from zigrid_cli.inverters.unit import IbrUnit, init_inverters, pack_inverters
 from zigrid_cli.machines import layout as ML
-from zigrid_cli.machines.unit import SgUnit, init_units, pack_units
+from zigrid_cli.machines.unit import SgUnit, choose_evaluation, init_units, pack_units
 from zigrid_cli.network import columns as C
 from zigrid_cli.network.builder import Network
 from zigrid_cli.network.companion import coefficients
@@ -144,6 +144,7 @@ class Simulation:
         self._ibr_of_device = {f"UNIT {u.name}": m for m, u in enumerate(self.inverters)}
         self.v = np.zeros(n + 1)  # the last entry is ground
         self.tw = self._travelling()
+        self.unit_hlambda = np.zeros(len(self.units))  # h |lambda|max per unit (choose_evaluation)
         if start == "steady":
             if self.omega == 0.0 and np.any(net.kind == 1):
                 raise SimulationError("a steady start needs a frequency > 0 (a DC network with inductors has no steady state to start from)")
@@ -153,6 +154,8 @@ class Simulation:
             self.v[:n] = ss.v.real
             init_units(self.units, self.un, [-ss.i[u.branches[0]] for u in self.units], [ss.v[u.nodes[0]] for u in self.units],
                        s_base_mva)
+            if self.units:
+                self.unit_hlambda = choose_evaluation(self.un, self.dt, self.omega)
             init_inverters(self.inverters, self.iv, [-ss.i[u.branches[0]] for u in self.inverters],
                            [ss.v[u.nodes[0]] for u in self.inverters],
                            [complex(ss.i[u.caps[0]]) if u.caps else 0j for u in self.inverters], self.omega)
