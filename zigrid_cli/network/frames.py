@@ -13,12 +13,16 @@ from zigrid_cli._numba import jit_inline
 from zigrid_cli.network.columns import E, G, H
 
 INV_SQ3 = 1.0 / np.sqrt(3.0)
+THIRD = 1.0 / 3.0
 SQ3_2 = np.sqrt(3.0) / 2.0
 
 
 @jit_inline
 def alpha_beta(xa, xb, xc):
-    return (2.0 * xa - xb - xc) / 3.0, (xb - xc) * INV_SQ3
+    # times 1/3 rather than divided by 3: a division is several times the latency
+    # of a product, and this is on every unit's path in every step (the result
+    # may differ in the last bit)
+    return (2.0 * xa - xb - xc) * THIRD, (xb - xc) * INV_SQ3
 
 
 @jit_inline
