@@ -5,13 +5,15 @@ Every unit a synchronous machine (GENROU or two-axis, IEEE T1 or the documented
 substitutes, TGOV1), no event, 50 µs, 2 s simulated, the time loop only (building
 and the power flow excluded; the minimum of 3 runs, the machine being shared):
 IEEE 9-bus, IEEE 14-bus, Kundur's two-area system, IEEE 39-bus, NPCC 140-bus
-(48 machines), and the 39-bus and NPCC with every line whose travel time is at
+(48 machines), the 39-bus and NPCC with every line whose travel time is at
 least one step as a Bergeron line (the network then splits at those lines into
-smaller blocks, docs/method.md). Where a block reaches network/factor.py's
+smaller blocks, docs/method.md), and 2, 4 and 8 copies of the 39-bus tied in a
+chain by Bergeron lines (``ieee39x<k>``: the size grows, the blocks do not). Where a block reaches network/factor.py's
 ``SPARSE_MIN_SIZE`` (NPCC) the grid is also run with the dense inverse only
 (``<grid>-dense``) to show what the sparse LU saves. For each: nodes and branches
 of the EMT network, the blocks of the solve after merging (how many of them
-sparse), µs per step, real-time factor.
+sparse), µs per step, real-time factor; and the exponent p of cost ~ nodes^p from
+the 39-bus to each larger grid.
 
 Run alone: ``python benchmarks/grid_scaling.py``; ``make bench`` runs it after
 ``bench.py``.
@@ -58,16 +60,81 @@ def _case(grid: str, units: dict, bergeron: bool):
     return make, st.net, len(doc.get("lines", {}))
 
 
+#: the replicated 39-bus: copies tied in a chain at bus 16 by a long line each
+#: (~250 km of 345 kV: travel time 0.33 ms, a Bergeron line), so the network splits
+#: into one block set per copy; the copies being identical, the ties carry no
+#: active power and every copy has the 39-bus's own operating point
+TIE = {"r_pu": 0.002, "x_pu": 0.03, "b_pu": 0.5, "model": "bergeron"}
+COPIES = (2, 4, 8)
+
+
+def _replicated(copies: int):
+    """The IEEE 39-bus ``copies`` times (buses numbered 1000 c + n, units G30_c, ...):
+    copy 0 keeps the slack, the others' slack unit produces what it produced in
+    the single 39-bus's power flow."""
+    from zigrid_cli.grid.model import Grid
+    from zigrid_cli.powerflow import solve_power_flow
+    from zigrid_cli.schema.load import load_scenario
+
+    doc = {"name": "scale-ieee39", "grid": "ieee39", "units": GRIDS["ieee39"], "events": [],
+           "simulation": {"t_end": T_SIM, "dt": DT, "output_rate_hz": 1000}}
+    rs = load_scenario(HERE / ".scale-ieee39.yaml", data=doc, lines=_no_lines())
+    one = rs.grid.model_dump(by_alias=True, exclude_none=True)
+    pf = solve_power_flow(rs.grid)
+    out = {k: v for k, v in one.items() if not isinstance(v, list)}
+    out["name"] = f"ieee39x{copies}"
+    for key in ("buses", "lines", "transformers", "loads", "units"):
+        out[key] = []
+    params = {}
+    for c in range(copies):
+        off = 1000 * c
+        for b in one["buses"]:
+            out["buses"].append({**b, "id": b["id"] + off})
+        for key in ("lines", "transformers"):
+            for br in one[key]:
+                item = {**br, "from": br["from"] + off, "to": br["to"] + off}
+                if "name" in item:
+                    item["name"] = f"{item['name']}_{c}"
+                out[key].append(item)
+        for ld in one["loads"]:
+            out["loads"].append({**ld, "bus": ld["bus"] + off, **({"name": f"{ld['name']}_{c}"} if "name" in ld else {})})
+        for u in one["units"]:
+            item = {**u, "name": f"{u['name']}_{c}", "bus": u["bus"] + off}
+            if u.get("slack") and c > 0:
+                item["slack"] = False
+                item["p_mw"] = pf.unit_s[u["name"]].real * rs.grid.s_base_mva
+            out["units"].append(item)
+            params[item["name"]] = rs.params[u["name"]]
+        if c > 0:
+            out["lines"].append({"from": 16 + off - 1000, "to": 16 + off, **TIE, "name": f"tie{c}"})
+    return Grid.model_validate(out), params, copies - 1
+
+
+def _replicated_case(copies: int):
+    from zigrid_cli.powerflow import solve_power_flow
+    from zigrid_cli.solver import Simulation
+    from zigrid_cli.solver.grid_network import build_study_network
+
+    grid, params, n_berg = _replicated(copies)
+    pf = solve_power_flow(grid)
+    st = build_study_network(grid, pf, params, {})
+
+    def make(t_sim: float):
+        return Simulation(st.net, DT, t_max=t_sim, record_every=20, units=st.units, s_base_mva=grid.s_base_mva)
+
+    return make, st.net, n_berg
+
+
 def _no_lines():
     from zigrid_cli.io.yaml_loader import LineMap
 
     return LineMap({})
 
 
-def measure(grid: str, units: dict, bergeron: bool = False, dense_only: bool = False) -> dict:
+def measure(grid: str, units: dict, bergeron: bool = False, dense_only: bool = False, copies: int = 1) -> dict:
     from zigrid_cli.network import factor
 
-    make, net, n_berg = _case(grid, units, bergeron)
+    make, net, n_berg = _replicated_case(copies) if copies > 1 else _case(grid, units, bergeron)
     keep = factor.SPARSE_MIN_SIZE
     if dense_only:
         factor.SPARSE_MIN_SIZE = 10**9
@@ -93,6 +160,13 @@ def measure(grid: str, units: dict, bergeron: bool = False, dense_only: bool = F
             "wall_s": wall, "wall_s_all": walls, "us_per_step": wall / steps * 1e6, "real_time_factor": T_SIM / wall}
 
 
+def exponents(res: dict) -> dict:
+    """p in cost ~ nodes^p from the 39-bus to each larger grid (1: linear)."""
+    base = res["ieee39"]
+    return {k: math.log(v["us_per_step"] / base["us_per_step"]) / math.log(v["nodes"] / base["nodes"])
+            for k, v in res.items() if v["nodes"] > base["nodes"] and not k.endswith("-dense")}
+
+
 def figure(res: dict) -> Path:
     import matplotlib
 
@@ -100,7 +174,7 @@ def figure(res: dict) -> Path:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(7.0, 4.6))
-    pi = sorted(((k, v) for k, v in res.items() if "-" not in k), key=lambda kv: kv[1]["nodes"])
+    pi = sorted(((k, v) for k, v in res.items() if "-" not in k and "x" not in k[5:]), key=lambda kv: kv[1]["nodes"])
     ax.plot([v["nodes"] for _, v in pi], [v["us_per_step"] for _, v in pi], "o-",
             label="pi lines (sparse LU for blocks >= 64 nodes)")
     for k, v in pi:
@@ -109,6 +183,11 @@ def figure(res: dict) -> Path:
     if berg:
         ax.plot([v["nodes"] for _, v in berg], [v["us_per_step"] for _, v in berg], "s", color="C3",
                 label="Bergeron lines (" + ", ".join(k[:-9] for k, _ in berg) + ")")
+    rep = sorted(((k, v) for k, v in res.items() if k.startswith("ieee39x")), key=lambda kv: kv[1]["nodes"])
+    if rep:
+        ax.plot([res["ieee39"]["nodes"]] + [v["nodes"] for _, v in rep],
+                [res["ieee39"]["us_per_step"]] + [v["us_per_step"] for _, v in rep], "^-", color="C2",
+                label="ieee39 x " + ", ".join(k[7:] for k, _ in rep) + ", copies tied by Bergeron lines")
     dense = [(k, v) for k, v in res.items() if k.endswith("-dense")]
     if dense:
         ax.plot([v["nodes"] for _, v in dense], [v["us_per_step"] for _, v in dense], "x", color="k", ms=8,
@@ -136,14 +215,17 @@ def main() -> None:
     res = {g: measure(g, u) for g, u in GRIDS.items()}
     res["ieee39-bergeron"] = measure("ieee39", GRIDS["ieee39"], bergeron=True)
     res["npcc-bergeron"] = measure("npcc", GRIDS["npcc"], bergeron=True)
+    for c in COPIES:
+        res[f"ieee39x{c}"] = measure("ieee39", GRIDS["ieee39"], copies=c)
     for k in list(res):  # the grids with a sparse block, again with dense inverses only
         if res[k]["sparse_blocks"]:
             g = k.split("-")[0]
             res[f"{k}-dense"] = measure(g, GRIDS[g], bergeron=k.endswith("bergeron"), dense_only=True)
     out = HERE / "grid_scaling.json"
     tmp = out.with_suffix(".tmp")
-    tmp.write_text(json.dumps({"dt_s": DT, "simulated_s": T_SIM, "grids": res,
-                               "targets": {"ieee39 real_time_factor at 50 us": 20.0}}, indent=2) + "\n")
+    tmp.write_text(json.dumps({"dt_s": DT, "simulated_s": T_SIM, "grids": res, "exponents": exponents(res),
+                               "targets": {"ieee39 real_time_factor at 50 us": 20.0,
+                                           "exponent of us_per_step in nodes from ieee39": 1.0}}, indent=2) + "\n")
     tmp.replace(out)
     print(json.dumps(res, indent=2))
     print(f"wrote {out} and {figure(res)}")

@@ -115,22 +115,22 @@ def test_t_end_shorter_than_events_warns(tmp_path):
 
 
 def test_divergence_keeps_the_partial_result(tmp_path):
-    """A 300 ms bolted fault with the line never cleared, on a step far too coarse
-    for the network: the run blows up, keeps its rows, says so, exits 1."""
+    """A unit whose voltage transducer is far too fast for the step (T_R = 0.4 ms at
+    1 ms: h lambda = -2.5, outside the unit integrator's stability region, |h lambda|
+    <= 2, machines/kernel.py): the run blows up within its first steps, keeps its
+    rows, says so, exits 1."""
     doc = copy.deepcopy(LOADSTEP)
     doc["name"] = "t-diverge"
-    doc["events"] = [{"type": "fault", "bus": 7, "at": 0.2, "duration": 1.5, "resistance_ohm": 0.01}]
-    doc["units"]["G2"]["params"] = {"h_s": 0.05, "ka": 400, "vr_max_pu": 500, "vr_min_pu": -500}
+    doc["units"]["G2"]["params"] = {"tr_s": 4e-4}
     doc["simulation"] = {"t_end": 2.0, "dt": 1e-3, "output_rate_hz": 1000}
     p = write(tmp_path, doc)
     r = zigrid("run", p, "--out", tmp_path / "div", "-q", "--no-plots")
     m = json.loads((tmp_path / "div" / "metrics.json").read_text())
-    if m["status"] != "diverged":
-        pytest.xfail(f"this case did not diverge ({m['status']}: {m['reason']}); no divergence to check")
+    assert m["status"] == "diverged"
     assert r.returncode == 1
     assert m["survived"] is False and "diverged" in m["reason"]
     t = pq.read_table(tmp_path / "div" / "timeseries.parquet").column("time_s").to_numpy()
-    assert 0.2 < t[-1] < 2.0
+    assert t.size > 2 and 0.0 < t[-1] < 1.0
 
 
 def test_waveforms_when_asked(tmp_path):
