@@ -176,7 +176,7 @@ def figure(res: dict) -> Path:
     fig, ax = plt.subplots(figsize=(7.0, 4.6))
     pi = sorted(((k, v) for k, v in res.items() if "-" not in k and "x" not in k[5:]), key=lambda kv: kv[1]["nodes"])
     ax.plot([v["nodes"] for _, v in pi], [v["us_per_step"] for _, v in pi], "o-",
-            label="pi lines (sparse LU for blocks >= 64 nodes)")
+            label="pi lines (sparse LU for blocks >= 128 nodes)")
     for k, v in pi:
         ax.annotate(k, (v["nodes"], v["us_per_step"]), textcoords="offset points", xytext=(5, -10), fontsize=8)
     berg = sorted(((k, v) for k, v in res.items() if k.endswith("-bergeron")), key=lambda kv: kv[1]["nodes"])

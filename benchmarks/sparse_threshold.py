@@ -26,7 +26,7 @@ for var in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL
 import numpy as np  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
-SIZES = (8, 16, 24, 32, 40, 48, 56, 64, 80, 96, 128, 192, 256, 384)
+SIZES = (8, 16, 24, 32, 40, 48, 64, 80, 96, 112, 128, 144, 160, 176, 192, 256, 384)
 N_SOLVES, REPEATS = 20_000, 5
 
 
@@ -72,7 +72,7 @@ def time_solve(net, g, sparse: bool) -> tuple[float, int]:
 
 
 def grid_block(name: str):
-    import benchmarks.grid_scaling as B
+    import grid_scaling as B  # beside this script
 
     make, net, _ = B._case(name, B.GRIDS.get(name, {}), False)
     sim = make(1e-3)

@@ -14,12 +14,16 @@ its L and U stored row-wise (CSR) for a forward and a back substitution per step
 The dense product costs m^2 multiply-adds per phase, the substitutions about
 nnz(L + U) (NPCC's 140-node block: 19 600 against 926). Measured by the kernel's
 own solve (benchmarks/sparse_threshold.py -> sparse_threshold.json; three phases
-sharing a block, one shared core, 20 000 solves, best of 5), synthetic grid-like
-blocks: dense faster up to 40 nodes (4.5 against 14 us), the two within noise from
-48 to 64 (10.1/9.3, 9.0/10.8 us), sparse faster from 80 (12.0/8.6 us; 128: 47/23;
-256: 151/38). The built-in grids' blocks: IEEE 39 (39 nodes) dense 7.0, sparse
-10.2 us; NPCC (140) dense 30.4, sparse 12.8 us. Hence 64: every built-in grid
-below NPCC keeps the dense path, bit for bit as before.
+sharing a block, one shared core, 20 000 solves, best of 5). Since the dense
+product runs column by column (four rows per vector operation, solver/kernel.py),
+on synthetic grid-like blocks dense is faster up to 144 nodes (40: 1.05 against
+3.6 us; 128: 12.6/14.1; 144: 14.4/16.6), the two cross between 160 and 192, and
+sparse wins from 256 (58/38 us; 384: 139/62). Real grids are sparser than the
+synthetic blocks: NPCC's 140-node block dense 16.9, sparse 13.1 us (nnz 926 against
+the synthetic 144-node block's 1484); IEEE 39 dense 1.3, sparse 2.9 us. Hence 128:
+NPCC sparse, every smaller block dense (a synthetic block of 128-176 nodes pays up
+to 15 % for that). Before the column sweep (row tiles, scalar) dense lost from 80
+nodes and the threshold was 64.
 """
 
 from __future__ import annotations
@@ -40,7 +44,7 @@ from zigrid_cli.network.builder import Network
 
 #: blocks of this many nodes or more get a sparse LU instead of a dense inverse
 #: (module docstring; benchmarks/sparse_threshold.py measures it)
-SPARSE_MIN_SIZE = 64
+SPARSE_MIN_SIZE = 128
 
 
 @dataclass(frozen=True)
