@@ -158,8 +158,17 @@ def calibration_ns() -> float:
     return best
 
 
+def _user_env(**extra: str) -> dict:
+    """The environment of the measured commands: as a user's, with Python's bytecode
+    cache on (a sandbox or CI may set PYTHONDONTWRITEBYTECODE; every import then
+    recompiles its source, 0.2-1 s of a short command)."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    env.update(extra)
+    return env
+
+
 def subprocess_first_step(cache_dir: str) -> tuple[float, float, float]:
-    env = dict(os.environ, NUMBA_CACHE_DIR=cache_dir)
+    env = _user_env(NUMBA_CACHE_DIR=cache_dir)
     t0 = time.perf_counter()
     out = subprocess.run([sys.executable, "-c", FIRST_STEP], env=env, check=True, capture_output=True, text=True)
     total = time.perf_counter() - t0
@@ -176,8 +185,8 @@ def cold_first_run() -> dict:
     cmd = [sys.executable, "-m", "zigrid_cli.cli", "run", str(root / "scenarios/paper/3ibr-fault300ms.yaml"),
            "--t-end", "0.2", "--no-plots", "-q"]
     with tempfile.TemporaryDirectory() as cache, tempfile.TemporaryDirectory() as out:
-        env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
-        env["ZIGRID_CACHE_DIR"] = cache
+        env = _user_env(ZIGRID_CACHE_DIR=cache)
+        env.pop("NUMBA_CACHE_DIR", None)
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
         subprocess.run(cmd + ["--out", out], env=env, check=True, capture_output=True)
@@ -203,12 +212,13 @@ def cli_run_wall(t_end: str = "1.5", repeats: int = 5) -> dict:
     exe = Path(sys.executable).parent / "zigrid"
     with tempfile.TemporaryDirectory() as out:
         cmd = [str(exe), "run", str(root / "scenarios/paper/sg3-loadstep.yaml"), "--t-end", t_end, "--out", out, "-q"]
-        subprocess.run(cmd, check=True, capture_output=True)  # warm the cache
+        env = _user_env()
+        subprocess.run(cmd, check=True, capture_output=True, env=env)  # warm the caches
         walls, cpus = [], []
         for _ in range(repeats):
             before = resource.getrusage(resource.RUSAGE_CHILDREN)
             t0 = time.perf_counter()
-            subprocess.run(cmd, check=True, capture_output=True)
+            subprocess.run(cmd, check=True, capture_output=True, env=env)
             walls.append(time.perf_counter() - t0)
             after = resource.getrusage(resource.RUSAGE_CHILDREN)
             cpus.append(after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime)
@@ -237,11 +247,12 @@ def paper_matrix_warm(workers: int = 2) -> dict:
         sweep = Path(tmp) / "matrix25.yaml"
         sweep.write_text(yaml.safe_dump(matrix, sort_keys=False))
         cmd = [str(exe), "sweep", str(sweep), "--out", str(Path(tmp) / "out"), "--workers", str(workers), "--force", "--quiet"]
-        subprocess.run(cmd, capture_output=True)  # warm (exit 1 allowed: some cases do not survive)
+        env = _user_env()
+        subprocess.run(cmd, capture_output=True, env=env)  # warm (exit 1 allowed: some cases do not survive)
         walls = []
         for _ in range(2):
             t0 = time.perf_counter()
-            subprocess.run(cmd, capture_output=True)
+            subprocess.run(cmd, capture_output=True, env=env)
             walls.append(time.perf_counter() - t0)
     n = len(matrix["axes"]["mix"]) * len(matrix["axes"]["event"])
     return {"cases": n, "workers": workers, "wall_s_min": min(walls), "wall_s_all": walls}

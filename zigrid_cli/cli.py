@@ -49,23 +49,24 @@ def run(
 
     Example: zigrid run scenarios/paper/sg3-loadstep.yaml --out results/loadstep
     """
-    from zigrid_cli.configs import scenario_path
-    from zigrid_cli.schema.load import load_scenario
-
-    scenario = scenario_path(scenario)
-    rs = load_scenario(scenario, t_end=t_end, dt=dt, inverter_model=_model_option(inverter_model))
-    for w in rs.warnings:
-        _warn(w)
-    out_dir = out or Path("results") / rs.name
-    if out_dir.exists() and not out_dir.is_dir():
-        raise InputError("exists and is not a folder", file=out_dir, field="--out")
     plotter = None
     if not no_plots and (os.cpu_count() or 1) > 1:
-        # forked before the run and its imports: matplotlib loads while the run computes
+        # forked first, before numba and the scenario are imported and read: matplotlib
+        # loads in the child while this process imports the rest, reads and runs
         from zigrid_cli.report.plot_worker import PlotWorker
 
         plotter = PlotWorker()
     try:
+        from zigrid_cli.configs import scenario_path
+        from zigrid_cli.schema.load import load_scenario
+
+        scenario = scenario_path(scenario)
+        rs = load_scenario(scenario, t_end=t_end, dt=dt, inverter_model=_model_option(inverter_model))
+        for w in rs.warnings:
+            _warn(w)
+        out_dir = out or Path("results") / rs.name
+        if out_dir.exists() and not out_dir.is_dir():
+            raise InputError("exists and is not a folder", file=out_dir, field="--out")
         from zigrid_cli.api import run_scenario
 
         _compile_notice(quiet)
@@ -459,5 +460,29 @@ def main() -> None:
         sys.exit(code)
 
 
+#: commands whose process holds nothing to release when it returns (no worker
+#: processes, no cluster, every file written and closed): the console script ends
+#: them without the interpreter's teardown
+_FAST_EXIT = ("run",)
+
+
+def entry() -> None:
+    """The ``zigrid`` console script: :func:`main`, and for ``zigrid run`` an exit
+    without the interpreter's teardown (freeing numba's and LLVM's modules and every
+    imported module took 0.3-0.5 s of a 2-3 s short run, after the last file was
+    written). :func:`main` itself exits normally (the tests call it in-process)."""
+    if len(sys.argv) < 2 or sys.argv[1] not in _FAST_EXIT:
+        main()
+        return
+    try:
+        main()
+        code = 0
+    except SystemExit as exc:
+        code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
 if __name__ == "__main__":
-    main()
+    entry()

@@ -38,8 +38,8 @@ degrees), PECE for |z| <= 1.33 (2 on the real axis). Each unit gets PEC when the
 eigenvalues of its state Jacobian at the initial point (``unit_jacobians``, with
 its currents held: the network's coupling adds a little) are within |z| <= 1/8,
 a quarter of that bound, and PECE otherwise (``P[m, PECE]``, set by
-unit.choose_evaluation). With the machines and controls of the shipped grids
-every unit is PEC at 50 us (h |lambda|max = 0.004 for the 9-bus units).
+unit.choose_evaluation). Every unit of the shipped grids is PEC at 50 us (h
+|lambda|max from 0.0025, the 9-bus's transducers, to 0.055, the Tayyebi grid's).
 
 Limits on states (exciter regulators, governor valve) are non-windup: the state is
 clamped and its derivative is zero while it pushes against the limit; limits on
