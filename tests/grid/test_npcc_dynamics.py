@@ -8,15 +8,20 @@ trapezoidal at 1/600 s. zigrid at 50 us with the phasor-like stator
 (``stator_speed_voltage: false``), every unit ``kind: sg``.
 
 Event at 1 s: 2000 MW at bus 78 (constant impedance at the power-flow voltage; 7.2 %
-of the 27.7 GW load). The COI frequency has two dips (the governors, T1 = 0.5 s,
-R = 0.03, and 21 ungoverned GENCLS): ANDES 59.9380 Hz at 5.12 s, then its nadir
-59.9370 Hz at 8.18 s. zigrid: the first dip 59.9435 Hz at 4.95 s (within the
-criteria), but after ~7 s it keeps falling (59.927 Hz at 10 s against ANDES's
-59.940 Hz), so its minimum over ANDES's [1, 10] s is at the end of the window:
-the nadir value passes (0.010 Hz), its time does not (xfail, strict). Suspected
-cause: the three P < 0 loads (-339 MW, buses 46, 95, 96) are injections through an
-EMF at the rated frequency in zigrid (docs/grids.md), whose power drifts as the grid
-angle slips (0.36 deg/s per mHz); ANDES holds them as negative impedances. Not isolated.
+of the 27.7 GW load). The COI frequency has two dips of nearly the same depth (the
+governors, T1 = 0.5 s, R = 0.03, and 21 ungoverned GENCLS): ANDES 59.9380 Hz at
+5.12 s, then its nadir 59.9370 Hz at 8.18 s; zigrid 59.9398 Hz at 5.0 s, then
+59.9378 Hz at 7.75 s. Over the 10 s the two trajectories are within 0.0094 Hz (the
+largest gaps in the first 2 s after the step, 0.0094 Hz at 1.2 s) and within
+0.0025 Hz from 5 s on. The time of the nadir, the second dip's, is 5.4 % early: just outside the 5 %
+criterion (xfail, strict), on a minimum 1 mHz below the first dip's.
+
+The three P < 0 loads (-339 MW, buses 46, 95, 96) are injections behind an EMF whose
+angle follows its bus voltage's (components/load.py, network/follower.py); ANDES
+holds them as negative impedances. Held at the rated frequency, as they were before,
+the EMFs slipped against the grid through the 70 mHz excursion and 339 MW of
+injection became 280 MW of load by 10 s: zigrid kept falling after 7 s (59.927 Hz at
+10 s against ANDES's 59.940 Hz) and its minimum was the window's end.
 """
 
 from __future__ import annotations
@@ -51,14 +56,39 @@ def npcc():
     return load_grid("npcc")
 
 
+def _injections(npcc):
+    return [ld for ld in npcc.loads if ld.p_mw < 0]
+
+
 @pytest.fixture(scope="module")
-def result(npcc):
+def run(npcc):
     params = phasor_stator(load_unit_params(npcc))
     ev = [LoadStepEvent(EV["t_s"], LS["bus"], LS["p_pu"], LS["q_pu"], "ls78")]
-    r = run_study(npcc, params, {}, ev, t_end=T_END, dt=DT, output_dt=1e-3)
+    branches = [f"{ld.name}.inj.{p}" for ld in _injections(npcc) for p in "abc"]
+    r = run_study(npcc, params, {}, ev, t_end=T_END, dt=DT, output_dt=1e-3, record_branches=branches)
     assert r.sim.status not in ("diverged", "interrupted")
-    f, _ = coi(r.sim, npcc)
-    return r.sim.t(), f
+    return r
+
+
+@pytest.fixture(scope="module")
+def result(run, npcc):
+    f, _ = coi(run.sim, npcc)
+    return run.sim.t(), f
+
+
+def test_injections_keep_their_power(run, npcc):
+    """The P < 0 loads' injections (EMFs following their bus angle) hold their power
+    through the excursion: each within 3 % of its power-flow value over the 10 s (the
+    current source's P goes with |V|, 2 % down after the step); at the rated frequency
+    they lost up to 180 %."""
+    sim = run.sim
+    for ld in _injections(npcc):
+        v = sim.bus_v(ld.bus)
+        i = np.column_stack([sim.branch_i(f"{ld.name}.inj.{p}") for p in "abc"])
+        # instantaneous three-phase power into the bus, amplitude-invariant per unit: 3/2 |V||I|
+        p_mw = -np.sum(v * i, axis=1) / 1.5 * npcc.s_base_mva
+        assert p_mw[0] == pytest.approx(-ld.p_mw, rel=2e-3), ld.name
+        assert np.max(np.abs(p_mw / p_mw[0] - 1.0)) < 0.03, ld.name
 
 
 def first_dip(t, f):
@@ -93,9 +123,8 @@ def test_nadir(result):
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "zigrid keeps falling after ~7 s (59.927 Hz at 10 s, ANDES 59.940 Hz): its minimum "
-    "is at the window's end, 10.0 s against ANDES's 8.18 s (+22 %); suspected: the P < 0 "
-    "loads as rated-frequency EMF injections whose power drifts with the grid angle "
+    "the nadir is the second of two dips 1 mHz apart; zigrid's comes at 7.75 s, ANDES's at "
+    "8.18 s (-5.4 %, the criterion 5 %); the trajectories agree within 0.0025 Hz from 5 s on "
     "(module docstring)"))
 def test_time_of_nadir(result):
     t, f = result
@@ -105,9 +134,12 @@ def test_time_of_nadir(result):
 
 
 def test_trajectory(result):
-    """0.5 s after the event within 0.005 Hz; up to 7 s within 0.01 Hz of ANDES."""
+    """0.5 s after the event within 0.005 Hz; over the 10 s within 0.01 Hz of ANDES, and
+    within 0.003 Hz from 5 s on (0.013 Hz at 10 s with the rated-frequency injections:
+    module docstring)."""
     t, f = result
     t1 = EV["t_s"] + 0.5
     assert abs(np.interp(t1, t, f) - np.interp(t1, DATA[:, 0], DATA[:, 1])) < 0.005
-    m = DATA[:, 0] <= 7.0
-    assert np.max(np.abs(np.interp(DATA[m, 0], t, f) - DATA[m, 1])) < 0.01
+    gap = np.abs(np.interp(DATA[:, 0], t, f) - DATA[:, 1])
+    assert np.max(gap) < 0.01
+    assert np.max(gap[DATA[:, 0] >= 5.0]) < 0.003

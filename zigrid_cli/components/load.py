@@ -17,9 +17,12 @@ A load with P < 0 (an equivalent injection, as PSS/E cases carry: NPCC's buses 4
 ``INJECTION_X_FACTOR`` times ``|V|^2 / |S|`` (passive, so nothing to destabilise),
 set so that it delivers exactly ``-(P + jQ)`` at the power-flow voltage; a change of
 the bus voltage moves its current by only ``1/INJECTION_X_FACTOR`` of that change.
-Being at the rated frequency, its angle slips against the grid's when the frequency
-moves (``360 deg * delta f * t``): exact at the power flow and in a flat start, an
-approximation in a long frequency excursion (docs/grids.md, NPCC).
+The EMF's angle follows the bus voltage's through a lag of ``INJECTION_FOLLOW_S``
+(network/follower.py): an EMF held at the rated frequency slipped against the grid
+by ``360 deg * delta f * t``, and in NPCC's 70 mHz excursion after a load step its
+339 MW of injection turned into 280 MW of load within 9 s. Followed, the injection
+keeps its power through the excursion; within the lag (0.1 s, 75 times the period of
+the node's oscillation the negative resistance had) it is the passive source above.
 """
 
 from __future__ import annotations
@@ -29,11 +32,13 @@ import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, ClassVar
 
-from zigrid_cli.network.builder import PHASES, NetworkBuilder
+from zigrid_cli.network.builder import PHASES, AngleFollower, NetworkBuilder
 
 A120 = cmath.exp(-2j * math.pi / 3)
 #: the reactance behind a P < 0 load's injection, in multiples of its own |V|^2/|S|
 INJECTION_X_FACTOR = 50.0
+#: the lag through which a P < 0 load's injection follows its bus voltage's angle, s
+INJECTION_FOLLOW_S = 0.1
 
 if TYPE_CHECKING:
     from zigrid_cli.components.context import GridContext
@@ -82,6 +87,10 @@ class ConstantImpedanceLoad:
         i = (s_inj / v).conjugate()  # out of the source into the bus
         x = INJECTION_X_FACTOR * self.v_pu**2 / abs(s_inj)
         emf = v + 1j * x * i
+        src = []
         for p, ph in enumerate(PHASES):
             nb.series_rl(nodes[p], -1, 0.0, x / wb, name=f"{self.name}.inj.{ph}", group=self.name,
-                         emf=emf * A120**p)
+                         emf=emf * A120**p, driven=True)
+            src.append(len(nb.emf) - 1)
+        nb.followers.append(AngleFollower(f"{self.name}.inj", tuple(src), tuple(nodes), emf, self.v_angle_rad,
+                                          INJECTION_FOLLOW_S))

@@ -37,6 +37,21 @@ class Branch:
 
 
 @dataclass(frozen=True)
+class AngleFollower:
+    """A three-phase EMF (driven sources ``src``, phases a, b, c) whose angle follows
+    the angle of the voltage at ``nodes`` through a lag of ``t_follow_s``
+    (network/follower.py); ``emf`` its phase-a phasor at the start, ``v_angle_rad``
+    the voltage angle it starts from."""
+
+    name: str
+    src: tuple[int, int, int]
+    nodes: tuple[int, int, int]
+    emf: complex
+    v_angle_rad: float
+    t_follow_s: float
+
+
+@dataclass(frozen=True)
 class TravellingWave:
     """One phase of a Bergeron line (network/bergeron.py) between nodes ``k`` and
     ``m``: surge impedance ``zc``, total series resistance ``r`` (lumped R/4, R/2,
@@ -80,6 +95,8 @@ class Network:
     frequency_hz: float
     #: Bergeron line phases (empty: the kernel is compiled without their stage)
     travelling: list[TravellingWave] = field(default_factory=list)
+    #: EMFs that follow a bus voltage's angle (empty: compiled without their stage)
+    followers: list[AngleFollower] = field(default_factory=list)
 
     @property
     def n_nodes(self) -> int:
@@ -111,6 +128,7 @@ class NetworkBuilder:
     groups: dict[str, list[int]] = field(default_factory=dict)
     bus_nodes: dict[int, tuple[int, int, int]] = field(default_factory=dict)
     travelling: list[TravellingWave] = field(default_factory=list)
+    followers: list[AngleFollower] = field(default_factory=list)
 
     # -- nodes
     def add_node(self, name: str) -> int:
@@ -233,4 +251,5 @@ class NetworkBuilder:
             bus_nodes=dict(self.bus_nodes),
             frequency_hz=self.frequency_hz,
             travelling=list(self.travelling),
+            followers=list(self.followers),
         )

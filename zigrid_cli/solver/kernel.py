@@ -5,7 +5,8 @@ order (Dommel's method, see :mod:`zigrid_cli.network.companion`), written once i
 the loop of :func:`advance`::
 
     1. sources     e = Re(E exp(j w t_b));  rhs += w g e          (EMFs at the new time;
-                   the units write theirs: machines, inverters (their converter stage))
+                   the units write theirs: machines, inverters (their converter stage),
+                   and the angle followers theirs, network/follower.py)
     2. solve       v = G^-1 rhs, block by block                 (precomputed inverses)
     3. update      u = w_f v_f + w_t v_t - e,   i = g u + h;  the units correct their states
     4. history     h' = a i + b u for the next step, rhs = -sum w h'   (same pass as 3)
@@ -53,6 +54,7 @@ from zigrid_cli._numba import jit, jit_inline
 from zigrid_cli.inverters.kernel import inverters_correct, inverters_predict
 from zigrid_cli.machines.kernel import units_correct, units_predict
 from zigrid_cli.network.columns import A, A_BE, A_TR, B, B_BE, B_TR, E, G, H, I, U, WF, WT
+from zigrid_cli.network.follower import followers_emf, followers_track
 
 #: d: the branch rows (columns in network.columns); f, t: nodes, ground mapped to the extra node ``n`` (whose voltage stays 0), so the
 #: loops need no test for ground; cls: boundaries of the branch classes (see
@@ -356,7 +358,7 @@ def _record_units(r, X, A, rx, ra):
 
 
 @jit
-def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec, cap, casc, conv, tw):
+def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec, cap, casc, conv, tw, fl):
     """Take up to ``n_steps`` steps of ``dt`` from time ``t0`` (step count ``k0``, for
     the output decimation).
 
@@ -369,8 +371,9 @@ def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec
     capacitors' branches of the inverters (n x 3) when one runs the cascaded inner
     control; ``conv``: None, or the converter stage's work array when a unit needs
     it (switching, sampled control, a DC link); ``tw``: None, or the Bergeron
-    lines (``Travelling``). All five are direct arguments, so that numba prunes their code from the specialisation
-    for None (see inverters/kernel.py).
+    lines (``Travelling``); ``fl``: None, or the EMFs that follow a bus voltage's angle
+    (network/follower.py). All six are direct arguments, so that numba prunes their
+    code from the specialisation for None (see inverters/kernel.py).
     """
     # unpacked once here (with reference counting, taking an array out of a tuple in
     # the loop cost an atomic pair per array per step; without it, as compiled now,
@@ -414,6 +417,8 @@ def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec
             if iv is not None:
                 inverters_predict(t_a, t_b, h, bh, omega, iv.Q, iv.Y, iv.F, iv.FP, iv.YP, iv.W, iv.B, iv.br, iv.hp,
                                   d, f, rhs, casc, conv)
+            if fl is not None:
+                followers_emf(t_b, omega, fl.br, fl.E, fl.psi, d, f, rhs)
             if tw is not None:
                 _tw_inject(t_b, tw.node, tw.y, tw.hh, tw.tau, tw.bt, tw.buf, tw.head, tw.cur, tw.ih, rhs)
             _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf, sparse, perm_ptr, perm_r, perm_c, row_ptr,
@@ -428,6 +433,8 @@ def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec
             if iv is not None:
                 inverters_correct(t_b, h, omega, iv.Q, iv.Y, iv.F, iv.FP, iv.YP, iv.W, iv.B, iv.br, iv.node, iv.hp,
                                   d, v, casc, conv)
+            if fl is not None:
+                followers_track(t_b, h, omega, fl.node, fl.theta0, fl.itf, fl.psi, v)
 
         if t_end >= c_from[0] and crow[0] < ct.size:
             r = crow[0]

@@ -34,6 +34,7 @@ from zigrid_cli.errors import InputError, SimulationError
 from zigrid_cli.inverters import layout as IL
 from zigrid_cli.inverters.unit import IbrUnit, init_inverters, pack_inverters
 from zigrid_cli.machines import layout as ML
+from zigrid_cli.network.follower import Followers
 from zigrid_cli.machines.unit import SgUnit, choose_evaluation, init_units, pack_units
 from zigrid_cli.network import columns as C
 from zigrid_cli.network.builder import Network
@@ -144,6 +145,7 @@ class Simulation:
         self._ibr_of_device = {f"UNIT {u.name}": m for m, u in enumerate(self.inverters)}
         self.v = np.zeros(n + 1)  # the last entry is ground
         self.tw = self._travelling()
+        self.fl = self._followers(cmap)
         self.unit_hlambda = np.zeros(len(self.units))  # h |lambda|max per unit (choose_evaluation)
         if start == "steady":
             if self.omega == 0.0 and np.any(net.kind == 1):
@@ -161,6 +163,11 @@ class Simulation:
                            [complex(ss.i[u.caps[0]]) if u.caps else 0j for u in self.inverters], self.omega)
             for m in range(len(self.inverters)):  # leg currents out of the bridge at t = 0
                 self.iv.B[m, [IL.IL_A, IL.IL_B, IL.IL_C]] = -d[self.iv.br[m], C.I]
+            if self.fl is not None:  # the angle each follower holds: its bus voltage's in this steady state
+                a = np.exp(2j * np.pi / 3)
+                for j, x in enumerate(self.net.followers):
+                    va, vb, vc = (ss.v[n] for n in x.nodes)
+                    self.fl.theta0[j] = np.angle((2.0 / 3.0) * (va + a * vb + a * a * vc))
             if self.tw is not None:  # the lines' past: the periodic steady state at t = n dt, n <= 0
                 S = self.tw.bt.size
                 zn = np.exp(1j * self.omega * self.dt * (np.arange(S) - (S - 1)))
@@ -196,6 +203,19 @@ class Simulation:
         self.cap = K.Capture(np.array([np.inf]), np.zeros(0), np.zeros((0, 0)), none, none, none, np.zeros(1, np.int64))
         self.events: list[tuple[float, str]] = []
         self._refactor(self.dt)
+
+    def _followers(self, cmap: np.ndarray) -> Followers | None:
+        """The EMFs that follow a bus voltage's angle (None without any: the loop is
+        compiled without their stage)."""
+        fs = self.net.followers
+        if not fs:
+            return None
+        branch_of = {int(s): b for b, s in enumerate(self.net.src) if s >= 0}
+        br = np.array([[cmap[branch_of[s]] for s in x.src] for x in fs], dtype=np.int64)
+        node = np.array([list(x.nodes) for x in fs], dtype=np.int64)
+        E = np.array([[x.emf.real, x.emf.imag] for x in fs])
+        return Followers(br, node, E, np.array([x.v_angle_rad for x in fs]), np.array([1.0 / x.t_follow_s for x in fs]),
+                         np.zeros(len(fs)))
 
     def _travelling(self) -> K.Travelling | None:
         """The Bergeron lines' kernel data (None without any: the loop is compiled
@@ -323,7 +343,7 @@ class Simulation:
             done, status, self.cda = K.advance(
                 t0, self.k_total, min(left, block), h, self.omega, self.cda, self.vmax,
                 self.br, self.emf, self._un, self._iv, self.sw, self.sol, self.rec, self.cap, self.casc, self.conv,
-                self.tw,
+                self.tw, self.fl,
             )
             left -= done
             self.k_total += done
