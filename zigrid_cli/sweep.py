@@ -326,9 +326,11 @@ def _dispatch_pool(jobs: list[tuple], workers: int | None, on_result) -> None:
         for f in as_completed(futs):
             on_result(f.result())
     except KeyboardInterrupt:
-        for f in futs:
-            f.cancel()
-        # the running cases are stopped, not waited for (their folders keep no metrics.json)
+        # the running cases are stopped, not waited for (their folders keep no metrics.json);
+        # the queued ones are cancelled by the executor's own thread (shutdown), not
+        # here: a future cancelled from this thread while the pool breaks under it got
+        # set_exception from the executor's thread (CPython 3.11), an InvalidStateError
+        # traceback on every interrupted sweep
         for proc in list(getattr(ex, "_processes", {}).values()):
             proc.terminate()
         ex.shutdown(wait=False, cancel_futures=True)
