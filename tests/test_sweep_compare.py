@@ -145,9 +145,9 @@ def test_compare_refuses_unrelated_runs_and_unknown_metrics(tmp_path):
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_a_pool_sweep_stops_cleanly(tmp_path, sig):
-    """Ctrl-C or SIGTERM on a sweep with two workers: it exits 130 within 2 s, the
-    queued cases are cancelled and the running ones stopped (no case finishes after
-    the exit), what finished is in the summary, and a rerun resumes."""
+    """Ctrl-C or SIGTERM on a sweep with two workers: it exits 130 within 2 s without a
+    traceback, the queued cases are cancelled and the running ones stopped (no case
+    finishes after the exit), what finished is in the summary, and a rerun resumes."""
     base = copy.deepcopy(LOADSTEP)
     base["simulation"]["t_end"] = 12.0
     write(tmp_path, base, "base.yaml")
@@ -168,6 +168,9 @@ def test_a_pool_sweep_stops_cleanly(tmp_path, sig):
     _, err = p.communicate(timeout=60)
     assert time.time() - t_sig < 2.0, err
     assert p.returncode == 130, err
+    # the executor's thread must not complain about the cancelled queue (CPython 3.11's
+    # InvalidStateError when a future cancelled from outside meets a broken pool)
+    assert "Traceback" not in err, err
     done = {x["case"] for x in summary(first)}
 
     def finished():
