@@ -105,12 +105,14 @@ def ieee9_sg_case(dt: float, t_sim: float):
 
 def timed_run(dt: float, t_sim: float = T_SIM, repeats: int = 5, case=None) -> dict:
     """Wall time of ``advance_to(t_sim)`` (building and the power flow excluded);
-    the minimum over ``repeats`` runs, the machine being shared (all are kept)."""
+    the minimum over ``repeats`` runs, the machine being shared (all are kept), and
+    the minimum of each run scaled to 34 ns by the calibration just before it."""
     case = case or ieee9_sources_case
     case(dt, 1e-3).advance_to(1e-3)  # load the compiled kernel
-    walls = []
+    walls, cals = [], []
     for _ in range(repeats):
         sim = case(dt, t_sim)
+        cals.append(calibration_ns())
         t0 = time.perf_counter()
         sim.advance_to(t_sim)
         walls.append(time.perf_counter() - t0)
@@ -123,37 +125,47 @@ def timed_run(dt: float, t_sim: float = T_SIM, repeats: int = 5, case=None) -> d
         "steps": steps,
         "wall_s": wall,
         "wall_s_all": walls,
+        # each run scaled by the calibration taken just before it (the machine's speed
+        # drifts within a bench): the issue machine's 34 ns
+        "calibration_ns_all": cals,
+        "scaled_to_34ns_s": min(w * 34.0 / c for w, c in zip(walls, cals)),
         "steps_per_s": steps / wall,
         "us_per_step": wall / steps * 1e6,
         "real_time_factor": t_sim / wall,
     }
 
 
+_MV = None
+
+
 def calibration_ns() -> float:
     """A fixed 9x9 matrix-vector product in numba, ns: how fast this machine is
     today (shared virtual machines vary by 30 % from hour to hour)."""
+    global _MV
     import numba
     import numpy as np
 
-    @numba.njit(cache=False)
-    def mv(n, A, x, y):
-        m = x.size
-        for _ in range(n):
-            for r in range(m):
-                y[r] = 0.0
-            for j in range(m):
-                xj = x[j]
+    if _MV is None:
+        @numba.njit(cache=False)
+        def mv(n, A, x, y):
+            m = x.size
+            for _ in range(n):
                 for r in range(m):
-                    y[r] += A[j * m + r] * xj
-            x[0] = y[0] * 1e-9
-        return y[0]
+                    y[r] = 0.0
+                for j in range(m):
+                    xj = x[j]
+                    for r in range(m):
+                        y[r] += A[j * m + r] * xj
+                x[0] = y[0] * 1e-9
+            return y[0]
 
+        _MV = mv
     A, x, y = np.linspace(0, 1, 81), np.linspace(0, 1, 9), np.zeros(9)
-    mv(10, A, x, y)
+    _MV(10, A, x, y)
     best = float("inf")
     for _ in range(5):
         t0 = time.perf_counter()
-        mv(200_000, A, x, y)
+        _MV(200_000, A, x, y)
         best = min(best, (time.perf_counter() - t0) / 200_000 * 1e9)
     return best
 

@@ -125,6 +125,12 @@ def _replicated_case(copies: int):
     return make, st.net, n_berg
 
 
+def calibration_ns() -> float:
+    from bench import calibration_ns as cal  # beside this script
+
+    return cal()
+
+
 def _no_lines():
     from zigrid_cli.io.yaml_loader import LineMap
 
@@ -140,9 +146,10 @@ def measure(grid: str, units: dict, bergeron: bool = False, dense_only: bool = F
         factor.SPARSE_MIN_SIZE = 10**9
     try:
         make(1e-3).advance_to(1e-3)  # the compiled kernel loaded
-        walls = []
+        walls, cals = [], []
         for _ in range(REPEATS):
             sim = make(T_SIM)
+            cals.append(calibration_ns())
             t0 = time.perf_counter()
             sim.advance_to(T_SIM)
             walls.append(time.perf_counter() - t0)
@@ -157,7 +164,9 @@ def measure(grid: str, units: dict, bergeron: bool = False, dense_only: bool = F
     return {"nodes": int(net.n_nodes), "branches": int(len(net.kind)), "blocks": len(blocks), "units": len(sim.units),
             "bergeron_lines": n_berg, "largest_block": max(blocks) if blocks else None,
             "sparse_blocks": sparse_blocks, "solve": "dense only" if dense_only else "dense/sparse by size",
-            "wall_s": wall, "wall_s_all": walls, "us_per_step": wall / steps * 1e6, "real_time_factor": T_SIM / wall}
+            "wall_s": wall, "wall_s_all": walls, "us_per_step": wall / steps * 1e6, "real_time_factor": T_SIM / wall,
+            "calibration_ns_all": cals,
+            "scaled_to_34ns_us_per_step": min(w * 34.0 / c for w, c in zip(walls, cals)) / steps * 1e6}
 
 
 def exponents(res: dict) -> dict:
