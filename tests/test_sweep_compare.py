@@ -218,3 +218,20 @@ def test_resume_redoes_results_of_other_code_and_summary_reads(tmp_path):
     assert head.startswith("case,h,status,verdict,nadir_hz") and row.startswith("one-h24,h24,completed,survived,")
     nadir = float(row.split(",")[4])
     assert abs(nadir - summary(out / "summary.parquet")[0]["system_freq_nadir_hz"]) < 5e-4
+
+
+@pytest.mark.parametrize("workers", ["1", "2"])
+def test_a_sweep_without_case_figures(tmp_path, workers):
+    """``--no-plots``: the cases get their data files and no figures; the summary's
+    figures are drawn; ``zigrid plot`` draws a case's afterwards."""
+    sw = sweep_files(tmp_path, t_end=2.0, with_bad=False)
+    out = tmp_path / "out"
+    r = zigrid("sweep", sw, "--out", out, "--workers", workers, "--no-plots")
+    assert r.returncode in (0, 1), r.stderr
+    case = out / "sw-3sg-h24"
+    assert (case / "metrics.json").exists() and (case / "timeseries.parquet").exists()
+    assert not (case / "plots").exists()
+    assert (out / "plots" / "system_freq_nadir_hz.png").exists()
+    r = zigrid("plot", case)
+    assert r.returncode == 0, r.stderr
+    assert (case / "plots" / "frequencies.png").exists()

@@ -142,6 +142,8 @@ def sweep_cmd(
     scheduler_timeout: float = typer.Option(10.0, "--scheduler-timeout", min=0.1, help="seconds to wait for the scheduler"),
     force: bool = typer.Option(False, "--force", help="re-run finished cases"),
     inverter_model: Optional[str] = typer.Option(None, "--inverter-model", help="averaged | switching (every case)"),
+    no_plots: bool = typer.Option(False, "--no-plots", help="no figures per case (the summary's are drawn; "
+                                  "zigrid plot <case folder> draws a case's later)"),
     quiet: bool = typer.Option(False, "--quiet", "-q"),
 ) -> None:
     """Run every combination of a sweep's variations; write summary.parquet.
@@ -164,7 +166,7 @@ def sweep_cmd(
     if not scheduler:  # on a cluster the workers compile, not this process
         _compile_notice(quiet)
     rows = run_sweep(sweep, out_dir, workers, force, scheduler, log, inverter_model=_model_option(inverter_model),
-                     scheduler_timeout=scheduler_timeout, loaded=loaded)
+                     scheduler_timeout=scheduler_timeout, loaded=loaded, plots=not no_plots)
     ok = sum(r["status"] == "completed" for r in rows)
     verdicts = [r.get("verdict", "") for r in rows if r["status"] == "completed"]
     typer.echo(f"{sw.name}: {len(rows)} cases: {verdicts.count('survived')} survived, {verdicts.count('lost')} lost, "

@@ -103,9 +103,9 @@ def _done_row(name: str, labels: dict[str, str], metrics_json: bytes | None, sce
     return None
 
 
-def run_case(name: str, labels: dict[str, str], rs, out_dir: str, force: bool) -> dict[str, Any]:
-    """One resolved case, in a local worker process that writes into ``out_dir``:
-    never raises, returns its summary row."""
+def run_case(name: str, labels: dict[str, str], rs, out_dir: str, force: bool, plot: bool = True) -> dict[str, Any]:
+    """One resolved case, in a local worker process that writes into ``out_dir``
+    (its figures unless ``plot`` is False): never raises, returns its summary row."""
     from zigrid_cli.api import run_scenario
 
     t0 = time.perf_counter()
@@ -116,7 +116,7 @@ def run_case(name: str, labels: dict[str, str], rs, out_dir: str, force: bool) -
             row = _done_row(name, labels, done.read_bytes() if done.exists() else None, rs.resolved_dict()["hash"])
             if row is not None:
                 return row
-        outcome = run_scenario(rs, out, quiet=True)
+        outcome = run_scenario(rs, out, quiet=True, plot=plot)
         m = outcome.metrics
         return {**_row(name, labels, m["status"], outcome.wall_s, m), "skipped": False}
     except ZigridError as exc:
@@ -126,7 +126,7 @@ def run_case(name: str, labels: dict[str, str], rs, out_dir: str, force: bool) -
         return {**_row(name, labels, "failed", time.perf_counter() - t0, None, tb), "skipped": False}
 
 
-def run_resolved(name: str, labels: dict[str, str], rs) -> tuple[dict[str, Any], dict[str, bytes]]:
+def run_resolved(name: str, labels: dict[str, str], rs, plot: bool = True) -> tuple[dict[str, Any], dict[str, bytes]]:
     """One case on a worker that shares nothing with the client but the installed
     zigrid: the scenario comes fully resolved (grid and unit data inside, no paths),
     the run goes into a private temporary folder, and its files come back as bytes
@@ -140,7 +140,7 @@ def run_resolved(name: str, labels: dict[str, str], rs) -> tuple[dict[str, Any],
     with tempfile.TemporaryDirectory(prefix="zigrid-case-") as tmp:
         out = Path(tmp) / "case"
         try:
-            outcome = run_scenario(rs, out, quiet=True)
+            outcome = run_scenario(rs, out, quiet=True, plot=plot)
             m = outcome.metrics
             row = {**_row(name, labels, m["status"], outcome.wall_s, m), "skipped": False}
             files = folder_bytes(out)
@@ -191,7 +191,7 @@ def _publish(store, rows: list[dict], axes: list[str] | None, f_n: float = 60.0)
 
 def run_sweep(path: Path, out: Path | str, workers: int | None, force: bool, scheduler: str | None, log,
               inverter_model: str | None = None, scheduler_timeout: float = 10.0,
-              loaded: LoadedSweep | None = None) -> list[dict]:
+              loaded: LoadedSweep | None = None, plots: bool = True) -> list[dict]:
     """Every case of the sweep file, into ``out`` (a folder, or an fsspec URL).
 
     Local pool into a local folder: each worker process loads its case and writes
@@ -199,7 +199,8 @@ def run_sweep(path: Path, out: Path | str, workers: int | None, force: bool, sch
     loads and resolves every case, the workers get the resolved scenarios and send
     their files back, and the client writes them. Returns one row per case, in the
     sweep's order; a case whose result did not arrive is a ``failed`` row.
-    ``loaded``: the sweep as :func:`load_sweep` gave it (with the same ``inverter_model``)."""
+    ``loaded``: the sweep as :func:`load_sweep` gave it (with the same ``inverter_model``);
+    ``plots`` False: no figures per case (the summary's are drawn)."""
     loaded = loaded or load_sweep(path, inverter_model=inverter_model)
     sw, all_cases = loaded.sweep, loaded.cases
     store = open_store(out)
@@ -219,11 +220,11 @@ def run_sweep(path: Path, out: Path | str, workers: int | None, force: bool, sch
         if scheduler or store.local_root is None:
             submit = _resolved_cases(all_cases, loaded.resolved, store, force, record)
             if scheduler:
-                _dispatch_dask(client, submit, store, record)
+                _dispatch_dask(client, submit, store, record, plots)
             else:
-                _dispatch_pool([(run_resolved, a) for a in submit], workers, lambda r: _land(r, store, record))
+                _dispatch_pool([(run_resolved, (*a, plots)) for a in submit], workers, lambda r: _land(r, store, record))
         else:
-            args = [(n, lab, loaded.resolved[n], str(store.local_root), force) for n, lab, _ in all_cases]
+            args = [(n, lab, loaded.resolved[n], str(store.local_root), force, plots) for n, lab, _ in all_cases]
             _dispatch_pool([(run_case, a) for a in args], workers, record)
     except KeyboardInterrupt:
         log(f"interrupted: {len(rows)} of {len(order)} cases recorded in {store.join('summary.parquet')}")
@@ -285,13 +286,13 @@ def _worker_signals() -> None:
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
-def _dispatch_dask(client, todo: list[tuple], store, record) -> None:
+def _dispatch_dask(client, todo: list[tuple], store, record, plots: bool = True) -> None:
     """The resolved cases on the cluster. A worker lost mid-case has its task
     rerun elsewhere by the scheduler (Dask's allowed-failures); a task that still
     fails is a failed row. Ctrl-C cancels every future before it propagates."""
     from dask.distributed import as_completed as das_completed
 
-    futs = {client.submit(run_resolved, name, labels, rs, pure=False): (name, labels) for name, labels, rs in todo}
+    futs = {client.submit(run_resolved, name, labels, rs, plots, pure=False): (name, labels) for name, labels, rs in todo}
     try:
         for f in das_completed(list(futs)):
             name, labels = futs[f]
