@@ -243,10 +243,11 @@ def cli_run_wall(t_end: str = "1.5", repeats: int = 5) -> dict:
 MATRIX_MIXES = 5
 
 
-def paper_matrix_warm(workers: int = 2) -> dict:
+def paper_matrix_warm(workers: int = 2, plots: bool = True) -> dict:
     """``zigrid sweep`` of the 25-case paper matrix on ``workers`` local processes,
-    kernels cached (a first sweep warms them), ``--force`` (every case computed):
-    wall seconds of the whole command (target <= 10 s on 2 workers)."""
+    kernels cached (a first sweep warms them), ``--force`` (every case computed),
+    with the cases' figures or (``plots`` False) ``--no-plots``: wall seconds of the
+    whole command (target <= 10 s on 2 workers)."""
     import yaml
 
     root = HERE.parent
@@ -259,6 +260,8 @@ def paper_matrix_warm(workers: int = 2) -> dict:
         sweep = Path(tmp) / "matrix25.yaml"
         sweep.write_text(yaml.safe_dump(matrix, sort_keys=False))
         cmd = [str(exe), "sweep", str(sweep), "--out", str(Path(tmp) / "out"), "--workers", str(workers), "--force", "--quiet"]
+        if not plots:
+            cmd.append("--no-plots")
         env = _user_env()
         subprocess.run(cmd, capture_output=True, env=env)  # warm (exit 1 allowed: some cases do not survive)
         walls = []
@@ -350,6 +353,7 @@ def main() -> None:
         "cli_run_1s_sg_wall_s": cli_run_overhead_s(),
         "cli_run_1p5s_sg_with_plots": cli_run_wall("1.5"),
         "paper_matrix_25_warm": paper_matrix_warm(2),
+        "paper_matrix_25_warm_no_case_plots": paper_matrix_warm(2, plots=False),
         "sweep_cases_per_min": _sweep_scaling(),
         "targets": {
             "ieee9_sources dt_50us wall_s for 10 s": 0.1,
