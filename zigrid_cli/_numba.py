@@ -57,6 +57,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import sys
 from pathlib import Path
 from typing import Any, Callable
 
@@ -136,6 +137,33 @@ else:
             return builder.call(fn, [args[0], _ir.Constant(i1, 0)])
 
         return sig, codegen
+
+
+def prepare() -> None:
+    """Load numba's lowering registries now, without scipy.linalg: call before the
+    first kernel is compiled or loaded from the cache.
+
+    At its first compilation (a cache load included) numba imports its array-math
+    module, which checks that a BLAS exists by importing ``scipy.linalg.cython_blas``,
+    and with it the whole of ``scipy.linalg``: 0.4-0.6 s of a 2 s cached ``zigrid
+    run`` for a package no kernel of the time loop uses. The result of that check
+    only chooses how ``np.dot``/``np.vdot`` are compiled (BLAS, or numba's own loop):
+    no zigrid kernel calls either, and numba's ``np.linalg`` functions check for
+    LAPACK again when they are compiled, with the import allowed by then. So the
+    import is blocked (a ``None`` in ``sys.modules``, Python's way to make an
+    import fail) while that module loads, and allowed again at once. Where
+    scipy.linalg is already imported, nothing is blocked."""
+    if NO_JIT or "numba.np.arraymath" in sys.modules:
+        return
+    name = "scipy.linalg.cython_blas"
+    block = "scipy.linalg" not in sys.modules and name not in sys.modules
+    if block:
+        sys.modules[name] = None  # type: ignore[assignment]
+    try:
+        import numba.np.arraymath  # noqa: F401
+    finally:
+        if block and sys.modules.get(name, 0) is None:
+            del sys.modules[name]
 
 
 def kernels_cached() -> bool:

@@ -387,7 +387,8 @@ def plot_summary(out_dir: Path, rows: list[dict], axes: list[str], f_n: float = 
     order, each labelled with its whole case name (names of any length stay
     readable: the figure grows 0.25 in per case; red: did not survive). The
     nadir axis ends 0.5 Hz above the grid's nominal frequency ``f_n``."""
-    from zigrid_cli.report.plots import subplots
+    from zigrid_cli.report.plots import DPI, subplots
+    from zigrid_cli.report.png import save_figure
 
     if not rows:
         return
@@ -411,5 +412,5 @@ def plot_summary(out_dir: Path, rows: list[dict], axes: list[str], f_n: float = 
                 ax.set_xlim(min(finite) - 0.5, f_n + 0.5)
         fig.tight_layout()
         tmp = out_dir / "plots" / f".{metric}.png"
-        fig.savefig(tmp, dpi=110)
+        save_figure(fig, tmp, DPI)
         tmp.replace(out_dir / "plots" / f"{metric}.png")

@@ -89,15 +89,17 @@ def test_bar_charts_keep_whole_case_names(tmp_path, monkeypatch):
     rows = [{"case": n, "survived": k % 2 == 0, "system_freq_nadir_hz": 59.0 + 0.1 * k,
              "system_rocof_max_hz_s": 0.5 + 0.1 * k} for k, n in enumerate(names)]
     labels, sizes = [], []
-    real_savefig = matplotlib.figure.Figure.savefig
+    from zigrid_cli.report import png
 
-    def catch(fig, path, **kw):
+    real_save = png.save_figure
+
+    def catch(fig, path, dpi):
         ax = fig.axes[0]
         labels.append([t.get_text() for t in ax.get_yticklabels()])
         sizes.append(tuple(fig.get_size_inches()))
-        return real_savefig(fig, path, **kw)
+        return real_save(fig, path, dpi)
 
-    monkeypatch.setattr(matplotlib.figure.Figure, "savefig", catch)
+    monkeypatch.setattr(png, "save_figure", catch)
     plot_summary(tmp_path, rows, ["mix", "event"])
     assert labels == [names, names]
     assert (tmp_path / "plots" / "system_freq_nadir_hz.png").exists()

@@ -1,17 +1,18 @@
-"""A figure drawn again with new data (report/plots.py reuses a figure of the same
-layout) is the same PNG, byte for byte, as the figure drawn new."""
+"""report/plots.py: a figure drawn again with new data (a figure of the same layout
+is reused) is the same PNG, byte for byte, as the figure drawn new; the M4 envelope
+of a long series draws the same figure as every sample of it."""
 
 from __future__ import annotations
 
-import io
-
 import numpy as np
+import pytest
 
 from zigrid_cli.report import plots
+from zigrid_cli.report.png import encode
 
 
-def _cols(scale: float):
-    t = np.linspace(0.0, 2.0, 2001)
+def _cols(scale: float, n: int = 2001):
+    t = np.linspace(0.0, 2.0, n)
     cols = {"time_s": t, "system_freq_hz": 60 - scale * 0.1 * t}
     for u, b in (("G1", 1), ("G2", 2)):
         cols |= {f"{u}_freq_hz": 60 - scale * 0.1 * np.sin(t * b), f"bus{b}_v_kv": 16.5 + scale * np.cos(t),
@@ -19,14 +20,19 @@ def _cols(scale: float):
     return cols
 
 
+def _pixels(fig) -> np.ndarray:
+    fig.set_dpi(plots.DPI)
+    fig.canvas.draw()
+    return np.asarray(fig.canvas.buffer_rgba()).copy()
+
+
 def _png(fig) -> bytes:
-    buf = io.BytesIO()
-    fig.savefig(buf, dpi=110, pil_kwargs={"compress_level": 1})
-    return buf.getvalue()
+    return encode(_pixels(fig), plots.DPI)
 
 
-def test_reused_figure_is_the_new_figure():
-    a, b = _cols(1.0), _cols(3.0)
+@pytest.mark.parametrize("n", [2001, 20001])  # 20001: drawn through the envelope
+def test_reused_figure_is_the_new_figure(n):
+    a, b = _cols(1.0, n), _cols(3.0, n)
     t = a["time_s"]
     makers = [
         lambda c, title: plots._frequencies(t, c, ["G1", "G2"], title),
@@ -41,3 +47,53 @@ def test_reused_figure_is_the_new_figure():
         assert again == new
     plots._FIGURES.clear()
     assert _png(makers[2](b, "case a")) != new  # the data do reach the figure
+
+
+def _brute_m4(t, y, bins):
+    """M4 written out run by run, the definition the vectorised envelope must meet."""
+    k = len(t) // bins
+    keep = set(range(k * bins, len(t)))
+    for j in range(bins):
+        run = y[j * k:(j + 1) * k]
+        keep |= {j * k, (j + 1) * k - 1, j * k + int(np.argmin(run)), j * k + int(np.argmax(run))}
+    keep = sorted(keep)
+    return t[keep], y[keep]
+
+
+def test_envelope_is_m4():
+    rng = np.random.default_rng(7)
+    t = np.linspace(0.0, 10.0, 20_003)  # not a multiple of the bins: the last samples kept whole
+    y = np.cumsum(rng.standard_normal(t.size))
+    te, ye = plots.envelope(t, y, 880)
+    tb, yb = _brute_m4(t, y, 880)
+    assert np.array_equal(te, tb) and np.array_equal(ye, yb)
+    assert len(te) <= 4 * 880 + 20_003 % 880
+    assert ye.min() == y.min() and ye.max() == y.max()
+    assert te[np.argmin(ye)] == t[np.argmin(y)]  # the nadir where it was, at its time
+    short = t[:3000], y[:3000]
+    assert plots.envelope(*short, 880)[0] is short[0]  # short series whole
+    bad = y.copy()
+    bad[5000:] = np.nan  # a diverged run: drawn as it is
+    assert len(plots.envelope(t, bad, 880)[1]) == t.size
+
+
+@pytest.mark.parametrize("name", ["frequency", "waveform"])
+def test_envelope_draws_the_full_series(name):
+    """Closed-form signals at 2 kHz over 10 s, drawn in a run's figure size once with
+    every sample and once through the envelope: the rendered pixels agree but for
+    antialiasing at a few edge pixels."""
+    t = np.linspace(0.0, 10.0, 20_001)
+    if name == "frequency":  # a load step's dip and recovery with a 1.3 Hz swing
+        y = 60.0 - 0.4 * (1 - np.exp(-np.clip(t - 1.0, 0.0, None) / 2.0)) * (t > 1.0)
+        y += 0.02 * np.sin(2 * np.pi * 1.3 * t) * np.exp(-t / 5.0)
+    else:  # a 60 Hz phase voltage, 20 % up at 3 s: 600 cycles in 880 pixels
+        y = np.sin(2 * np.pi * 60.0 * t) * (1.0 + 0.2 * (t > 3.0))
+    images = []
+    for tt, yy in ((t, y), plots.envelope(t, y, int(8 * plots.DPI))):
+        fig, ax = plots.subplots(figsize=(8, 4.5))
+        ax.plot(tt, yy)
+        ax.grid(alpha=0.3)
+        images.append(_pixels(fig)[..., :3].astype(int))
+    diff = np.abs(images[0] - images[1]).max(axis=2)
+    assert (diff > 8).mean() < 1e-3  # of 380 000 pixels, fewer than 380 visibly different
+    assert diff.max() <= 64  # and none by more than a quarter of the range

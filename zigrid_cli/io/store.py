@@ -10,7 +10,6 @@ simply redone.
 
 from __future__ import annotations
 
-import io
 import os
 from pathlib import Path
 
@@ -121,9 +120,3 @@ def write_case(store: LocalStore | FsspecStore, name: str, files: dict[str, byte
 def folder_bytes(root: Path) -> dict[str, bytes]:
     """Every file under ``root`` by its relative POSIX path (what a worker sends back)."""
     return {p.relative_to(root).as_posix(): p.read_bytes() for p in sorted(root.rglob("*")) if p.is_file()}
-
-
-def png_bytes(fig) -> bytes:
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110)
-    return buf.getvalue()

@@ -14,6 +14,8 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from zigrid_cli.report.png import save_figure
+
 
 def subplots(nrows: int = 1, ncols: int = 1, **kw):
     """``pyplot.subplots`` without pyplot: a Figure on an Agg canvas and its axes."""
@@ -33,10 +35,15 @@ def warm_up() -> None:
     fig.canvas.draw()
 
 
+#: dots per inch of the PNG files
+DPI = 110
+
+
 def _save(fig, path: Path) -> None:
     tmp = path.with_name(path.stem + f".tmp{os.getpid()}.png")
-    # zlib level 1: a fifth of the encoding time of matplotlib's default 6, files ~30 % larger
-    fig.savefig(tmp, dpi=110, pil_kwargs={"compress_level": 1})
+    # rendered on the Agg canvas and encoded by png.py (Pillow's adaptive row
+    # filters were a fifth of a figure's cost), written under a temporary name
+    save_figure(fig, tmp, DPI)
     tmp.replace(path)
 
 
@@ -79,6 +86,31 @@ def draw(cols: dict[str, np.ndarray], unit_names: list[str], unit_buses: dict[st
     return [p for p, _ in figures]
 
 
+def envelope(t: np.ndarray, y: np.ndarray, bins: int) -> tuple[np.ndarray, np.ndarray]:
+    """The points of ``(t, y)`` a line plot ``bins`` pixels wide can show: the M4
+    aggregation (Jugel et al., "M4: A Visualization-Oriented Time Series Data
+    Aggregation", PVLDB 7(10), 2014). The samples are cut into ``bins`` runs of
+    equal length (the last few left whole) and each run keeps its first, last,
+    smallest and largest sample, in their order. Where a run is no wider than a
+    pixel column the line drawn through them covers the same pixels as the line
+    through every sample (the extremes of each column, and the segments joining
+    columns, which join neighbouring samples, are the originals), so the figure
+    shows the nadir and every peak as drawn from all the data. A 10 s run at 2 kHz
+    draws 3 500 points per line instead of 20 001. Series with NaN or inf (a
+    diverged run) and short ones are returned whole."""
+    n = len(t)
+    if n <= 4 * bins or not np.isfinite(y).all():
+        return t, y
+    k = n // bins
+    m = k * bins
+    runs = y[:m].reshape(bins, k)
+    first = np.arange(0, m, k)
+    keep = np.concatenate((first, first + k - 1, first + runs.argmin(axis=1), first + runs.argmax(axis=1),
+                           np.arange(m, n)))
+    keep = np.unique(keep)  # sorted: the kept samples in time order, each once
+    return t[keep], y[keep]
+
+
 #: Figures drawn before in this process, by their layout (the panels, each line's
 #: style and label): a figure of the same layout gets the new data and texts instead
 #: of being built again, which skips the ticks', lines' and legend's construction and
@@ -96,11 +128,12 @@ def _panels_figure(figsize: tuple[float, float], t: np.ndarray, panels: list[dic
         (tuple(tuple(sorted(kw.items())) for _, kw in p["lines"]), tuple(sorted((p.get("legend") or {}).items())))
         for p in panels))
     fig = _FIGURES.get(key)
+    bins = int(figsize[0] * DPI)  # the figure's width in pixels: no run wider than a pixel column
     if fig is None:
         fig, axs = subplots(len(panels), 1, figsize=figsize, sharex=sharex, squeeze=False)
         for ax, p in zip(axs[:, 0], panels):
             for y, kw in p["lines"]:
-                ax.plot(t, y, **kw)
+                ax.plot(*envelope(t, y, bins), **kw)
             ax.grid(alpha=0.3)
             if p.get("legend") is not None:
                 ax.legend(**p["legend"])
@@ -110,7 +143,7 @@ def _panels_figure(figsize: tuple[float, float], t: np.ndarray, panels: list[dic
     else:
         for ax, p in zip(fig.axes, panels):
             for line, (y, _) in zip(ax.lines, p["lines"]):
-                line.set_data(t, y)
+                line.set_data(*envelope(t, y, bins))
             ax.relim()
             ax.autoscale_view()
     for ax, p in zip(fig.axes, panels):
@@ -159,8 +192,9 @@ def overlay(series: dict[str, tuple[np.ndarray, np.ndarray]], column: str, unit:
     ncol = max(1, -(-n // 24))  # at most 24 names per legend column
     fig, ax = subplots(figsize=(8 + 2.8 * ncol, 4.5 + 0.06 * min(n, 24)))
     styles = ("-", "--", ":", "-.")
+    bins = int((8 + 2.8 * ncol) * DPI)
     for k, (case, (t, y)) in enumerate(series.items()):
-        ax.plot(t, y, lw=1, color=f"C{k % 10}", ls=styles[(k // 10) % 4], label=case)
+        ax.plot(*envelope(t, y, bins), lw=1, color=f"C{k % 10}", ls=styles[(k // 10) % 4], label=case)
     ax.set(xlabel="time (s)", ylabel=f"{column} ({unit})" if unit else column, title=f"{title}: {column}, {n} cases")
     ax.grid(alpha=0.3)
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, ncol=ncol, frameon=False)

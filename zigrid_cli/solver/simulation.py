@@ -30,6 +30,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
+from zigrid_cli import _numba
 from zigrid_cli.errors import InputError, SimulationError
 from zigrid_cli.inverters import layout as IL
 from zigrid_cli.inverters.unit import IbrUnit, init_inverters, pack_inverters
@@ -89,6 +90,7 @@ class Simulation:
     ) -> None:
         if not dt > 0:
             raise ValueError("dt must be > 0")
+        _numba.prepare()  # before the first kernel is loaded (see there: 0.5 s of start-up)
         self.net = net
         self.dt = float(dt)
         self.omega = 2 * math.pi * net.frequency_hz
