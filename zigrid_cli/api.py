@@ -120,6 +120,14 @@ def run_scenario(rs: ResolvedScenario, out_dir: Path, *, quiet: bool = True, plo
     cols = TS.build(res)
     unit_names = [u.name for u in sim.units] + [u.name for u in sim.inverters]
     buses = [b.id for b in rs.grid.buses]
+    figures = None
+    if plot:
+        figures = (_plotted(cols), unit_names, {u.name: u.bus for u in rs.grid.units}, buses, sc.name, out_dir / "plots")
+        if plotter is not None and plotter.ok:
+            # the worker draws while the metrics and files are made here (each figure
+            # is renamed into place when whole; metrics.json, written last, marks the
+            # run done as before)
+            plotter.submit(*figures)
     t_first = min((a[0] for a in res.applied), default=0.0)
     v = res.verdict
     metrics = M.compute(cols, unit_names, buses, t_first, status, v.outcome == "survived", v.reason, v.outcome)
@@ -164,16 +172,12 @@ def run_scenario(rs: ResolvedScenario, out_dir: Path, *, quiet: bool = True, plo
     metrics["events_applied"] = [{"t_s": t, "action": a} for t, a in res.applied]
     R.write_yaml(out_dir / "scenario.resolved.yaml", resolved)
     R.write_json(out_dir / "metrics.json", _clean(metrics))
-    if plot:
-        args = (_plotted(cols), unit_names, {u.name: u.bus for u in rs.grid.units}, buses, sc.name, out_dir / "plots")
-        drawn = False
-        if plotter is not None and plotter.ok:
-            plotter.submit(*args)
-            drawn = plotter.wait()
+    if figures is not None:
+        drawn = plotter is not None and plotter.ok and plotter.wait()
         if not drawn:
             from zigrid_cli.report import plots
 
-            plots.draw(*args, jobs=plot_jobs)
+            plots.draw(*figures, jobs=plot_jobs)
     elif plotter is not None:
         plotter.close()
     return RunOutcome(out_dir, metrics, wall)
