@@ -186,8 +186,10 @@ def figure(res: dict) -> Path:
     pi = sorted(((k, v) for k, v in res.items() if "-" not in k and "x" not in k[5:]), key=lambda kv: kv[1]["nodes"])
     ax.plot([v["nodes"] for _, v in pi], [v["us_per_step"] for _, v in pi], "o-",
             label="pi lines (sparse LU for blocks >= 128 nodes)")
-    for k, v in pi:
-        ax.annotate(k, (v["nodes"], v["us_per_step"]), textcoords="offset points", xytext=(5, -10), fontsize=8)
+    # the small grids sit close together: their names alternate below-right and above-left
+    for j, (k, v) in enumerate(pi):
+        ax.annotate(k, (v["nodes"], v["us_per_step"]), textcoords="offset points",
+                    xytext=(6, -11) if j % 2 == 0 else (-8, 6), ha="left" if j % 2 == 0 else "right", fontsize=8)
     berg = sorted(((k, v) for k, v in res.items() if k.endswith("-bergeron")), key=lambda kv: kv[1]["nodes"])
     if berg:
         ax.plot([v["nodes"] for _, v in berg], [v["us_per_step"] for _, v in berg], "s", color="C3",
@@ -204,12 +206,21 @@ def figure(res: dict) -> Path:
     # linear in nodes through the 39-bus point: the reference for "at most linear"
     if "ieee39" in res:
         r = res["ieee39"]
-        xs = [r["nodes"], max(v["nodes"] for v in res.values())]
+        xs = [min(v["nodes"] for v in res.values()), max(v["nodes"] for v in res.values())]
         ax.plot(xs, [r["us_per_step"] * x / r["nodes"] for x in xs], ":", color="0.5",
-                label="linear in nodes from ieee39")
+                label="linear in nodes through ieee39 (slope 1)")
+    # log-log: the grids span 27 to 936 nodes, and cost linear in nodes is a line of slope 1
+    from matplotlib.ticker import FixedLocator, NullLocator, StrMethodFormatter
+
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    for axis, ticks in ((ax.xaxis, [20, 50, 100, 200, 500, 1000]), (ax.yaxis, [1, 2, 5, 10, 20, 50])):
+        axis.set_major_locator(FixedLocator(ticks))
+        axis.set_major_formatter(StrMethodFormatter("{x:g}"))
+        axis.set_minor_locator(NullLocator())
     ax.set_xlabel("EMT network nodes (three phases)")
     ax.set_ylabel("µs per step (50 µs step, one core)")
-    ax.set_title("Cost per step against grid size, all units synchronous machines", fontsize=10)
+    ax.set_title("Cost per step against grid size, all units synchronous machines (log-log)", fontsize=10)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="upper left")
     fig.tight_layout()
