@@ -125,14 +125,21 @@ def timed_run(dt: float, t_sim: float = T_SIM, repeats: int = 5, case=None) -> d
         "steps": steps,
         "wall_s": wall,
         "wall_s_all": walls,
-        # each run scaled by the calibration taken just before it (the machine's speed
-        # drifts within a bench): the issue machine's 34 ns
         "calibration_ns_all": cals,
-        "scaled_to_34ns_s": min(w * 34.0 / c for w, c in zip(walls, cals)),
+        "scaled_to_34ns_s": scaled_to_34ns(walls, cals),
         "steps_per_s": steps / wall,
         "us_per_step": wall / steps * 1e6,
         "real_time_factor": t_sim / wall,
     }
+
+
+def scaled_to_34ns(walls: list[float], cals: list[float]) -> float:
+    """The runs' wall times on the machine the targets were set on (calibration 34
+    ns): each run scaled by the calibration taken just before it (the machine's
+    speed drifts within a bench), the median of those. The median, not the minimum:
+    a calibration taken during a moment's stall reads two or three times slower and
+    would make its run look that much faster."""
+    return statistics.median(w * 34.0 / c for w, c in zip(walls, cals))
 
 
 _MV = None
@@ -217,7 +224,9 @@ def cli_run_overhead_s() -> float:
 def cli_run_wall(t_end: str = "1.5", repeats: int = 5) -> dict:
     """``zigrid run`` of paper/sg3-loadstep cut to ``t_end`` s, plots included, in a
     fresh process with the kernels cached (the issue's target: <= 1.2 s for 1.5 s):
-    median and min of ``repeats`` after a warm-up, and the user + system CPU seconds."""
+    median and min of ``repeats`` after a warm-up, and the user + system CPU seconds;
+    also each run scaled by the calibration taken just before it (a guide only: start-up
+    is Python's imports and files as much as compiled arithmetic)."""
     import resource
 
     root = HERE.parent
@@ -226,8 +235,9 @@ def cli_run_wall(t_end: str = "1.5", repeats: int = 5) -> dict:
         cmd = [str(exe), "run", str(root / "scenarios/paper/sg3-loadstep.yaml"), "--t-end", t_end, "--out", out, "-q"]
         env = _user_env()
         subprocess.run(cmd, check=True, capture_output=True, env=env)  # warm the caches
-        walls, cpus = [], []
+        walls, cpus, cals = [], [], []
         for _ in range(repeats):
+            cals.append(calibration_ns())
             before = resource.getrusage(resource.RUSAGE_CHILDREN)
             t0 = time.perf_counter()
             subprocess.run(cmd, check=True, capture_output=True, env=env)
@@ -235,7 +245,8 @@ def cli_run_wall(t_end: str = "1.5", repeats: int = 5) -> dict:
             after = resource.getrusage(resource.RUSAGE_CHILDREN)
             cpus.append(after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime)
     return {"scenario": f"paper/sg3-loadstep --t-end {t_end}, plots included", "median_s": statistics.median(walls),
-            "min_s": min(walls), "cpu_s_median": statistics.median(cpus)}
+            "min_s": min(walls), "cpu_s_median": statistics.median(cpus), "wall_s_all": walls,
+            "calibration_ns_all": cals, "scaled_to_34ns_median_s": scaled_to_34ns(walls, cals)}
 
 
 #: the paper matrix as the issue timed it (25 cases): the first five mixes of
@@ -264,13 +275,15 @@ def paper_matrix_warm(workers: int = 2, plots: bool = True) -> dict:
             cmd.append("--no-plots")
         env = _user_env()
         subprocess.run(cmd, capture_output=True, env=env)  # warm (exit 1 allowed: some cases do not survive)
-        walls = []
+        walls, cals = [], []
         for _ in range(2):
+            cals.append(calibration_ns())
             t0 = time.perf_counter()
             subprocess.run(cmd, capture_output=True, env=env)
             walls.append(time.perf_counter() - t0)
     n = len(matrix["axes"]["mix"]) * len(matrix["axes"]["event"])
-    return {"cases": n, "workers": workers, "wall_s_min": min(walls), "wall_s_all": walls}
+    return {"cases": n, "workers": workers, "wall_s_min": min(walls), "wall_s_all": walls, "calibration_ns_all": cals,
+            "scaled_to_34ns_median_s": scaled_to_34ns(walls, cals)}
 
 
 def _sweep_scaling() -> dict:

@@ -125,6 +125,12 @@ def _replicated_case(copies: int):
     return make, st.net, n_berg
 
 
+def scaled_to_34ns(walls: list[float], cals: list[float]) -> float:
+    from bench import scaled_to_34ns as scaled  # beside this script
+
+    return scaled(walls, cals)
+
+
 def calibration_ns() -> float:
     from bench import calibration_ns as cal  # beside this script
 
@@ -166,13 +172,20 @@ def measure(grid: str, units: dict, bergeron: bool = False, dense_only: bool = F
             "sparse_blocks": sparse_blocks, "solve": "dense only" if dense_only else "dense/sparse by size",
             "wall_s": wall, "wall_s_all": walls, "us_per_step": wall / steps * 1e6, "real_time_factor": T_SIM / wall,
             "calibration_ns_all": cals,
-            "scaled_to_34ns_us_per_step": min(w * 34.0 / c for w, c in zip(walls, cals)) / steps * 1e6}
+            "scaled_to_34ns_us_per_step": scaled_to_34ns(walls, cals) / steps * 1e6}
+
+
+#: the figure compared across grids: each grid's best run scaled by the calibration
+#: taken just before it (the machine's speed drifts by ±30 % between two grids'
+#: runs, more than the raw figures of two grids differ by at small sizes)
+COST = "scaled_to_34ns_us_per_step"
 
 
 def exponents(res: dict) -> dict:
-    """p in cost ~ nodes^p from the 39-bus to each larger grid (1: linear)."""
+    """p in cost ~ nodes^p from the 39-bus to each larger grid (1: linear), from the
+    calibrated cost per step."""
     base = res["ieee39"]
-    return {k: math.log(v["us_per_step"] / base["us_per_step"]) / math.log(v["nodes"] / base["nodes"])
+    return {k: math.log(v[COST] / base[COST]) / math.log(v["nodes"] / base["nodes"])
             for k, v in res.items() if v["nodes"] > base["nodes"] and not k.endswith("-dense")}
 
 
@@ -184,42 +197,42 @@ def figure(res: dict) -> Path:
 
     fig, ax = plt.subplots(figsize=(7.0, 4.6))
     pi = sorted(((k, v) for k, v in res.items() if "-" not in k and "x" not in k[5:]), key=lambda kv: kv[1]["nodes"])
-    ax.plot([v["nodes"] for _, v in pi], [v["us_per_step"] for _, v in pi], "o-",
+    ax.plot([v["nodes"] for _, v in pi], [v[COST] for _, v in pi], "o-",
             label="pi lines (sparse LU for blocks >= 128 nodes)")
     # the small grids sit close together: their names alternate below-right and above-left
     for j, (k, v) in enumerate(pi):
-        ax.annotate(k, (v["nodes"], v["us_per_step"]), textcoords="offset points",
+        ax.annotate(k, (v["nodes"], v[COST]), textcoords="offset points",
                     xytext=(6, -11) if j % 2 == 0 else (-8, 6), ha="left" if j % 2 == 0 else "right", fontsize=8)
     berg = sorted(((k, v) for k, v in res.items() if k.endswith("-bergeron")), key=lambda kv: kv[1]["nodes"])
     if berg:
-        ax.plot([v["nodes"] for _, v in berg], [v["us_per_step"] for _, v in berg], "s", color="C3",
+        ax.plot([v["nodes"] for _, v in berg], [v[COST] for _, v in berg], "s", color="C3",
                 label="Bergeron lines (" + ", ".join(k[:-9] for k, _ in berg) + ")")
     rep = sorted(((k, v) for k, v in res.items() if k.startswith("ieee39x")), key=lambda kv: kv[1]["nodes"])
     if rep:
         ax.plot([res["ieee39"]["nodes"]] + [v["nodes"] for _, v in rep],
-                [res["ieee39"]["us_per_step"]] + [v["us_per_step"] for _, v in rep], "^-", color="C2",
+                [res["ieee39"][COST]] + [v[COST] for _, v in rep], "^-", color="C2",
                 label="ieee39 x " + ", ".join(k[7:] for k, _ in rep) + ", copies tied by Bergeron lines")
     dense = [(k, v) for k, v in res.items() if k.endswith("-dense")]
     if dense:
-        ax.plot([v["nodes"] for _, v in dense], [v["us_per_step"] for _, v in dense], "x", color="k", ms=8,
+        ax.plot([v["nodes"] for _, v in dense], [v[COST] for _, v in dense], "x", color="k", ms=8,
                 label="dense block inverses only (" + ", ".join(k[:-6] for k, _ in dense) + ")")
     # linear in nodes through the 39-bus point: the reference for "at most linear"
     if "ieee39" in res:
         r = res["ieee39"]
         xs = [min(v["nodes"] for v in res.values()), max(v["nodes"] for v in res.values())]
-        ax.plot(xs, [r["us_per_step"] * x / r["nodes"] for x in xs], ":", color="0.5",
+        ax.plot(xs, [r[COST] * x / r["nodes"] for x in xs], ":", color="0.5",
                 label="linear in nodes through ieee39 (slope 1)")
     # log-log: the grids span 27 to 936 nodes, and cost linear in nodes is a line of slope 1
     from matplotlib.ticker import FixedLocator, NullLocator, StrMethodFormatter
 
     ax.set_xscale("log")
     ax.set_yscale("log")
-    for axis, ticks in ((ax.xaxis, [20, 50, 100, 200, 500, 1000]), (ax.yaxis, [1, 2, 5, 10, 20, 50])):
+    for axis, ticks in ((ax.xaxis, [20, 50, 100, 200, 500, 1000]), (ax.yaxis, [0.5, 1, 2, 5, 10, 20, 50])):
         axis.set_major_locator(FixedLocator(ticks))
         axis.set_major_formatter(StrMethodFormatter("{x:g}"))
         axis.set_minor_locator(NullLocator())
     ax.set_xlabel("EMT network nodes (three phases)")
-    ax.set_ylabel("µs per step (50 µs step, one core)")
+    ax.set_ylabel("µs per step, scaled to the 34 ns calibration")
     ax.set_title("Cost per step against grid size, all units synchronous machines (log-log)", fontsize=10)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="upper left")
@@ -245,7 +258,7 @@ def main() -> None:
     tmp = out.with_suffix(".tmp")
     tmp.write_text(json.dumps({"dt_s": DT, "simulated_s": T_SIM, "grids": res, "exponents": exponents(res),
                                "targets": {"ieee39 real_time_factor at 50 us": 20.0,
-                                           "exponent of us_per_step in nodes from ieee39": 1.0}}, indent=2) + "\n")
+                                           "exponent of scaled_to_34ns_us_per_step in nodes from ieee39": 1.0}}, indent=2) + "\n")
     tmp.replace(out)
     print(json.dumps(res, indent=2))
     print(f"wrote {out} and {figure(res)}")
