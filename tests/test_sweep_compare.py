@@ -143,11 +143,13 @@ def test_compare_refuses_unrelated_runs_and_unknown_metrics(tmp_path):
     assert r.returncode == 2 and "--metric nadir: unknown metric" in r.stderr
 
 
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
-def test_a_pool_sweep_stops_cleanly(tmp_path, sig):
+@pytest.mark.parametrize("sig, times", [(signal.SIGINT, 1), (signal.SIGTERM, 1), (signal.SIGINT, 2)])
+def test_a_pool_sweep_stops_cleanly(tmp_path, sig, times):
     """Ctrl-C or SIGTERM on a sweep with two workers: it exits 130 within 2 s without a
     traceback, the queued cases are cancelled and the running ones stopped (no case
-    finishes after the exit), what finished is in the summary, and a rerun resumes."""
+    finishes after the exit), what finished is in the summary, and a rerun resumes.
+    ``times`` = 2: the signal twice, 20 ms apart (a double Ctrl-C; GNU timeout signals
+    the command and then its process group), which must not cut the cleanup short."""
     base = copy.deepcopy(LOADSTEP)
     base["simulation"]["t_end"] = 12.0
     write(tmp_path, base, "base.yaml")
@@ -165,6 +167,9 @@ def test_a_pool_sweep_stops_cleanly(tmp_path, sig):
     assert first.exists()
     p.send_signal(sig)
     t_sig = time.time()
+    for _ in range(times - 1):
+        time.sleep(0.02)
+        p.send_signal(sig)
     _, err = p.communicate(timeout=60)
     assert time.time() - t_sig < 2.0, err
     assert p.returncode == 130, err

@@ -434,14 +434,24 @@ def _compile_notice(quiet: bool) -> None:
                    "under ~/.cache/zigrid)", err=True)
 
 
-def _terminate(signum, frame) -> None:
-    raise KeyboardInterrupt  # SIGTERM stops a run or a sweep as Ctrl-C does
+def _stop(signum, frame) -> None:
+    """Ctrl-C or SIGTERM: stop the run or the sweep (KeyboardInterrupt), once. What it
+    then writes (a run's partial results, a sweep's summary) is not cut short by a
+    second signal: a double Ctrl-C, or GNU timeout, which signals the command and then
+    its whole process group, killed an interrupted sweep in its cleanup."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    raise KeyboardInterrupt
 
 
 def main() -> None:
     import signal
 
-    signal.signal(signal.SIGTERM, _terminate)
+    signal.signal(signal.SIGTERM, _stop)
+    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:  # not where SIGINT is ignored (nohup, &)
+        signal.signal(signal.SIGINT, _stop)
     try:
         code = app(standalone_mode=False)
         sys.exit(code or 0)
