@@ -97,7 +97,9 @@ def envelope(t: np.ndarray, y: np.ndarray, bins: int) -> tuple[np.ndarray, np.nd
     columns, which join neighbouring samples, are the originals), so the figure
     shows the nadir and every peak as drawn from all the data. A 10 s run at 2 kHz
     draws 3 500 points per line instead of 20 001. Series with NaN or inf (a
-    diverged run) and short ones are returned whole."""
+    diverged run) and short ones are returned whole. The samples are taken to be
+    evenly spaced in time (the output rate), so that runs of equal length are equally
+    wide."""
     n = len(t)
     if n <= 4 * bins or not np.isfinite(y).all():
         return t, y
@@ -105,9 +107,17 @@ def envelope(t: np.ndarray, y: np.ndarray, bins: int) -> tuple[np.ndarray, np.nd
     m = k * bins
     runs = y[:m].reshape(bins, k)
     first = np.arange(0, m, k)
-    keep = np.concatenate((first, first + k - 1, first + runs.argmin(axis=1), first + runs.argmax(axis=1),
-                           np.arange(m, n)))
-    keep = np.unique(keep)  # sorted: the kept samples in time order, each once
+    lo = first + runs.argmin(axis=1)
+    hi = first + runs.argmax(axis=1)
+    # per run first <= min(lo, hi) <= max(lo, hi) <= last: in time order run after run,
+    # so a sample kept twice is kept twice in a row (no sort needed to drop it)
+    keep = np.empty((bins, 4), np.int64)
+    keep[:, 0] = first
+    keep[:, 1] = np.minimum(lo, hi)
+    keep[:, 2] = np.maximum(lo, hi)
+    keep[:, 3] = first + k - 1
+    keep = np.concatenate((keep.ravel(), np.arange(m, n)))
+    keep = keep[np.concatenate(([True], keep[1:] != keep[:-1]))]
     return t[keep], y[keep]
 
 
