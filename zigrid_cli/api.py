@@ -109,6 +109,13 @@ def run_scenario(rs: ResolvedScenario, out_dir: Path, *, quiet: bool = True, plo
     if sim_cfg.waveforms:
         channels = TS.select_waveform_channels(TS.waveform_channels(rs.grid), sim_cfg.waveform_channels)[0]
     unit_branches = [f"{u.name}.{p}" for u in rs.grid.units for p in "abc" if f"{u.name}_i{p}_ka" in channels]
+    if plot and plotter is not None and plotter.ok:
+        # the figures this run will draw, built by the worker while it computes: SG units
+        # then inverters, in the grid's order, as the simulation lists them
+        kinds = {u.name: rs.kinds.get(u.name, "sg") for u in rs.grid.units}
+        guess = [u.name for u in rs.grid.units if kinds[u.name] == "sg"] + \
+                [u.name for u in rs.grid.units if kinds[u.name] == "ibr"]
+        plotter.layout(guess, {u.name: u.bus for u in rs.grid.units}, [b.id for b in rs.grid.buses], sc.name)
     t0 = time.perf_counter()
     res = run_study(rs.grid, rs.params, rs.kinds, rs.events, t_end=sim_cfg.t_end, dt=dt, record_every=every_out,
                     record_branches=unit_branches, waveform_every=waveform_every(sim_cfg) if sim_cfg.waveforms else 0,

@@ -35,6 +35,22 @@ def test_draws_every_figure(tmp_path):
         assert (tmp_path / "plots" / n).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+def test_layout_then_data(tmp_path):
+    """The layout message first (the worker prebuilds), then the data: the same files
+    as without it."""
+    w = PlotWorker()
+    w.layout(["G1", "G2"], {"G1": 1, "G2": 2}, [1, 2], "t")
+    w.submit(_cols(), ["G1", "G2"], {"G1": 1, "G2": 2}, [1, 2], "t", tmp_path / "a")
+    assert w.wait()
+    w = PlotWorker()
+    w.submit(_cols(), ["G1", "G2"], {"G1": 1, "G2": 2}, [1, 2], "t", tmp_path / "b")
+    assert w.wait()
+    names = sorted(p.name for p in (tmp_path / "b").iterdir())
+    assert sorted(p.name for p in (tmp_path / "a").iterdir()) == names and len(names) == 4
+    for n in names:
+        assert (tmp_path / "a" / n).read_bytes() == (tmp_path / "b" / n).read_bytes(), n
+
+
 def test_failure_is_reported(tmp_path):
     w = PlotWorker()
     cols = _cols()

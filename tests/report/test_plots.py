@@ -97,3 +97,21 @@ def test_envelope_draws_the_full_series(name):
     diff = np.abs(images[0] - images[1]).max(axis=2)
     assert (diff > 8).mean() < 1e-3  # of 380 000 pixels, fewer than 380 visibly different
     assert diff.max() <= 64  # and none by more than a quarter of the range
+
+
+def test_prebuilt_figures_are_the_figures_drawn_new(tmp_path):
+    """plots.prebuild (the plot worker's, while a run computes) changes no byte of
+    the figures drawn afterwards."""
+    c = _cols(1.0)
+    args = (c, ["G1", "G2"], {"G1": 1, "G2": 2}, [1, 2], "case")
+    plots._FIGURES.clear()
+    plots.draw(*args, tmp_path / "new")
+    plots._FIGURES.clear()
+    plots.prebuild(["G1", "G2"], {"G1": 1, "G2": 2}, [1, 2], "case")
+    assert len(plots._FIGURES) == 3  # frequencies, one unit layout, bus voltages
+    plots.draw(*args, tmp_path / "pre")
+    plots._FIGURES.clear()
+    names = sorted(p.name for p in (tmp_path / "new").iterdir())
+    assert len(names) == 4
+    for n in names:
+        assert (tmp_path / "pre" / n).read_bytes() == (tmp_path / "new" / n).read_bytes(), n

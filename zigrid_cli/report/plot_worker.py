@@ -4,8 +4,11 @@ computes instead of after it.
 
 ``PlotWorker()`` forks at once. The child ignores Ctrl-C (the parent decides what an
 interrupted run writes), imports matplotlib, renders one small figure to load the
-fonts, and waits on a pipe. ``submit(...)`` sends the figures' data (pickled
-arrays); the child draws them with :func:`zigrid_cli.report.plots.draw` in two
+fonts, and waits on a pipe. ``layout(...)`` (optional, as soon as the scenario is
+read) sends the units, buses and title: the child builds and draws those figures
+once with placeholder data (``plots.prebuild``), so that the real ones reuse them
+(about a third less time per figure, the same bytes) while the run computes.
+``submit(...)`` sends the figures' data (pickled arrays); the child draws them with :func:`zigrid_cli.report.plots.draw` in two
 processes (it forks once more: the grandchild inherits the imported matplotlib)
 and exits with 0 when every file is written. ``wait()`` says whether it did; the
 caller draws the figures itself when it did not. ``close()`` without a submit
@@ -27,6 +30,7 @@ class PlotWorker:
     def __init__(self) -> None:
         self.pid = 0
         self._w: int | None = None
+        self._sender = None
         if not hasattr(os, "fork"):
             return
         r, w = os.pipe()
@@ -52,19 +56,43 @@ class PlotWorker:
     def ok(self) -> bool:
         return self.pid > 0
 
-    def submit(self, *args: Any, **kw: Any) -> None:
-        """Send the arguments of :func:`plots.draw` (not ``jobs``) to the child."""
+    def _send(self, msg: tuple, last: bool) -> None:
+        """One pickled message down the pipe (the child reads them one by one);
+        ``last``: then close it."""
         if self._w is None:
             return
+        data = memoryview(pickle.dumps(msg, protocol=pickle.HIGHEST_PROTOCOL))
         try:
-            with os.fdopen(self._w, "wb") as f:
-                self._w = None
-                pickle.dump((args, kw), f, protocol=pickle.HIGHEST_PROTOCOL)
+            while data:
+                data = data[os.write(self._w, data):]
         except OSError:  # the child is gone: wait() says so
             pass
+        if last:
+            os.close(self._w)
+            self._w = None
+
+    def layout(self, *args: Any) -> None:
+        """Send the arguments of :func:`plots.prebuild` to the child: the figures to
+        expect (a wrong guess costs nothing but the reuse)."""
+        self._send(("layout", args, {}), last=False)
+
+    def submit(self, *args: Any, **kw: Any) -> None:
+        """Send the arguments of :func:`plots.draw` (not ``jobs``) to the child, from
+        a thread: the child may still be prebuilding, and the pipe holds 64 kB, so a
+        write here would hold the caller's files up until it reads."""
+        import threading
+
+        self._sender = threading.Thread(target=self._send, args=(("draw", args, kw), True), daemon=True)
+        self._sender.start()
+
+    def _join(self) -> None:
+        if self._sender is not None:
+            self._sender.join()
+            self._sender = None
 
     def close(self) -> None:
         """No figures after all (the run failed before its outputs)."""
+        self._join()
         if self._w is not None:
             os.close(self._w)
             self._w = None
@@ -74,6 +102,7 @@ class PlotWorker:
         """True when the child drew and wrote every figure."""
         if self.pid <= 0:
             return False
+        self._join()
         if self._w is not None:
             os.close(self._w)
             self._w = None
@@ -90,9 +119,13 @@ def _serve(r: int) -> int:
 
     plots.warm_up()
     with os.fdopen(r, "rb") as f:
-        data = f.read()
-    if not data:  # closed without a submit
-        return 0
-    args, kw = pickle.loads(data)
-    plots.draw(*args, **kw, jobs=2)
-    return 0
+        while True:
+            try:
+                kind, args, kw = pickle.load(f)
+            except EOFError:  # closed without a submit
+                return 0
+            if kind == "layout":
+                plots.prebuild(*args)
+            else:
+                plots.draw(*args, **kw, jobs=2)
+                return 0

@@ -86,6 +86,27 @@ def draw(cols: dict[str, np.ndarray], unit_names: list[str], unit_buses: dict[st
     return [p for p, _ in figures]
 
 
+def prebuild(unit_names: list[str], unit_buses: dict[str, int], buses: list[int], title: str) -> None:
+    """Build and render, once, the figures :func:`draw` will make for these units and
+    buses, with placeholder data: the real figures then reuse them (``_FIGURES``), the
+    same PNG as if drawn new. The plot worker of ``zigrid run`` calls this while the
+    run computes. A guess that turns out wrong (an island's extra lines) only means
+    that figure is built when it is drawn."""
+    t = np.array([0.0, 1.0])
+    cols: dict[str, np.ndarray] = {"time_s": t, "system_freq_hz": t}
+    for u in unit_names:
+        b = unit_buses[u]
+        cols |= {f"{u}_freq_hz": t, f"bus{b}_v_kv": t, f"{u}_p_mw": t, f"{u}_q_mvar": t}
+    for b in buses:
+        cols[f"bus{b}_v_pu"] = t
+    made = [_frequencies(t, cols, unit_names, title), _bus_voltages(t, cols, buses, title)]
+    if unit_names:
+        made.append(_unit(t, cols, unit_names[0], unit_buses[unit_names[0]], title))  # one layout for every unit
+    for fig in made:
+        fig.set_dpi(DPI)
+        fig.canvas.draw()
+
+
 def envelope(t: np.ndarray, y: np.ndarray, bins: int) -> tuple[np.ndarray, np.ndarray]:
     """The points of ``(t, y)`` a line plot ``bins`` pixels wide can show: the M4
     aggregation (Jugel et al., "M4: A Visualization-Oriented Time Series Data
