@@ -193,9 +193,10 @@ def _frequencies(t, cols, unit_names, title):
                   for k, c in enumerate(isl)]
     else:
         lines.append((cols["system_freq_hz"], {"ls": "--", "color": "k", "lw": 1, "label": "system (COI)"}))
-    # legend not at "best": its search over every point is slow on long runs
+    # legend at "best" (where it hides the fewest points): its search looks at every
+    # point drawn, at most four per pixel column since the envelope (no measurable cost)
     return _panels_figure((8, 4.5), t, [{"lines": lines, "xlabel": "time (s)", "ylabel": "frequency (Hz)",
-                                         "title": f"{title}: unit frequencies", "legend": {"loc": "upper right"}}])
+                                         "title": f"{title}: unit frequencies", "legend": {"loc": "best"}}])
 
 
 def _unit(t, cols, u, b, title):
@@ -211,7 +212,7 @@ def _bus_voltages(t, cols, buses, title):
     return _panels_figure((8, 4.5), t, [{"lines": lines, "xlabel": "time (s)",
                                          "ylabel": "voltage (pu, positive sequence RMS)",
                                          "title": f"{title}: bus voltages",
-                                         "legend": {"ncol": 3, "fontsize": 8, "loc": "upper right"}}])
+                                         "legend": {"ncol": 3, "fontsize": 8, "loc": "best"}}])
 
 
 def overlay(series: dict[str, tuple[np.ndarray, np.ndarray]], column: str, unit: str, title: str, path: Path) -> Path:
