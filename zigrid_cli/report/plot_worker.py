@@ -8,8 +8,8 @@ fonts, and waits on a pipe. ``layout(...)`` (optional, as soon as the scenario i
 read) sends the units, buses and title: the child builds and draws those figures
 once with placeholder data (``plots.prebuild``), so that the real ones reuse them
 (about a third less time per figure, the same bytes) while the run computes.
-``submit(...)`` sends the figures' data (pickled arrays); the child draws them with :func:`zigrid_cli.report.plots.draw` in two
-processes (it forks once more: the grandchild inherits the imported matplotlib)
+``submit(...)`` sends the figures' data (pickled arrays); the child draws them
+with :func:`zigrid_cli.report.plots.draw` in two processes (it forks once more: the grandchild inherits the imported matplotlib)
 and exits with 0 when every file is written. ``wait()`` says whether it did; the
 caller draws the figures itself when it did not. ``close()`` without a submit
 sends nothing: the child reads end-of-file and exits, writing nothing. Each figure
@@ -56,12 +56,12 @@ class PlotWorker:
     def ok(self) -> bool:
         return self.pid > 0
 
-    def _send(self, msg: tuple, last: bool) -> None:
+    def _send(self, data: bytes, last: bool) -> None:
         """One pickled message down the pipe (the child reads them one by one);
         ``last``: then close it."""
         if self._w is None:
             return
-        data = memoryview(pickle.dumps(msg, protocol=pickle.HIGHEST_PROTOCOL))
+        data = memoryview(data)
         try:
             while data:
                 data = data[os.write(self._w, data):]
@@ -74,15 +74,19 @@ class PlotWorker:
     def layout(self, *args: Any) -> None:
         """Send the arguments of :func:`plots.prebuild` to the child: the figures to
         expect (a wrong guess costs nothing but the reuse)."""
-        self._send(("layout", args, {}), last=False)
+        self._send(_pickled(("layout", args, {})), last=False)
 
     def submit(self, *args: Any, **kw: Any) -> None:
-        """Send the arguments of :func:`plots.draw` (not ``jobs``) to the child, from
-        a thread: the child may still be prebuilding, and the pipe holds 64 kB, so a
-        write here would hold the caller's files up until it reads."""
+        """Send the arguments of :func:`plots.draw` (not ``jobs``) to the child:
+        pickled here (a copy, whatever the caller does with its arrays next), written
+        from a thread (the child may still be prebuilding, and the pipe holds 64 kB:
+        a write here would hold the caller's files up until the child reads)."""
         import threading
 
-        self._sender = threading.Thread(target=self._send, args=(("draw", args, kw), True), daemon=True)
+        if self._w is None:
+            return
+        data = _pickled(("draw", args, kw))
+        self._sender = threading.Thread(target=self._send, args=(data, True), daemon=True)
         self._sender.start()
 
     def _join(self) -> None:
@@ -112,6 +116,10 @@ class PlotWorker:
             status = 1
         self.pid = -1
         return status == 0
+
+
+def _pickled(msg: tuple) -> bytes:
+    return pickle.dumps(msg, protocol=pickle.HIGHEST_PROTOCOL)
 
 
 def _serve(r: int) -> int:
