@@ -241,11 +241,11 @@ def test_andes_ringdown_is_its_eigenvalue():
 
 
 # --------------------------------------------------------------------------
-# ieee14 (reference/make_andes_ieee14.py): its own ESST3A, EXST1 and IEEEST (G3),
-# IEEEG1 -> TGOV1, GENROU saturation off, ST2CUT dropped, on both sides. +50 % of the bus-9 load
+# ieee14 (reference/make_andes_ieee14.py): its own GENROU saturation, ESST3A, EXST1 and
+# IEEEST (G3), IEEEG1 -> TGOV1, ST2CUT dropped, on both sides. +50 % of the bus-9 load
 # (14.75 MW, 8.3 Mvar, constant impedance) and the trip of G6 (30 MW, the smallest
 # unit), 10 s. Every criterion holds for both stator conventions (the EMT one puts
-# the nadirs 2-2.5 % later: T3 of the governors is 0.1-2.1 s here, not 7 s).
+# the nadirs 2.8-3 % later: T3 of the governors is 0.1-2.1 s here, not 7 s).
 # --------------------------------------------------------------------------
 SUMMARY14 = json.loads((REF / "andes_ieee14_summary.json").read_text())
 EV14 = SUMMARY14["events"]
@@ -298,6 +298,18 @@ def test_ieee14_reference_is_ours(ieee14):
         assert (g.r_pu, g.t1_s, g.t2_s, g.t3_s, g.dt_pu, g.v_max_pu, g.v_min_pu) == pytest.approx(
             tuple(y[k] for k in ("R", "T1", "T2", "T3", "Dt", "VMAX", "VMIN")), rel=1e-12), unit
         assert p[unit].sg.machine.h_s == SUMMARY14["h_s"][unit[1:]]
+        sat = p[unit].sg.machine.saturation
+        assert (sat.s10, sat.s12) == (m["saturation"]["S10"], m["saturation"]["S12"]), unit
+
+
+def test_ieee14_initial_field_voltage(ieee14):
+    """GENROU's equilibrium with saturation (S_e(|psi''|) 0.09-0.24 here, 0.05-0.27 pu
+    of field voltage): each unit's initial Efd equals ANDES's vf0 within 5e-5 pu
+    (measured 0.7-1.7e-5, as without saturation: the EMT network's steady state
+    against ANDES's phasors)."""
+    r = run_study(ieee14, load_unit_params(ieee14), {}, [], t_end=0.01, dt=50e-6, output_dt=1e-3)
+    for unit, a in SUMMARY14["initial"].items():
+        assert abs(r.sim.unit_alg(unit, ML.VF)[0] - a["vf0_pu"]) < 5e-5, unit
 
 
 @pytest.mark.parametrize("conv,name", params_for(CASES14))
@@ -316,7 +328,7 @@ def test_ieee14_nadir_time_final(results14, conv, name):
 def test_ieee14_field_voltage(results14, conv, name):
     """The field voltage of G1 (ESST3A), G2 (EXST1), G3 (ESST3A with the IEEEST)
     over the whole run within 15 % of its largest excursion + 0.002 pu (measured
-    4-6 %, the comment above), the IEEEST output within 15 % of its peak."""
+    3-10 % with the saturation, 24-400 % without it: docs/grids.md), the IEEEST output within 15 % of its peak."""
     r, a = results14[conv, name], SUMMARY14["cases"][name]
     data = np.loadtxt(REF / a["csv"], delimiter=",", skiprows=1)
     for j, u in enumerate(("G1", "G2", "G3")):

@@ -111,3 +111,21 @@ def test_genrou_out_of_order_names_the_dyr_line(tmp_path):
     with pytest.raises(InputError) as e:
         load_psse(tmp_path / "kundur.raw")
     assert e.value.line == 3 and e.value.field == "GENROU" and "Xl" in e.value.message
+
+
+def test_genrou_saturation_read_and_bad_curve_names_the_line(tmp_path):
+    """S(1.0), S(1.2) (the 13th and 14th GENROU values) become the machine's saturation;
+    S(1.0) = 0 is none (PSS/E, ANDES); a curve that does not rise through both points
+    (1.2 S(1.2) <= S(1.0)) is refused at its line."""
+    _copy(tmp_path, "kundur")
+    rec = "'GENROU' 1 8 0.03 0.4 0.05 6.5 0 1.8 1.7 0.3 0.55 0.25 0.06 {} {} /\n"
+    (tmp_path / "kundur.dyr").write_text(f"1 {rec.format(0.09, 0.38)}2 {rec.format(0, 0.38)}3 {rec.format(0, 0)}"
+                                         f"4 {rec.format(0.09, 0.38)}")
+    _, p = load_psse(tmp_path / "kundur.raw")
+    sat = p["G1"].sg.machine.saturation
+    assert (sat.s10, sat.s12) == (0.09, 0.38)
+    assert p["G2"].sg.machine.saturation is None and p["G3"].sg.machine.saturation is None
+    (tmp_path / "kundur.dyr").write_text(f"1 {rec.format(0.09, 0.38)}2 {rec.format(0.5, 0.4)}")
+    with pytest.raises(InputError) as e:
+        load_psse(tmp_path / "kundur.raw")
+    assert e.value.line == 2 and e.value.field == "GENROU" and "S(1.2)" in e.value.message

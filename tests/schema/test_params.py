@@ -167,8 +167,13 @@ def test_sg_defaults_are_the_shipped_yaml(capsys, monkeypatch):
         for u in ("G1", "G2", "G3"):
             try:
                 want = _at(raw[u]["sg"], p["key"])
-            except KeyError:  # not in the file: the model's default
-                assert u not in p["shipped"] and not p["required"], p
+            except KeyError:  # not in the file: the model's default, or in an optional block the file leaves out
+                assert u not in p["shipped"], p
+                try:
+                    _at(raw[u]["sg"], p["key"][:-1])
+                except KeyError:
+                    continue
+                assert not p["required"], p
                 continue
             assert p["shipped"][u] == want, (p["name"], u)
 

@@ -452,6 +452,14 @@ def dyr_params(pg: PsseGrid, dyr_path: str | Path, substitute: dict[str, str] | 
                     "xd_pu": xd * k, "xq_pu": xq * k, "xd1_pu": xd1 * k, "xq1_pu": xq1 * k,
                     "xd2_pu": xd2 * k, "xq2_pu": xd2 * k, "xl_pu": xl * k,
                     "td10_s": td10, "tq10_s": tq10, "td20_s": td20, "tq20_s": tq20}
+            s10, s12 = c[12], c[13]
+            if s10 < 0 or s12 < 0:
+                fail(f"GENROU S(1.0) = {s10:g}, S(1.2) = {s12:g}: saturation factors must be >= 0")
+            if s10 > 0:  # S(1.0) = 0: no saturation (as PSS/E and ANDES)
+                if not 1.2 * s12 > s10:
+                    fail(f"GENROU S(1.0) = {s10:g}, S(1.2) = {s12:g}: no rising saturation curve through both "
+                         "(needs 1.2 S(1.2) > S(1.0))")
+                data["saturation"] = {"s10": s10, "s12": s12}
         elif rec.model == "GENCLS":
             h, d = c[:2]
             if gen.zx <= 0:

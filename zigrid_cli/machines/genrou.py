@@ -15,17 +15,60 @@ Per unit on the system base; time constants in s; ``i_d, i_q`` generator current
 
 The stator (with its flux transients) is the network's R-L branch behind
 ``e''`` (see :mod:`zigrid_cli.machines.kernel`); this needs X''d = X''q, which the
-typical subtransient data of the 9-bus units satisfy. No magnetic saturation.
+typical subtransient data of the 9-bus units satisfy.
+
+Magnetic saturation (optional, ``saturation: {s10, s12}``), PSS/E's GENROU as
+ANDES 2.0.0 writes it: a function of the subtransient flux magnitude
+``psi'' = |psi''_d + j psi''_q|``, quadratic through S(1.0) and S(1.2),
+
+    S_e(psi'') = B (psi'' - A)^2 / psi''   for psi'' > A, else 0
+                 (S_e(1.0) = S(1.0), S_e(1.2) = S(1.2); A, B as limits.QuadSaturation)
+
+adds ``S_e psi''_d`` to the field current term (X_ad I_fd, the bracket of the
+first equation: ``Efd - E'q - (Xd - X'd)[...] - S_e psi''_d``) and
+``(Xq - Xl)/(Xd - Xl) S_e psi''_q`` to the right-hand side of T'q0 dE'd/dt. The
+stator interface does not change (the EMF is still ``j w psi''``). In equilibrium
+(w = 1, ``E''`` = j psi'' the network's EMF phasor, ``I`` the current) the q axis
+lies along ``k E'' + j (Xq - X''q) I`` with ``k = 1 + S_e(|E''|) (Xq - Xl)/(Xd - Xl)``
+(unit.py), and ``Efd = (1 + S_e) psi''_d + (Xd - X''d) i_d``.
 """
 
 from __future__ import annotations
 
+import cmath
 from typing import Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from zigrid_cli.machines import layout as L
+from zigrid_cli.machines.limits import QuadSaturation
+
+
+class GenrouSaturation(BaseModel):
+    """GENROU saturation, PSS/E's two data: the saturation factor at 1.0 and at 1.2 pu of
+    subtransient flux (S(1.0) = 0: none)."""
+
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    s10: float = Field(ge=0, description="saturation factor S(1.0) at |psi''| = 1.0 pu", json_schema_extra={"unit": "-"})
+    s12: float = Field(gt=0, description="saturation factor S(1.2) at |psi''| = 1.2 pu", json_schema_extra={"unit": "-"})
+
+    @model_validator(mode="after")
+    def _curve(self) -> "GenrouSaturation":
+        if self.s10 > 0 and not 1.2 * self.s12 > self.s10:
+            raise ValueError("saturation needs 1.2 S(1.2) > S(1.0): the quadratic through both points rises")
+        return self
+
+    def ab(self) -> tuple[float, float]:
+        """(A, B) of S_e(psi) psi = B (psi - A)^2 (B = 0 when S(1.0) = 0)."""
+        if self.s10 == 0.0:
+            return 0.0, 0.0
+        return QuadSaturation(e1_pu=1.0, se1=self.s10, e2_pu=1.2, se2=self.s12).ab()
+
+    def factor(self, psi: float) -> float:
+        """S_e(psi) for a subtransient flux magnitude ``psi`` (pu)."""
+        a, b = self.ab()
+        return b * (psi - a) ** 2 / psi if psi > a and b > 0.0 else 0.0
 
 
 class GenrouParams(BaseModel):
@@ -52,6 +95,9 @@ class GenrouParams(BaseModel):
     tq10_s: float = Field(gt=0, description="q-axis transient open-circuit time constant T'q0", json_schema_extra={"unit": "s"})
     td20_s: float = Field(gt=0, description="d-axis subtransient open-circuit time constant T''d0", json_schema_extra={"unit": "s"})
     tq20_s: float = Field(gt=0, description="q-axis subtransient open-circuit time constant T''q0", json_schema_extra={"unit": "s"})
+    saturation: GenrouSaturation | None = Field(
+        default=None, description="magnetic saturation {s10, s12}: S(1.0), S(1.2) of the subtransient flux (none: no "
+        "saturation)", json_schema_extra={"unit": "-"})
 
     @model_validator(mode="after")
     def _ordering(self) -> "GenrouParams":
@@ -75,13 +121,27 @@ class GenrouParams(BaseModel):
         row[L.XD2], row[L.XQ2], row[L.XL] = self.xd2_pu, self.xq2_pu, self.xl_pu
         row[L.TD10], row[L.TQ10], row[L.TD20], row[L.TQ20] = self.td10_s, self.tq10_s, self.td20_s, self.tq20_s
         row[L.XINT] = self.x_interface_pu
+        row[L.GSA], row[L.GSB] = self.saturation.ab() if self.saturation is not None else (0.0, 0.0)
+        row[L.GQD] = (self.xq_pu - self.xl_pu) / (self.xd_pu - self.xl_pu)
 
-    def init_states(self, i_dq: complex, x: np.ndarray) -> float:
-        """Rotor states at equilibrium for a given dq current and E'q; returns Efd.
+    def saturation_factor(self, psi: float) -> float:
+        """S_e at a subtransient flux magnitude ``psi`` (0 without saturation)."""
+        return self.saturation.factor(psi) if self.saturation is not None else 0.0
 
-        ``x[EQ1]`` must hold E'q on entry (from the stator flux, see unit.py)."""
+    def rotor_angle(self, emf: complex, i: complex) -> float:
+        """delta in equilibrium from the EMF phasor ``E''`` and the current ``I`` (module doc)."""
+        k = 1.0 + self.saturation_factor(abs(emf)) * (self.xq_pu - self.xl_pu) / (self.xd_pu - self.xl_pu)
+        return cmath.phase(k * emf + 1j * (self.xq_pu - self.x_interface_pu) * i)
+
+    def init_states(self, i_dq: complex, e_dq: complex, x: np.ndarray) -> float:
+        """Rotor states at equilibrium for the dq current and EMF (rotor frame, q axis
+        from :meth:`rotor_angle`); returns Efd."""
         i_d, i_q = i_dq.real, i_dq.imag
-        x[L.ED1] = (self.xq_pu - self.xq1_pu) * i_q
+        psi2d, psi2q = e_dq.imag, -e_dq.real  # e'' = j psi'' at w = 1
+        se = self.saturation_factor(abs(e_dq))
+        gqd = (self.xq_pu - self.xl_pu) / (self.xd_pu - self.xl_pu)
+        x[L.EQ1] = psi2d + (self.xd1_pu - self.xd2_pu) * i_d
+        x[L.ED1] = (self.xq_pu - self.xq1_pu) * i_q + se * gqd * psi2q
         x[L.PSI2Q] = -x[L.ED1] - (self.xq1_pu - self.xl_pu) * i_q
         x[L.PSI1D] = x[L.EQ1] - (self.xd1_pu - self.xl_pu) * i_d
-        return x[L.EQ1] + (self.xd_pu - self.xd1_pu) * i_d
+        return x[L.EQ1] + (self.xd_pu - self.xd1_pu) * i_d + se * psi2d

@@ -66,7 +66,7 @@ from zigrid_cli.network.columns import I
 from zigrid_cli.network.frames import alpha_beta, set_emf_abc
 from zigrid_cli.machines import layout as L
 from zigrid_cli.machines.layout import (
-    CD, CQ, D, DELTA, ED1, EFD, EQ1, GDT, GOV_ON, GPOWER, GT23, GVMAX, GVMIN, GX1, GX2, I2H, ID, IGR, IGT1,
+    CD, CQ, D, DELTA, ED1, EFD, EQ1, GDT, GOV_ON, GPOWER, GQD, GSA, GSB, GT23, GVMAX, GVMIN, GX1, GX2, I2H, ID, IGR, IGT1,
     IGT3, IN_SERVICE, IQ, IQ_PREV, ITD10, ITD20, ITQ10, ITQ20, KD1, KD2, KQ1,
     KQ2, MODEL, MODEL_TWO_AXIS, NX, OMEGA, PE, PECE, PREF, PSI1D, PSI2Q, QE, SEA, SEB, SPEEDV, TE_, THETA_C, THETA_D,
     THETA_N, THETA_S, THETA_T, TM,
@@ -285,14 +285,21 @@ def _derivs(P, m, x, i_d, i_q, v_d, v_q, vt, se, wb, out, A):
         out[m, PSI2Q] = 0.0
         psid = -P[m, XD1] * i_d + x[m, EQ1]
         psiq = -P[m, XQ1] * i_q - x[m, ED1]
-    else:  # GENROU, Sauer & Pai sixth-order model
+    else:  # GENROU, Sauer & Pai sixth-order model (saturation: genrou.py)
         xd1l = P[m, XD1] - P[m, XL]
         xq1l = P[m, XQ1] - P[m, XL]
         xadifd = x[m, EQ1] + (P[m, XD] - P[m, XD1]) * (i_d - P[m, CD] * (x[m, PSI1D] + xd1l * i_d - x[m, EQ1]))
         out[m, PSI1D] = (-x[m, PSI1D] + x[m, EQ1] - xd1l * i_d) * P[m, ITD20]
-        out[m, ED1] = (
-            -x[m, ED1] + (P[m, XQ] - P[m, XQ1]) * (i_q - P[m, CQ] * (x[m, PSI2Q] + xq1l * i_q + x[m, ED1]))
-        ) * P[m, ITQ10]
+        dq = -x[m, ED1] + (P[m, XQ] - P[m, XQ1]) * (i_q - P[m, CQ] * (x[m, PSI2Q] + xq1l * i_q + x[m, ED1]))
+        if P[m, GSB] > 0.0:  # saturation on |psi''| (a branch: without it the sums are as they were)
+            psi2d = P[m, KD1] * x[m, EQ1] + P[m, KD2] * x[m, PSI1D]
+            psi2q = -P[m, KQ1] * x[m, ED1] + P[m, KQ2] * x[m, PSI2Q]
+            psi2 = np.sqrt(psi2d * psi2d + psi2q * psi2q)
+            if psi2 > P[m, GSA]:
+                sat = P[m, GSB] * (psi2 - P[m, GSA]) ** 2 / psi2
+                xadifd += sat * psi2d
+                dq += sat * P[m, GQD] * psi2q
+        out[m, ED1] = dq * P[m, ITQ10]
         out[m, PSI2Q] = (-x[m, PSI2Q] - x[m, ED1] - xq1l * i_q) * P[m, ITQ20]
         psid = -P[m, XD2] * i_d + P[m, KD1] * x[m, EQ1] + P[m, KD2] * x[m, PSI1D]
         psiq = -P[m, XQ2] * i_q - P[m, KQ1] * x[m, ED1] + P[m, KQ2] * x[m, PSI2Q]

@@ -29,10 +29,12 @@ from __future__ import annotations
     # stabiliser IEEEST
     PSS, PSS_IN, PSS_KIN, PA1, PA2, PA3, PA4, PA5, PA6, PT1, PT2, PT3, PT4, PT5, PT6, PKS,
     PLSMAX, PLSMIN, PVCU, PVCL,
+    # GENROU saturation S_e(psi'') psi'' = GSB (psi'' - GSA)^2 (GSB = 0: none); GQD = (Xq - Xl)/(Xd - Xl)
+    GSA, GSB, GQD,
     NX,  # the number of state columns the unit uses (the loops over states stop there)
     PECE,  # 1: the final evaluation of the derivatives (PECE), 0: PEC (kernel.py, "Integration")
     N_PAR,
-) = range(106)
+) = range(109)
 
 # States X[m, :] (their derivatives in F[m, :] with the same columns); the ones
 # most units use come first: a unit loops over its first P[m, NX] columns only

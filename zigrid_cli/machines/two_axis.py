@@ -14,6 +14,7 @@ previous steps (an explicit compensation, accurate to O(dt^2), no iteration).
 
 from __future__ import annotations
 
+import cmath
 from typing import Literal
 
 import numpy as np
@@ -63,8 +64,14 @@ class TwoAxisParams(BaseModel):
         row[L.TD10], row[L.TQ10], row[L.TD20], row[L.TQ20] = self.td10_s, self.tq10_s, 1.0, 1.0
         row[L.XINT] = self.x_interface_pu
 
-    def init_states(self, i_dq: complex, x: np.ndarray) -> float:
+    def rotor_angle(self, emf: complex, i: complex) -> float:
+        """delta in equilibrium: the q axis along ``E'' + j (Xq - X_int) I`` (unit.py)."""
+        return cmath.phase(emf + 1j * (self.xq_pu - self.x_interface_pu) * i)
+
+    def init_states(self, i_dq: complex, e_dq: complex, x: np.ndarray) -> float:
+        """Rotor states at equilibrium for the dq current and EMF; returns Efd."""
         i_d, i_q = i_dq.real, i_dq.imag
+        x[L.EQ1] = e_dq.imag
         x[L.ED1] = (self.xq_pu - self.xq1_pu) * i_q
         x[L.PSI1D] = 0.0
         x[L.PSI2Q] = 0.0

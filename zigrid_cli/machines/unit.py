@@ -5,9 +5,10 @@ Initialisation from the steady state of the discretised network: with the EMF
 phasor ``E''`` the network was solved with and the unit's current ``I`` (out of
 the machine) and terminal voltage ``V`` from that solution,
 
-    q axis:  delta = angle(E'' + j (Xq - X_int) I)          (= angle(V + (R_a + j Xq) I))
+    q axis:  delta = angle(E'' + j (Xq - X_int) I)          (= angle(V + (R_a + j Xq) I);
+             with GENROU saturation E'' scaled first, genrou.py)
     dq:      x_dq = x exp(-j (delta - pi/2))
-    rotor:   psi''_d = Im(e''_dq), E'q from it, then each model's equilibrium
+    rotor:   psi''_dq = -j e''_dq, then each model's equilibrium (its init_states)
     torque:  T_m = T_e = Re(E'' conj(I))  (power behind X_int), w = 1
 
 which makes every derivative zero and reproduces ``E''`` exactly, so the run is
@@ -155,16 +156,12 @@ def init_units(units: list[SgUnit], un: Units, i_gen: list[complex], v: list[com
         x = un.X[m]
         row = un.P[m]
         I, V, E = i_gen[m], v[m], u.emf
-        delta = cmath.phase(E + 1j * (mp.xq_pu - mp.x_interface_pu) * I)
+        delta = mp.rotor_angle(E, I)
         rot = cmath.exp(-1j * (delta - math.pi / 2))
         i_dq, e_dq = I * rot, E * rot
         x[L.DELTA] = delta
         x[L.OMEGA] = 1.0
-        if isinstance(mp, GenrouParams):
-            x[L.EQ1] = e_dq.imag + (mp.xd1_pu - mp.xd2_pu) * i_dq.real
-        else:
-            x[L.EQ1] = e_dq.imag
-        efd = mp.init_states(i_dq, x)
+        efd = mp.init_states(i_dq, e_dq, x)
         tm = (E * I.conjugate()).real  # = T_e at w = 1 (the damping term is zero)
         vt = abs(V)
         k_base = s_base_mva / u.rating_mva

@@ -9,8 +9,9 @@ holds exactly the models zigrid simulates for ``grid: ieee14`` (kundur's method,
 make_andes_kundur.py), from ``ieee14.dyr`` with the substitutions of
 ``ieee14.yaml`` / docs/grids.md applied here, record by record:
 
-* GENROU unchanged except S(1.0) = 0, S(1.2) = 1 (ANDES's "saturation off";
-  zigrid's genrou has no saturation; SAT_B == 0 asserted).
+* GENROU unchanged, its saturation S(1.0) = 0.09, S(1.2) = 0.38 included (zigrid's
+  genrou models it as ANDES's GENROU does; SAT_B > 0 asserted). Until zigrid had
+  it, this script wrote S(1.0) = 0, S(1.2) = 1 (ANDES's "saturation off").
 * ESST3A, EXST1 and IEEEST (on G3; input 3, electrical power) unchanged: zigrid's
   native models since they came (before, the exciters were substituted by IEEET1
   and the IEEEST dropped on both sides).
@@ -29,6 +30,8 @@ constant impedance (ANDES Shunt g = 0.1475/|V9|^2, b = -0.083/|V9|^2, toggled on
 ``trip_g6`` the smallest unit (G6, 30 MW) with its exciter and governor.
 Trapezoidal rule, fixed h = 1/600 s, tol 1e-6, tf = 10 s, TDS.criteria = 0.
 COI frequency over the machines in service, H on 100 MVA (4, 6.5, 5, 5, 5 s).
+The summary also holds GENROU's initial field voltage and saturation factor
+(``initial``: vf0, Se0 of each unit, from ANDES's initialisation).
 CSV columns: time_s, G1, G2, G3, G6, G8 speed (pu), coi_freq_hz, then the field
 voltage (exciter output) of G1 (ESST3A), G2 (EXST1), G3 (ESST3A with the IEEEST)
 and G3's stabiliser output, every 0.01 s.
@@ -89,8 +92,7 @@ def write_dyr():
             v = list(v)
             assert len(v) == 14
             H[bus] = v[4]
-            v[12], v[13] = 0.0, 1.0        # S(1.0), S(1.2): saturation off
-            models.setdefault(g, {})
+            models.setdefault(g, {})['saturation'] = dict(S10=v[12], S12=v[13])
             rec = ('GENROU', v)
         elif model in ('ESST3A', 'EXST1', 'IEEEST'):
             rec = (model, v)
@@ -133,7 +135,7 @@ def load(case, vpf=None):
     assert ss.PQ.config.p2p == 0 and ss.PQ.config.q2q == 0
     assert ss.GENROU.n == 5 and ss.ESST3A.n == 4 and ss.EXST1.n == 1 and ss.IEEEST.n == 1 and ss.TGOV1.n == 5
     assert ss.IEEET1.n == 0 and ss.ST2CUT.n == 0
-    assert all(b == 0.0 for b in ss.GENROU.SAT_B.v)
+    assert all(s10 > 0.0 for s10 in ss.GENROU.S10.v)
     return ss
 
 
@@ -153,8 +155,9 @@ def main():
     bus = {str(b): dict(v_pu=float(v), angle_deg=float(np.degrees(a)))
            for b, v, a in zip(base.Bus.idx.v, base.Bus.v.v, base.Bus.a.v)}
     vpf = float(base.Bus.v.v[base.Bus.idx.v.index(STEP_BUS)])
-    summary = dict(description='ANDES phasor-domain reference, ieee14 with its ESST3A, EXST1, IEEEST and '
-                               'zigrid\'s substitutions (IEEEG1 as TGOV1, ST2CUT dropped); see make_andes_ieee14.py',
+    summary = dict(description='ANDES phasor-domain reference, ieee14 with its GENROU saturation, ESST3A, EXST1, '
+                               'IEEEST and zigrid\'s substitutions (IEEEG1 as TGOV1, ST2CUT dropped); see '
+                               'make_andes_ieee14.py',
                    andes_version=andes.__version__, python=sys.version.split()[0],
                    integration=dict(method='trapezoid', h_s=H_STEP, tf_s=T_FINAL),
                    models=models, h_s=H,
@@ -166,6 +169,10 @@ def main():
         ss = load(case, vpf)
         run_pf(ss)
         t, x, y = run_tds(ss)
+        assert all(b > 0.0 for b in ss.GENROU.SAT_B.v)  # computed at the initialisation
+        if case == 'loadstep':  # GENROU's initial field voltage and saturation factor
+            summary['initial'] = {f'G{int(b)}': dict(vf0_pu=float(v), se0=float(se)) for b, v, se in
+                                  zip(ss.GENROU.bus.v, ss.GENROU.vf0.v, ss.GENROU.Se0.v)}
         pos = [[int(b) for b in ss.GENROU.bus.v].index(g) for g in UNITS]
         w = x[:, [int(ss.GENROU.omega.a[p]) for p in pos]]
         hw = np.tile(np.array([H[g] for g in UNITS]), (len(t), 1))
