@@ -399,6 +399,8 @@ def steady_state(
         raise SimulationError(f"the run diverged at t = {sim.time:.6f} s")
     t = sim.t()
     typer.echo(f"grid {g.name}: power flow in {pf.iterations} iterations (mismatch {pf.max_mismatch:.1e} pu)")
+    if pf.q_held:
+        typer.echo("held at their Q limits: " + ", ".join(f"{u} ({side})" for u, side in pf.q_held.items()))
     typer.echo(f"EMT: {net.n_nodes} nodes, {net.n_branches} branches, dt {dt * 1e6:g} us, {t_end:g} s in {wall:.3f} s wall")
     typer.echo(f"{'bus':>4} {'PF |V| pu':>10} {'PF ang deg':>11} {'EMT |V| pu':>11} {'EMT ang deg':>12} {'drift pu/s':>11}")
     for k, b in enumerate(g.buses):

@@ -41,6 +41,39 @@ def test_power_flow_against_andes(name):
         assert abs(s.real - r["p_mw"]) < S_TOL and abs(s.imag - r["q_mvar"]) < S_TOL, (name, u.name)
 
 
+@pytest.mark.parametrize("name", ("ieee14", "ieee39"))
+def test_power_flow_with_q_limits_against_andes(tmp_path, name):
+    """``psse: {q_limits: true}`` in a grid YAML against ANDES's PV-to-PQ conversion
+    (PV.pv2pq = 1) on the same RAW: the same units end at their limits (ieee14: all
+    four PV units at QT; ieee39: 10, 30, 31 at QT, 25 at QB) and the same voltages."""
+    raw = configs_dir() / "grids" / f"{name}.raw"
+    (tmp_path / "g.yaml").write_text(f"name: {name}\npsse: {{raw: {raw}, q_limits: true}}\n")
+    grid, _ = load_psse(tmp_path / "g.yaml")
+    assert grid.q_limits
+    pf = solve_power_flow(grid)
+    ref = json.loads((Path(__file__).parent / "reference" / "psse_pf.json").read_text())["q_limits"][name]
+    for k, bus in enumerate(grid.buses):
+        r = ref["buses"][str(bus.id)]
+        assert abs(pf.vm()[k] - r["vm_pu"]) < VM_TOL, (name, bus.id)
+        assert abs(pf.va_deg()[k] - r["va_degree"]) < VA_TOL_DEG, (name, bus.id)
+    held = set()
+    for u in grid.units:
+        s = pf.unit_s[u.name] * grid.s_base_mva
+        r = ref["generators"][f"{u.bus}:1"]
+        assert abs(s.real - r["p_mw"]) < S_TOL and abs(s.imag - r["q_mvar"]) < S_TOL, (name, u.name)
+        if not u.slack and min(abs(r["q_mvar"] - u.q_max_mvar), abs(r["q_mvar"] - u.q_min_mvar)) < 1e-6:
+            held.add(u.name)
+    assert set(pf.q_held) == held and held
+
+
+def test_q_limits_must_be_a_boolean(tmp_path):
+    raw = configs_dir() / "grids" / "ieee14.raw"
+    (tmp_path / "g.yaml").write_text(f"name: x\npsse:\n  raw: {raw}\n  q_limits: sometimes\n")
+    scen = write(tmp_path, {"name": "x", "grid": "g.yaml", "simulation": {"t_end": 0.1}})
+    r = zigrid("run", scen, "--out", tmp_path / "o")
+    assert r.returncode == 2 and "g.yaml:4" in r.stderr and "psse.q_limits" in r.stderr, r.stderr
+
+
 @pytest.mark.parametrize("name", ("ieee14", "kundur"))
 def test_shipped_unit_sets_are_the_dyr(name):
     """configs/units/<name>.yaml (for zigrid params / steady-state) is what the DYR gives."""

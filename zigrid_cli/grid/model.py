@@ -87,11 +87,17 @@ class UnitSetpoint(_Strict):
     slack: bool = False
     angle_deg: float = Field(default=0.0, description="slack angle")
     rating_mva: float = Field(gt=0, json_schema_extra={"unit": "MVA"})
+    q_max_mvar: float | None = Field(default=None, description="reactive power limit (generation), used when the "
+                                     "grid's q_limits is on; none: unlimited", json_schema_extra={"unit": "Mvar"})
+    q_min_mvar: float | None = Field(default=None, description="reactive power limit (absorption, usually < 0)",
+                                     json_schema_extra={"unit": "Mvar"})
 
     @model_validator(mode="after")
     def _p_or_slack(self) -> "UnitSetpoint":
         if not self.slack and self.p_mw is None:
             raise ValueError("a unit that is not the slack needs p_mw")
+        if self.q_max_mvar is not None and self.q_min_mvar is not None and self.q_min_mvar > self.q_max_mvar:
+            raise ValueError("q_min_mvar above q_max_mvar")
         return self
 
 
@@ -105,6 +111,8 @@ class Grid(_Strict):
     transformers: list[Transformer] = []
     loads: list[Load] = []
     units: list[UnitSetpoint] = Field(min_length=1)
+    q_limits: bool = Field(default=False, description="power flow: a PV unit that would leave its Q limits is held "
+                           "at the limit (its bus becomes PQ); off: no Q limits (ANDES's default)")
 
     def bus_index(self) -> dict[int, int]:
         """Bus number -> position in ``buses``."""

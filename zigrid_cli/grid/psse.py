@@ -79,9 +79,10 @@ def _fail(rec: Record, path: Path, name: str, msg: str) -> None:
     raise InputError(f"{rec.kind.replace('_', ' ')} record: {msg}", file=path, line=rec.line_of(name), field=name)
 
 
-def raw_grid(path: str | Path, name: str | None = None) -> PsseGrid:
+def raw_grid(path: str | Path, name: str | None = None, q_limits: bool = False) -> PsseGrid:
     """A RAW case as a zigrid grid; shunts become constant-impedance loads at the
-    voltage of the power flow (solved here)."""
+    voltage of the power flow (solved here, with the units' QT/QB limits when
+    ``q_limits``)."""
     path = Path(path)
     case = read_raw(path)
     sb = case.s_base_mva
@@ -257,7 +258,10 @@ def raw_grid(path: str | Path, name: str | None = None) -> PsseGrid:
             slack_done.add(b)
             units.append(UnitSetpoint(name=uname, bus=b, v_set_pu=v["VS"], slack=True, angle_deg=va0[b], rating_mva=v["MBASE"]))
         else:
-            units.append(UnitSetpoint(name=uname, bus=b, v_set_pu=v["VS"], p_mw=v["PG"], rating_mva=v["MBASE"]))
+            if v["QB"] > v["QT"]:
+                _fail(rec, path, "QB", f"generator at bus {b}: QB = {v['QB']:g} Mvar above QT = {v['QT']:g} Mvar")
+            units.append(UnitSetpoint(name=uname, bus=b, v_set_pu=v["VS"], p_mw=v["PG"], rating_mva=v["MBASE"],
+                                      q_max_mvar=v["QT"], q_min_mvar=v["QB"]))
         gens[(b, gid)] = GenInfo(uname, b, gid, v["MBASE"], v["ZR"], v["ZX"], rec.line)
     if not units:
         raise InputError("no generator in service", file=path, line=1, field="generator")
@@ -266,7 +270,8 @@ def raw_grid(path: str | Path, name: str | None = None) -> PsseGrid:
         if y.real < 0:
             raise InputError(f"bus {b}: shunt conductance {y.real * sb:g} MW < 0 (zigrid loads draw power)", file=path)
     grid = Grid(name=name_of(path) if name is None else name, description=case.title, frequency_hz=case.frequency_hz,
-                s_base_mva=sb, buses=buses, lines=lines, transformers=transformers, loads=loads, units=units)
+                s_base_mva=sb, buses=buses, lines=lines, transformers=transformers, loads=loads, units=units,
+                q_limits=q_limits)
     from zigrid_cli.grid.load import check_grid
     from zigrid_cli.io.yaml_loader import LineMap
 
@@ -510,6 +515,7 @@ class PsseSource:
     substitute: dict[str, str]
     name: str
     where: tuple[Path, int | None]  # the file (and line) that named the DYR options
+    q_limits: bool = False
 
 
 def psse_source(path: str | Path) -> PsseSource | None:
@@ -536,10 +542,14 @@ def psse_source(path: str | Path) -> PsseSource | None:
         raise InputError("a PSS/E grid file holds only psse: (and name:)", file=path, line=lines.line_of((k,)), field=k)
     if not isinstance(blk, dict) or "raw" not in blk:
         raise InputError("psse: needs raw: (a path to the RAW file)", file=path, line=lines.line_of(("psse",)), field="psse")
-    bad = set(blk) - {"raw", "dyr", "dyr_substitute"}
+    bad = set(blk) - {"raw", "dyr", "dyr_substitute", "q_limits"}
     if bad:
         k = sorted(bad)[0]
-        raise InputError("unknown key (raw, dyr, dyr_substitute)", file=path, line=lines.line_of(("psse", k)), field=f"psse.{k}")
+        raise InputError("unknown key (raw, dyr, dyr_substitute, q_limits)", file=path, line=lines.line_of(("psse", k)),
+                         field=f"psse.{k}")
+    q_limits = blk.get("q_limits", False)
+    if not isinstance(q_limits, bool):
+        raise InputError("q_limits: true or false", file=path, line=lines.line_of(("psse", "q_limits")), field="psse.q_limits")
     raw = path.parent / str(blk["raw"])
     if not raw.exists():
         raise InputError(f"RAW file {raw} not found", file=path, line=lines.line_of(("psse", "raw")), field="psse.raw")
@@ -553,11 +563,11 @@ def psse_source(path: str | Path) -> PsseSource | None:
         raise InputError("dyr_substitute: a mapping MODEL: target", file=path,
                          line=lines.line_of(("psse", "dyr_substitute")), field="psse.dyr_substitute")
     return PsseSource(raw, dyr, {str(k): str(v).lower() if v is not None else "none" for k, v in sub.items()},
-                      str(data.get("name") or path.stem), (path, lines.line_of(("psse", "dyr_substitute"))))
+                      str(data.get("name") or path.stem), (path, lines.line_of(("psse", "dyr_substitute"))), q_limits)
 
 
 def load_psse_grid(src: PsseSource) -> PsseGrid:
-    return raw_grid(src.raw, src.name)
+    return raw_grid(src.raw, src.name, src.q_limits)
 
 
 def load_psse(path: str | Path) -> tuple[Grid, dict[str, Any] | None]:

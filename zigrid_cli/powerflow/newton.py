@@ -6,11 +6,19 @@ buses) are driven below ``tol`` (per unit on the system base) with the full
 analytic Jacobian, solved densely (grids here have tens of buses). Loads are
 constant power; several units on one PV bus share its reactive power in
 proportion to their ratings.
+
+Q limits (``grid.q_limits``, off by default as in ANDES): after each solution, a
+PV bus whose units' reactive power lies outside the sum of their limits is held
+at that limit (it becomes PQ, its voltage free), every violating bus at once; a
+held bus whose voltage has come back to the set-point's side (above it at the
+upper limit, below at the lower) is released; then solved again from there, until
+no bus changes (at most ``MAX_SWITCH_ROUNDS`` rounds). A held bus's units each
+produce their own limit. The slack bus is never held.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -29,6 +37,7 @@ class PowerFlowResult:
     iterations: int
     max_mismatch: float
     mismatch_history: tuple[float, ...] = ()  # largest mismatch before each iteration, pu
+    q_held: dict[str, str] = field(default_factory=dict)  # unit -> "max" | "min": held at its Q limit
 
     def vm(self) -> np.ndarray:
         return np.abs(self.v)
@@ -45,6 +54,10 @@ class PowerFlowResult:
         return [complex(ld.p_mw, ld.q_mvar) / s for ld in self.grid.loads]
 
 
+#: rounds of PV/PQ switching at Q limits before the power flow gives up
+MAX_SWITCH_ROUNDS = 20
+
+
 def solve_power_flow(grid: Grid, tol: float = 1e-12, max_iter: int = 30) -> PowerFlowResult:
     Y = build_ybus(grid)
     idx = grid.bus_index()
@@ -56,24 +69,89 @@ def solve_power_flow(grid: Grid, tol: float = 1e-12, max_iter: int = 30) -> Powe
     va = np.zeros(n)
     p_spec = np.zeros(n)
     q_spec = np.zeros(n)
+    v_set = np.ones(n)
+    q_hi = np.zeros(n)  # the units' limits at each bus (pu), summed
+    q_lo = np.zeros(n)
     for ld in grid.loads:
         p_spec[idx[ld.bus]] -= ld.p_mw / sb
         q_spec[idx[ld.bus]] -= ld.q_mvar / sb
     for u in grid.units:
         i = idx[u.bus]
-        vm[i] = u.v_set_pu
+        vm[i] = v_set[i] = u.v_set_pu
+        q_hi[i] += np.inf if u.q_max_mvar is None else u.q_max_mvar / sb
+        q_lo[i] += -np.inf if u.q_min_mvar is None else u.q_min_mvar / sb
         if u.slack:
             kind[i] = 2
             va[i] = np.radians(u.angle_deg)
         else:
             kind[i] = max(kind[i], 1)
             p_spec[i] += u.p_mw / sb
+    q_load = q_spec.copy()
+    pv = np.flatnonzero(kind == 1)
+    held = np.zeros(n, dtype=int)  # +1 held at the upper limit, -1 at the lower
 
-    pvpq = np.flatnonzero(kind != 2)
-    pq = np.flatnonzero(kind == 0)
     G, B = Y.real, Y.imag
     it = 0
     history: list[float] = []
+    for _ in range(MAX_SWITCH_ROUNDS):
+        k = kind.copy()
+        k[held != 0] = 0
+        qs = q_load + np.where(held > 0, q_hi, np.where(held < 0, q_lo, 0.0))
+        v, s, it, worst = _newton(grid, Y, G, B, k, vm, va, p_spec, qs, tol, max_iter, it, history)
+        if not grid.q_limits:
+            break
+        q_units = s.imag - q_load  # what the units at each bus produce
+        change = False
+        for i in pv:
+            if held[i] == 0 and (q_units[i] > q_hi[i] + tol or q_units[i] < q_lo[i] - tol):
+                held[i] = 1 if q_units[i] > q_hi[i] else -1
+                change = True
+            elif held[i] > 0 and vm[i] > v_set[i] + tol or held[i] < 0 and vm[i] < v_set[i] - tol:
+                held[i] = 0
+                vm[i] = v_set[i]
+                change = True
+        if not change:
+            break
+    else:
+        raise SimulationError(f"power flow of grid {grid.name!r}: the units' Q limits kept switching "
+                              f"({MAX_SWITCH_ROUNDS} rounds)")
+
+    # Unit injections: bus injection plus the load at that bus.
+    s_bus = s.copy()
+    for ld in grid.loads:
+        s_bus[idx[ld.bus]] += complex(ld.p_mw, ld.q_mvar) / sb
+    unit_s: dict[str, complex] = {}
+    q_held: dict[str, str] = {}
+    for i in range(n):
+        here = [u for u in grid.units if idx[u.bus] == i]
+        if not here:
+            continue
+        q_total = s_bus[i].imag
+        rating = sum(u.rating_mva for u in here)
+        p_fixed = sum(u.p_mw / sb for u in here if not u.slack)
+        slack_units = [u for u in here if u.slack]
+        for u in here:
+            p = (s_bus[i].real - p_fixed) if u.slack else u.p_mw / sb
+            if slack_units and not u.slack:
+                p = u.p_mw / sb
+            if held[i] != 0:  # each unit at its own limit
+                q = (u.q_max_mvar if held[i] > 0 else u.q_min_mvar) / sb
+                q_held[u.name] = "max" if held[i] > 0 else "min"
+            else:
+                q = q_total * u.rating_mva / rating
+            unit_s[u.name] = complex(p, q)
+    return PowerFlowResult(grid=grid, v=v, unit_s=unit_s, iterations=it, max_mismatch=worst,
+                           mismatch_history=tuple(history), q_held=q_held)
+
+
+def _newton(grid: Grid, Y, G, B, kind, vm, va, p_spec, q_spec, tol: float, max_iter: int, it: int,
+            history: list[float]):
+    """Newton iterations from (vm, va), updated in place, until the mismatch is below
+    ``tol``; returns the voltages, the bus injections, the iteration count so far and
+    the last mismatch."""
+    pvpq = np.flatnonzero(kind != 2)
+    pq = np.flatnonzero(kind == 0)
+    start = it
     while True:
         v = vm * np.exp(1j * va)
         s = v * np.conj(Y @ v)
@@ -83,10 +161,10 @@ def solve_power_flow(grid: Grid, tol: float = 1e-12, max_iter: int = 30) -> Powe
         worst = float(np.max(np.abs(mis))) if mis.size else 0.0
         history.append(worst)
         if worst < tol:
-            break
-        if it >= max_iter or not np.isfinite(worst):
+            return v, s, it, worst
+        if it - start >= max_iter or not np.isfinite(worst):
             raise SimulationError(
-                f"power flow of grid {grid.name!r} did not converge in {it} iterations (mismatch {worst:.3g} pu)"
+                f"power flow of grid {grid.name!r} did not converge in {it - start} iterations (mismatch {worst:.3g} pu)"
             )
         # Jacobian blocks from the standard polar expressions.
         ang = va[:, None] - va[None, :]
@@ -110,23 +188,3 @@ def solve_power_flow(grid: Grid, tol: float = 1e-12, max_iter: int = 30) -> Powe
         va[pvpq] += dx[: pvpq.size]
         vm[pq] += dx[pvpq.size :]
         it += 1
-
-    # Unit injections: bus injection plus the load at that bus.
-    s_bus = s.copy()
-    for ld in grid.loads:
-        s_bus[idx[ld.bus]] += complex(ld.p_mw, ld.q_mvar) / sb
-    unit_s: dict[str, complex] = {}
-    for i in range(n):
-        here = [u for u in grid.units if idx[u.bus] == i]
-        if not here:
-            continue
-        q_total = s_bus[i].imag
-        rating = sum(u.rating_mva for u in here)
-        p_fixed = sum(u.p_mw / sb for u in here if not u.slack)
-        slack_units = [u for u in here if u.slack]
-        for u in here:
-            p = (s_bus[i].real - p_fixed) if u.slack else u.p_mw / sb
-            if slack_units and not u.slack:
-                p = u.p_mw / sb
-            unit_s[u.name] = complex(p, q_total * u.rating_mva / rating)
-    return PowerFlowResult(grid=grid, v=v, unit_s=unit_s, iterations=it, max_mismatch=worst, mismatch_history=tuple(history))

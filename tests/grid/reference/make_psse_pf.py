@@ -11,7 +11,11 @@ in the power flow, shunts (fixed, and switched ones at BINIT) constant admittanc
 
 Output: ``psse_pf.json`` next to this script: per grid, each bus's voltage
 magnitude (pu) and angle (deg), each generator's P and Q (MW, Mvar, generator
-convention) by ``bus:id``.
+convention) by ``bus:id``. Under ``q_limits``: ieee14 and ieee39 again with ANDES's
+PV-to-PQ conversion at the generators' Q limits (``PV.pv2pq=1``, its default
+heuristic for how many to convert per iteration; QT/QB of the RAW): what zigrid's
+``q_limits: true`` is checked against (both grids' RAW solutions have units at
+their limits: ieee14's four PV units, ieee39's 10, 25, 30, 31).
 
 ANDES version used for the committed JSON: 2.0.0 (Python 3.11).
 
@@ -30,9 +34,11 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 GRIDS = os.path.join(HERE, "..", "..", "..", "zigrid_cli", "data", "configs", "grids")
 
 
-def solve(name):
+def solve(name, pv2pq=False):
+    opts = ["PFlow.tol=1e-12", "PFlow.max_iter=50"] + (["PV.pv2pq=1"] if pv2pq else [])
     ss = andes.load(os.path.join(GRIDS, f"{name}.raw"), setup=True, no_output=True, default_config=True,
-                    config_option=["PFlow.tol=1e-12", "PFlow.max_iter=50"])
+                    config_option=opts)
+    assert ss.PV.config.pv2pq == (1 if pv2pq else 0)
     assert ss.PFlow.config.tol == 1e-12
     ss.PFlow.run()
     assert ss.PFlow.converged, name
@@ -49,7 +55,8 @@ def solve(name):
 
 
 def main():
-    out = {"tool": f"andes {andes.__version__}", "grids": {n: solve(n) for n in ("ieee14", "kundur", "ieee39")}}
+    out = {"tool": f"andes {andes.__version__}", "grids": {n: solve(n) for n in ("ieee14", "kundur", "ieee39")},
+           "q_limits": {n: solve(n, pv2pq=True) for n in ("ieee14", "ieee39")}}
     with open(os.path.join(HERE, "psse_pf.json"), "w") as f:
         json.dump(out, f, indent=1, sort_keys=True)
 
