@@ -115,3 +115,46 @@ def test_prebuilt_figures_are_the_figures_drawn_new(tmp_path):
     assert len(names) == 4
     for n in names:
         assert (tmp_path / "pre" / n).read_bytes() == (tmp_path / "new" / n).read_bytes(), n
+
+
+def _many(n_bus: int, n_unit: int, seed: int = 3):
+    rng = np.random.default_rng(seed)
+    t = np.linspace(0.0, 2.0, 401)
+    cols = {"time_s": t, "system_freq_hz": 60 - 0.05 * t}
+    for b in range(1, n_bus + 1):
+        cols[f"bus{b}_v_pu"] = rng.uniform(0.93, 1.06) + 0.01 * np.sin(rng.uniform(1, 5) * t)
+    for k in range(1, n_unit + 1):
+        cols[f"G{k}_freq_hz"] = 60 - rng.uniform(0.01, 0.1) * (1 - np.cos(rng.uniform(1, 4) * t))
+    return t, cols
+
+
+def _legend(fig):
+    return [x.get_text() for x in fig.axes[0].get_legend().get_texts()]
+
+
+def test_many_lines_name_the_extremes():
+    """Past MAX_NAMED lines, the legend names the extremes (four lowest minima, lowest
+    first, then the two highest maxima; for frequencies the six lowest minima) and one
+    entry for the rest, drawn in grey: each choice checked against the data."""
+    t, cols = _many(39, 14)
+    fig = plots._bus_voltages(t, cols, list(range(1, 40)), "x")
+    lo = sorted(range(1, 40), key=lambda b: cols[f"bus{b}_v_pu"].min())[:4]
+    hi = [b for b in sorted(range(1, 40), key=lambda b: -cols[f"bus{b}_v_pu"].max()) if b not in lo][:2]
+    assert _legend(fig) == ["33 other buses"] + [f"bus {b}" for b in lo + hi]
+    assert len(fig.axes[0].lines) == 39
+    fig = plots._frequencies(t, cols, [f"G{k}" for k in range(1, 15)], "x")
+    deep = sorted(range(1, 15), key=lambda k: cols[f"G{k}_freq_hz"].min())[:6]
+    assert _legend(fig) == ["8 other units"] + [f"G{k}" for k in deep] + ["system (COI)"]
+    t, cols = _many(9, 3)
+    assert _legend(plots._bus_voltages(t, cols, list(range(1, 10)), "x")) == [f"bus {b}" for b in range(1, 10)]
+
+
+def test_bus_voltage_legend_beside_the_axes():
+    """The legend sits right of the axes, inside the figure: it hides no trace."""
+    t, cols = _many(9, 3)
+    fig = plots._bus_voltages(t, cols, list(range(1, 10)), "x")
+    fig.set_dpi(plots.DPI)
+    fig.canvas.draw()
+    r = fig.canvas.get_renderer()
+    leg, ax = fig.axes[0].get_legend().get_window_extent(r), fig.axes[0].get_window_extent(r)
+    assert leg.x0 > ax.x1 and leg.x1 <= fig.bbox.x1

@@ -152,16 +152,20 @@ _FIGURES: dict[tuple, Figure] = {}
 _MAX_FIGURES = 16
 
 
-def _panels_figure(figsize: tuple[float, float], t: np.ndarray, panels: list[dict], sharex: bool = False) -> Figure:
+def _panels_figure(figsize: tuple[float, float], t: np.ndarray, panels: list[dict], sharex: bool = False,
+                   right: float | None = None) -> Figure:
     """A figure of stacked panels; each panel ``{"lines": [(y, style)], "title",
-    "xlabel", "ylabel", "legend": legend keywords or None}``, the lines against ``t``."""
-    key = (figsize, sharex, tuple(
+    "xlabel", "ylabel", "legend": legend keywords or None}``, the lines against ``t``;
+    ``right``: the axes' right edge (a fraction of the width), room for a legend beside them."""
+    key = (figsize, sharex, right, tuple(
         (tuple(tuple(sorted(kw.items())) for _, kw in p["lines"]), tuple(sorted((p.get("legend") or {}).items())))
         for p in panels))
     fig = _FIGURES.get(key)
     bins = int(figsize[0] * DPI)  # the figure's width in pixels: no run wider than a pixel column
     if fig is None:
         fig, axs = subplots(len(panels), 1, figsize=figsize, sharex=sharex, squeeze=False)
+        if right is not None:
+            fig.subplots_adjust(right=right)
         for ax, p in zip(axs[:, 0], panels):
             for y, kw in p["lines"]:
                 ax.plot(*envelope(t, y, bins), **kw)
@@ -184,8 +188,36 @@ def _panels_figure(figsize: tuple[float, float], t: np.ndarray, panels: list[dic
     return fig
 
 
+#: up to this many lines, each is named in the legend; beyond it (the 39- and 140-bus
+#: grids) the extreme ones are drawn in colour and named, the rest in grey under one
+#: entry: a legend of 39 names covered half the axes, one of 140 more than all of it
+MAX_NAMED = 10
+
+
+def _extremes(series: dict[str, np.ndarray], lowest: int, highest: int) -> list[str]:
+    """The names of the ``lowest`` series with the lowest minimum, then of the
+    ``highest`` with the highest maximum (not already chosen); NaN samples ignored."""
+    lo = {k: np.nanmin(y) if np.isfinite(y).any() else np.inf for k, y in series.items()}
+    hi = {k: np.nanmax(y) if np.isfinite(y).any() else -np.inf for k, y in series.items()}
+    out = sorted(series, key=lambda k: lo[k])[:lowest]
+    return out + [k for k in sorted(series, key=lambda k: -hi[k]) if k not in out][:highest]
+
+
+def _named_lines(series: dict[str, np.ndarray], named: list[str], what: str) -> list[tuple]:
+    """Every series: those in ``named`` in colour and named, in that order; the rest
+    in thin grey under one legend entry, drawn first (underneath)."""
+    others = [k for k in series if k not in named]
+    lines = [(series[k], {"color": "0.72", "lw": 0.7, "label": f"{len(others)} other {what}" if j == 0 else "_"})
+             for j, k in enumerate(others)]
+    return lines + [(series[k], {"color": f"C{j}", "label": k}) for j, k in enumerate(named)]
+
+
 def _frequencies(t, cols, unit_names, title):
-    lines = [(cols[f"{u}_freq_hz"], {"label": u}) for u in unit_names]
+    if len(unit_names) <= MAX_NAMED:
+        lines = [(cols[f"{u}_freq_hz"], {"label": u}) for u in unit_names]
+    else:  # the six deepest dips named, deepest first
+        series = {u: cols[f"{u}_freq_hz"] for u in unit_names}
+        lines = _named_lines(series, _extremes(series, 6, 0), "units")
     isl = sorted((c for c in cols if c.startswith("island") and c.endswith("_freq_hz")), key=lambda c: int(c[6:-8]))
     if isl:
         # a split grid: each island's COI, not one figure across islands that run apart
@@ -208,11 +240,17 @@ def _unit(t, cols, u, b, title):
 
 
 def _bus_voltages(t, cols, buses, title):
-    lines = [(cols[f"bus{b}_v_pu"], {"label": f"bus {b}"}) for b in buses]
-    return _panels_figure((8, 4.5), t, [{"lines": lines, "xlabel": "time (s)",
-                                         "ylabel": "voltage (pu, positive sequence RMS)",
-                                         "title": f"{title}: bus voltages",
-                                         "legend": {"ncol": 3, "fontsize": 8, "loc": "best"}}])
+    if len(buses) <= MAX_NAMED:
+        lines = [(cols[f"bus{b}_v_pu"], {"label": f"bus {b}"}) for b in buses]
+    else:  # the four lowest (lowest first) and the two highest named
+        series = {f"bus {b}": cols[f"bus{b}_v_pu"] for b in buses}
+        lines = _named_lines(series, _extremes(series, 4, 2), "buses")
+    # the legend beside the axes: inside, every corner held a trace
+    return _panels_figure((9.4, 4.5), t, [{"lines": lines, "xlabel": "time (s)",
+                                           "ylabel": "voltage (pu, positive sequence RMS)",
+                                           "title": f"{title}: bus voltages",
+                                           "legend": {"loc": "upper left", "bbox_to_anchor": (1.01, 1.0),
+                                                      "fontsize": 8, "frameon": False}}], right=0.82)
 
 
 def overlay(series: dict[str, tuple[np.ndarray, np.ndarray]], column: str, unit: str, title: str, path: Path) -> Path:
