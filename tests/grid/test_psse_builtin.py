@@ -66,6 +66,32 @@ def test_power_flow_with_q_limits_against_andes(tmp_path, name):
     assert set(pf.q_held) == held and held
 
 
+def test_q_limits_reproduce_the_raw_solution_ieee14():
+    """ieee14.raw stores its own solved case (bus VM, VA; generator PG, QG: all four PV
+    units at QT). With q_limits zigrid's power flow is that solution: VM within 2e-5 pu
+    (the file keeps 5 decimals), VA within 0.005 deg, the slack's P within 0.05 MW and
+    every Q within 0.01 Mvar (the case's own tolerance); without, bus 2 sits 0.01 pu
+    away, at its set-point."""
+    from zigrid_cli.grid.psse import raw_grid
+    from zigrid_cli.io.psse import read_raw
+
+    path = configs_dir() / "grids" / "ieee14.raw"
+    case = read_raw(path)
+    for on in (True, False):
+        pg = raw_grid(path, "ieee14", q_limits=on)
+        pf = solve_power_flow(pg.grid)
+        dv = max(abs(abs(pf.bus_v(r.values["I"])) - r.values["VM"]) for r in case.records["bus"])
+        if not on:
+            assert dv > 0.009
+            continue
+        assert dv < 2e-5
+        assert max(abs(math.degrees(math.atan2(pf.bus_v(r.values["I"]).imag, pf.bus_v(r.values["I"]).real))
+                       - r.values["VA"]) for r in case.records["bus"]) < 5e-3
+        for r in case.records["generator"]:
+            s = pf.unit_s[f"G{r.values['I']}"] * 100
+            assert abs(s.real - r.values["PG"]) < 0.05 and abs(s.imag - r.values["QG"]) < 0.01, r.values["I"]
+
+
 def test_q_limits_must_be_a_boolean(tmp_path):
     raw = configs_dir() / "grids" / "ieee14.raw"
     (tmp_path / "g.yaml").write_text(f"name: x\npsse:\n  raw: {raw}\n  q_limits: sometimes\n")
@@ -136,3 +162,17 @@ def test_flat_start(tmp_path, name):
     for k, b in enumerate(grid.buses):
         vals = [v for v in t[f"bus{b.id}_v_pu"][1:] if not math.isnan(v)]
         assert max(abs(v - pf.vm()[k]) for v in vals) < 1e-4, b.id
+    # the units outside their RAW Q limits (q_limits off) are named: by ANDES's flow
+    # and the RAW's QT, QB (ieee14: G2, G6; ieee39: G25, G30, G31; kundur: none)
+    m = json.loads((out / "metrics.json").read_text())
+    qt = {f"G{r['I']}": (r["QB"], r["QT"]) for r in _gen_records(name)}
+    want = [u.name for u in grid.units if not u.slack and not
+            qt[u.name][0] <= REF[name]["generators"][f"{u.bus}:1"]["q_mvar"] <= qt[u.name][1]]
+    assert sorted(w["unit"] for w in m["power_flow"]["q_outside_limits"]) == sorted(want)
+    assert ("outside Q limits" in r.stdout) == bool(want)
+
+
+def _gen_records(name):
+    from zigrid_cli.io.psse import read_raw
+
+    return [r.values for r in read_raw(configs_dir() / "grids" / f"{name}.raw").records["generator"]]

@@ -48,6 +48,18 @@ class PowerFlowResult:
     def bus_v(self, bus: int) -> complex:
         return complex(self.v[self.grid.bus_index()[bus]])
 
+    def q_outside_limits(self) -> list[dict]:
+        """Units (not the slack) whose Q lies outside their limits by more than 1e-6
+        Mvar: what ``q_limits: true`` would hold (empty when it is on)."""
+        out = []
+        for u in self.grid.units:
+            q = self.unit_s[u.name].imag * self.grid.s_base_mva
+            hi = u.q_max_mvar if u.q_max_mvar is not None else float("inf")
+            lo = u.q_min_mvar if u.q_min_mvar is not None else float("-inf")
+            if not u.slack and (q > hi + 1e-6 or q < lo - 1e-6):
+                out.append({"unit": u.name, "q_mvar": q, "q_min_mvar": u.q_min_mvar, "q_max_mvar": u.q_max_mvar})
+        return out
+
     def load_s(self) -> list[complex]:
         """Each load's P + jQ in pu (constant power: the specification)."""
         s = self.grid.s_base_mva

@@ -314,6 +314,10 @@ def output_schema() -> dict:
             "loss_of_synchronism": {"type": "object", "description": "the first unit to pass 180 deg and when (t_s)"},
             "rating_warnings": {"type": "array", "description": "a unit above a rating by more than 1 % for more than "
                                                                 "0.1 s: unit, quantity, rating, peak, over_pct, duration_s, t_start_s"},
+            "power_flow": {"type": "object", "description": "the initial power flow: iterations; q_limits (the grid's "
+                                                            "switch); q_held: units held at a Q limit (max | min); "
+                                                            "q_outside_limits: units outside their Q limits (q_limits "
+                                                            "off): unit, q_mvar, q_min_mvar, q_max_mvar"},
             "definitions": {"type": "object", "description": "the windows and thresholds behind these metrics"},
         },
     }
