@@ -158,8 +158,7 @@ def run_scenario(rs: ResolvedScenario, out_dir: Path, *, quiet: bool = True, plo
     metrics["power_flow"] = {"iterations": res.pf.iterations, "q_limits": rs.grid.q_limits, "q_held": res.pf.q_held,
                              "q_outside_limits": outside}
     metrics["warnings"] = rs.warnings + [M.warning_text(w) for w in metrics["rating_warnings"]] + [
-        f"power flow: {w['unit']} at {w['q_mvar']:.1f} Mvar, outside its Q limits [{w['q_min_mvar']:g}, "
-        f"{w['q_max_mvar']:g}] Mvar (the grid's q_limits is off; docs/grids.md)" for w in outside]
+        M.q_limit_text(w) for w in outside]
 
     resolved = rs.resolved_dict()
     metrics["scenario_hash"] = resolved["hash"]

@@ -97,7 +97,8 @@ def run_line(name: str, m: dict, wall_s: float, out_dir: Path) -> str:
     over = f"; {len(warn)} rating warning{'s' if len(warn) > 1 else ''} ({', '.join(sorted({w['unit'] for w in warn}))})" if warn else ""
     q = (m.get("power_flow") or {}).get("q_outside_limits") or []
     if q:
-        over += f"; {len(q)} unit{'s' if len(q) > 1 else ''} outside Q limits in the power flow ({', '.join(w['unit'] for w in q)})"
+        names = [u for w in q for u in w["units"]]
+        over += f"; {len(names)} unit{'s' if len(names) > 1 else ''} outside Q limits in the power flow ({', '.join(names)})"
     return (f"{name}: {m['status']}, {word} ({m['reason']}); {freq}{over}; "
             f"{m['run']['simulated_s']:g} s in {wall_s:.2f} s wall -> {out_dir}")
 

@@ -168,7 +168,7 @@ def test_flat_start(tmp_path, name):
     qt = {f"G{r['I']}": (r["QB"], r["QT"]) for r in _gen_records(name)}
     want = [u.name for u in grid.units if not u.slack and not
             qt[u.name][0] <= REF[name]["generators"][f"{u.bus}:1"]["q_mvar"] <= qt[u.name][1]]
-    assert sorted(w["unit"] for w in m["power_flow"]["q_outside_limits"]) == sorted(want)
+    assert sorted(u for w in m["power_flow"]["q_outside_limits"] for u in w["units"]) == sorted(want)
     assert ("outside Q limits" in r.stdout) == bool(want)
 
 

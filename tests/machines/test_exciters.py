@@ -192,9 +192,9 @@ def kundur_case(case, phasor=False):
 @pytest.mark.parametrize("case", EC.CASES)
 def test_flat_start(case):
     grid, params = kundur_case(case)
-    model = {"ieeest": "exdc2"}.get(case, case)
+    model = "exdc2" if case in EC.IEEEST_INPUT else case
     assert all(p.sg.exciter.model == model for p in params.values())
-    assert (params["G1"].sg.stabilizer is not None) == (case == "ieeest")
+    assert (params["G1"].sg.stabilizer is not None) == (case in EC.IEEEST_INPUT)
     r = run_study(grid, params, {}, [], t_end=1.0, dt=50e-6, output_dt=1e-3)
     f, _ = coi(r.sim, grid)
     assert np.max(np.abs(f - 60.0)) < 1e-9
@@ -240,7 +240,7 @@ def test_against_andes(andes_runs, case):
     assert abs(r["efd"][0] - a["efd0_pu"]) < 1e-4
     err = np.max(np.abs(np.interp(data[:, 0], r["t"], r["efd"]) - data[:, 2]))
     assert err < 0.15 * abs(a["efd_peak_dev_pu"]), err
-    if case == "ieeest":
+    if case in EC.IEEEST_INPUT:
         err = np.max(np.abs(np.interp(data[:, 0], r["t"], r["vs"]) - data[:, 4]))
         assert err < 0.1 * abs(a["vs_peak_pu"]), err
 

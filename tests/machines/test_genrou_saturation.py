@@ -30,7 +30,7 @@ def test_curve_through_both_points(s10, s12):
 
 def test_no_saturation_and_bad_curves():
     assert GenrouSaturation(s10=0.0, s12=0.38).factor(1.5) == 0.0  # S(1.0) = 0: none
-    for s10, s12 in ((0.5, 0.4), (0.12, 0.1), (-0.1, 0.3), (0.1, 0.0)):
+    for s10, s12 in ((0.5, 0.4), (0.12, 0.1), (0.1, 0.11), (0.1, 0.12), (-0.1, 0.3), (0.1, 0.0)):
         with pytest.raises(ValidationError):
             GenrouSaturation(s10=s10, s12=s12)
 

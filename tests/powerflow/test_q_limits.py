@@ -60,3 +60,23 @@ def test_solution_meets_its_conditions(qa_min, qb_max):
         assert pf.q_held == {"A": "min"}  # B was held, then released
     else:
         assert pf.q_held == {"A": "min", "B": "max"}
+
+
+def test_outside_limits_is_judged_per_bus():
+    """What a run reports with q_limits off (PowerFlowResult.q_outside_limits): per PV
+    bus, its units' Q against their summed limits, as the power flow holds them; a
+    limit given on one side only; the slack's bus never."""
+    from zigrid_cli.report.metrics import q_limit_text
+
+    g = grid(-10, 120, on=False)
+    out = solve_power_flow(g).q_outside_limits()
+    assert [(w["bus"], w["units"]) for w in out] == [(2, ["A"]), (3, ["B"])]
+    one_side = g.model_copy(update={"units": g.units[:2] + [g.units[2].model_copy(update={"q_min_mvar": None})]})
+    w = solve_power_flow(one_side).q_outside_limits()[1]
+    assert w["q_min_mvar"] is None and w["q_max_mvar"] == 120 and w["q_mvar"] > 125
+    assert "[-inf, 120] Mvar" in q_limit_text(w)
+    # two units on bus 3 whose limits sum past their Q: inside, though one alone is not
+    shared = g.model_copy(update={"units": g.units + [UnitSetpoint(name="B2", bus=3, v_set_pu=1.04, p_mw=0.0,
+                                                                   rating_mva=100, q_max_mvar=10, q_min_mvar=-10)]})
+    assert [w["bus"] for w in solve_power_flow(shared).q_outside_limits()] == [2]
+    assert solve_power_flow(grid(-10, 120)).q_outside_limits() == []  # on: nothing left outside

@@ -46,7 +46,7 @@ STATIC_TE_S = 0.01
 #: the smallest regulator time constant of a mapped exciter (ieeet1 needs T_A > 0)
 MIN_TA_S = 0.01
 #: IEEEST input codes (ICS) zigrid has
-IEEEST_ICS = {1: "rotor speed deviation", 3: "electrical power"}
+IEEEST_ICS = {1: "rotor speed deviation", 3: "electrical power", 5: "bus voltage"}
 IEEEST_ICS_ALL = {0: "none", 1: "rotor speed deviation", 2: "bus frequency deviation", 3: "electrical power",
                   4: "accelerating power", 5: "bus voltage", 6: "derivative of the bus voltage"}
 
@@ -258,10 +258,12 @@ def raw_grid(path: str | Path, name: str | None = None, q_limits: bool = False) 
             slack_done.add(b)
             units.append(UnitSetpoint(name=uname, bus=b, v_set_pu=v["VS"], slack=True, angle_deg=va0[b], rating_mva=v["MBASE"]))
         else:
+            qlim = {"q_max_mvar": v["QT"], "q_min_mvar": v["QB"]}
             if v["QB"] > v["QT"]:
-                _fail(rec, path, "QB", f"generator at bus {b}: QB = {v['QB']:g} Mvar above QT = {v['QT']:g} Mvar")
-            units.append(UnitSetpoint(name=uname, bus=b, v_set_pu=v["VS"], p_mw=v["PG"], rating_mva=v["MBASE"],
-                                      q_max_mvar=v["QT"], q_min_mvar=v["QB"]))
+                if q_limits:
+                    _fail(rec, path, "QB", f"generator at bus {b}: QB = {v['QB']:g} Mvar above QT = {v['QT']:g} Mvar")
+                qlim = {}  # unused without q_limits: kept out rather than refused
+            units.append(UnitSetpoint(name=uname, bus=b, v_set_pu=v["VS"], p_mw=v["PG"], rating_mva=v["MBASE"], **qlim))
         gens[(b, gid)] = GenInfo(uname, b, gid, v["MBASE"], v["ZR"], v["ZX"], rec.line)
     if not units:
         raise InputError("no generator in service", file=path, line=1, field="generator")
@@ -461,9 +463,9 @@ def dyr_params(pg: PsseGrid, dyr_path: str | Path, substitute: dict[str, str] | 
             if s10 < 0 or s12 < 0:
                 fail(f"GENROU S(1.0) = {s10:g}, S(1.2) = {s12:g}: saturation factors must be >= 0")
             if s10 > 0:  # S(1.0) = 0: no saturation (as PSS/E and ANDES)
-                if not 1.2 * s12 > s10:
-                    fail(f"GENROU S(1.0) = {s10:g}, S(1.2) = {s12:g}: no rising saturation curve through both "
-                         "(needs 1.2 S(1.2) > S(1.0))")
+                if not s12 > 1.2 * s10:
+                    fail(f"GENROU S(1.0) = {s10:g}, S(1.2) = {s12:g}: the saturation curve through both would "
+                         "start at or below zero flux (needs S(1.2) > 1.2 S(1.0))")
                 data["saturation"] = {"s10": s10, "s12": s12}
         elif rec.model == "GENCLS":
             h, d = c[:2]

@@ -55,8 +55,10 @@ class GenrouSaturation(BaseModel):
 
     @model_validator(mode="after")
     def _curve(self) -> "GenrouSaturation":
-        if self.s10 > 0 and not 1.2 * self.s12 > self.s10:
-            raise ValueError("saturation needs 1.2 S(1.2) > S(1.0): the quadratic through both points rises")
+        if self.s10 > 0 and not self.s12 > 1.2 * self.s10:
+            # the quadratic through both points would start at A <= 0 (a field current at zero flux)
+            raise ValueError(f"saturation needs S(1.2) > 1.2 S(1.0) (here {self.s12:g}, {self.s10:g}): the curve "
+                             "through both points would start at or below zero flux")
         return self
 
     def ab(self) -> tuple[float, float]:

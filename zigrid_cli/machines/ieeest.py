@@ -1,7 +1,8 @@
 """IEEEST power-system stabiliser (PSS/E; ANDES 2.0.0 andes/models/pss/ieeest.py).
 Per unit, time constants in s (A2, A4, A6 in s^2)::
 
-    u    = w - 1 (input code 1: rotor speed deviation)  or  T_e S_base/MBASE (3: electrical power, machine rating)
+    u    = w - 1 (input code 1: rotor speed deviation),  T_e S_base/MBASE (3: electrical power, machine rating),
+           or V_t (5: the unit's bus voltage magnitude, pu; as ANDES's MODE 5)
     y_1  = 1/(1 + A1 s + A2 s^2) u
     y_2  = (1 + A5 s + A6 s^2)/(1 + A3 s + A4 s^2) y_1
     y_3  = (1 + s T1)/(1 + s T2) (1 + s T3)/(1 + s T4) y_2
@@ -15,7 +16,7 @@ too); T2 = 0 (T4 = 0) makes that lead-lag a unit gain, as ANDES's zero_out does.
 (ANDES bypasses F2 entirely when A4 = 0; the ANDES cases have A4 = 0 with A3 = A5
 = 0 or A4 > 0, where the two readings agree.)
 
-Input codes 2 (bus frequency), 4 (accelerating power), 5 (bus voltage), 6 (its
+Input codes 2 (bus frequency), 4 (accelerating power), 6 (the bus voltage's
 derivative) and a remote bus are not supported (refused by the PSS/E reader and
 by this model). States (layout.py): S1, S2 (F1), S3, S4 (F2), S5, S6 (lead-lags),
 S7 (washout); model code PSS_IEEEST. Initialised at equilibrium with the input's
@@ -41,8 +42,9 @@ class IeeestParams(BaseModel):
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     model: Literal["ieeest"] = Field(default="ieeest", description="stabiliser model", json_schema_extra={"unit": "-"})
-    input_code: Literal[1, 3] = Field(description="input signal (PSS/E ICS): 1 rotor speed deviation (pu), "
-                                      "3 electrical power (pu on the machine rating)", json_schema_extra={"unit": "-"})
+    input_code: Literal[1, 3, 5] = Field(description="input signal (PSS/E ICS): 1 rotor speed deviation (pu), "
+                                         "3 electrical power (pu on the machine rating), 5 bus voltage (pu)",
+                                         json_schema_extra={"unit": "-"})
     a1_s: float = Field(default=0.0, ge=0, description="filter F1 denominator A1", json_schema_extra={"unit": "s"})
     a2_s2: float = Field(default=0.0, ge=0, description="filter F1 denominator A2", json_schema_extra={"unit": "s^2"})
     a3_s: float = Field(default=0.0, ge=0, description="filter F2 denominator A3", json_schema_extra={"unit": "s"})
@@ -86,9 +88,9 @@ class IeeestParams(BaseModel):
         row[L.PVCU] = self.vcu_pu if self.vcu_pu > 0 else 999.0
         row[L.PVCL] = self.vcl_pu if self.vcl_pu > 0 else -999.0
 
-    def input_value(self, te: float, k_base: float) -> float:
-        """The input's steady value (w = 1)."""
-        return 0.0 if self.input_code == 1 else te * k_base
+    def input_value(self, te: float, k_base: float, vt: float) -> float:
+        """The input's steady value (w = 1) at electrical torque ``te`` and bus voltage ``vt``."""
+        return {1: 0.0, 3: te * k_base, 5: vt}[self.input_code]
 
     def init_states(self, u0: float, x: np.ndarray) -> None:
         x[L.S1], x[L.S2], x[L.S4] = u0, 0.0, u0

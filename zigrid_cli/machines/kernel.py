@@ -219,6 +219,8 @@ def _pss(P, m, x, w, te, vt, out):
     """IEEEST stabiliser derivatives into ``out[m]``; returns its output V_S."""
     if P[m, L.PSS_IN] == 1.0:
         u = w - 1.0  # rotor speed deviation, pu
+    elif P[m, L.PSS_IN] == 5.0:
+        u = vt  # bus voltage magnitude, pu
     else:
         u = te * P[m, L.PSS_KIN]  # electrical power (air-gap), on the machine base
     # F1 = 1/(1 + A1 s + A2 s^2)

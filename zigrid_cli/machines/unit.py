@@ -173,7 +173,7 @@ def init_units(units: list[SgUnit], un: Units, i_gen: list[complex], v: list[com
         else:
             x[L.EFD] = efd
         if u.params.stabilizer is not None:
-            u.params.stabilizer.init_states(u.params.stabilizer.input_value(tm, k_base), x)
+            u.params.stabilizer.init_states(u.params.stabilizer.input_value(tm, k_base, vt), x)
         un.A[m, L.VF] = efd
         if u.params.governor is not None:
             g = u.params.governor

@@ -49,15 +49,22 @@ class PowerFlowResult:
         return complex(self.v[self.grid.bus_index()[bus]])
 
     def q_outside_limits(self) -> list[dict]:
-        """Units (not the slack) whose Q lies outside their limits by more than 1e-6
-        Mvar: what ``q_limits: true`` would hold (empty when it is on)."""
+        """PV buses whose units' Q lies outside the sum of their limits by more than
+        1e-6 Mvar, as the power flow compares them: what ``q_limits: true`` would hold
+        (empty when it is on). Per bus: its units, their Q and summed limits (None:
+        unlimited on that side); the slack's bus is never limited."""
         out = []
-        for u in self.grid.units:
-            q = self.unit_s[u.name].imag * self.grid.s_base_mva
-            hi = u.q_max_mvar if u.q_max_mvar is not None else float("inf")
-            lo = u.q_min_mvar if u.q_min_mvar is not None else float("-inf")
-            if not u.slack and (q > hi + 1e-6 or q < lo - 1e-6):
-                out.append({"unit": u.name, "q_mvar": q, "q_min_mvar": u.q_min_mvar, "q_max_mvar": u.q_max_mvar})
+        sb = self.grid.s_base_mva
+        for bus in sorted({u.bus for u in self.grid.units}):
+            here = [u for u in self.grid.units if u.bus == bus]
+            if any(u.slack for u in here):
+                continue
+            q = sum(self.unit_s[u.name].imag for u in here) * sb
+            hi = None if any(u.q_max_mvar is None for u in here) else sum(u.q_max_mvar for u in here)
+            lo = None if any(u.q_min_mvar is None for u in here) else sum(u.q_min_mvar for u in here)
+            if (hi is not None and q > hi + 1e-6) or (lo is not None and q < lo - 1e-6):
+                out.append({"bus": bus, "units": [u.name for u in here], "q_mvar": q, "q_min_mvar": lo,
+                            "q_max_mvar": hi})
         return out
 
     def load_s(self) -> list[complex]:

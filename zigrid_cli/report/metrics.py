@@ -197,6 +197,14 @@ def rating_warnings(cols: dict[str, np.ndarray], ratings: dict[str, dict[str, fl
     return out
 
 
+def q_limit_text(w: dict) -> str:
+    """The warning for a bus of ``PowerFlowResult.q_outside_limits()``."""
+    lim = lambda x, none: none if x is None else f"{x:g}"  # noqa: E731
+    return (f"power flow: {', '.join(w['units'])} at bus {w['bus']}: {w['q_mvar']:.1f} Mvar, outside the Q limits "
+            f"[{lim(w['q_min_mvar'], '-inf')}, {lim(w['q_max_mvar'], 'inf')}] Mvar (the grid's q_limits is off; "
+            "docs/grids.md)")
+
+
 def warning_text(w: dict) -> str:
     name = {"s_mva": "apparent power", "p_mw": "active power", "q_mvar": "reactive power", "i_pu": "current"}[w["quantity"]]
     unit = {"s_mva": "MVA", "p_mw": "MW", "q_mvar": "Mvar", "i_pu": "pu"}[w["quantity"]]
@@ -316,8 +324,9 @@ def output_schema() -> dict:
                                                                 "0.1 s: unit, quantity, rating, peak, over_pct, duration_s, t_start_s"},
             "power_flow": {"type": "object", "description": "the initial power flow: iterations; q_limits (the grid's "
                                                             "switch); q_held: units held at a Q limit (max | min); "
-                                                            "q_outside_limits: units outside their Q limits (q_limits "
-                                                            "off): unit, q_mvar, q_min_mvar, q_max_mvar"},
+                                                            "q_outside_limits: PV buses whose units are outside their "
+                                                            "summed Q limits (q_limits off): bus, units, q_mvar, "
+                                                            "q_min_mvar, q_max_mvar (null: unlimited)"},
             "definitions": {"type": "object", "description": "the windows and thresholds behind these metrics"},
         },
     }

@@ -221,7 +221,7 @@ def _frequencies(t, cols, unit_names, title):
     isl = sorted((c for c in cols if c.startswith("island") and c.endswith("_freq_hz")), key=lambda c: int(c[6:-8]))
     if isl:
         # a split grid: each island's COI, not one figure across islands that run apart
-        lines += [(cols[c], {"ls": "--", "lw": 1.2, "color": f"0.{2 + 3 * (k % 3)}", "label": f"island {c[6:-8]} (COI)"})
+        lines += [(cols[c], {"ls": "--", "lw": 1.2, "color": ("k", "0.3", "0.5")[k % 3], "label": f"island {c[6:-8]} (COI)"})
                   for k, c in enumerate(isl)]
     else:
         lines.append((cols["system_freq_hz"], {"ls": "--", "color": "k", "lw": 1, "label": "system (COI)"}))

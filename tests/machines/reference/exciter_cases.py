@@ -32,7 +32,9 @@ EXCITERS = {
 }
 #: kundur_ieeest.xlsx: EXDC2 on every unit, IEEEST on G1 (MODE 1, every A and T 1, KS 1)
 IEEEST = [1, 0, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1.0, 0.2, -0.2, 1.2, 0.8]
-CASES = ("sexs", "exst1", "esst3a", "ieeex1", "ieeest")
+#: ``ieeest_v``: the same stabiliser with input code 5 (the bus voltage) instead of 1
+IEEEST_INPUT = {"ieeest": 1, "ieeest_v": 5}
+CASES = ("sexs", "exst1", "esst3a", "ieeex1", "ieeest", "ieeest_v")
 
 
 def records(text):
@@ -52,8 +54,9 @@ def dyr_text(case: str) -> str:
             model, new = EXCITERS[case]
             v = v if new is None else new
         lines.append(f"{bus} '{model}' {ident} " + " ".join(f"{x:.10g}" for x in v) + " /")
-        if model == "EXDC2" and case == "ieeest" and bus == 1:
-            lines.append(f"{bus} 'IEEEST' {ident} " + " ".join(f"{x:.10g}" for x in IEEEST) + " /")
+        if model == "EXDC2" and case in IEEEST_INPUT and bus == 1:
+            pss = [IEEEST_INPUT[case]] + IEEEST[1:]
+            lines.append(f"{bus} 'IEEEST' {ident} " + " ".join(f"{x:.10g}" for x in pss) + " /")
     return "\n".join(lines) + "\n"
 
 

@@ -10,7 +10,7 @@ script (made by ``exciter_cases.py`` from zigrid's kundur.dyr: the EXDC2 records
 replaced by the exciter data of ANDES's own xlsx cases andes/cases/kundur/
 kundur_sexs.xlsx, kundur_exst1.xlsx, kundur_esst3a.xlsx; ``ieeex1`` kundur.dyr's
 EXDC2 data as IEEEX1; ``ieeest`` EXDC2 everywhere plus kundur_ieeest.xlsx's IEEEST
-on G1). zigrid reads the very same files with its PSS/E reader.
+on G1; ``ieeest_v`` the same with the IEEEST's input code 5, the bus voltage). zigrid reads the very same files with its PSS/E reader.
 
 GENROU unsaturated (S(1.0) = S(1.2) = 0 in kundur.dyr; asserted), TGOV1 unchanged.
 Loads constant impedance (PQ p2z = q2z = 1). Event: +5 % of the bus-7 load
@@ -48,7 +48,7 @@ T_EVENT, T_FINAL = 1.0, 10.0
 UNITS = (1, 2, 3, 4)
 H_SYS = {1: 6.5 * 9, 2: 6.5 * 9, 3: 6.175 * 9, 4: 6.175 * 9}
 STEP_BUS, STEP_P, STEP_Q = 7, 0.05 * 11.59, 0.05 * -0.735
-MODEL = {"sexs": "SEXS", "exst1": "EXST1", "esst3a": "ESST3A", "ieeex1": "IEEEX1", "ieeest": "EXDC2"}
+MODEL = {"sexs": "SEXS", "exst1": "EXST1", "esst3a": "ESST3A", "ieeex1": "IEEEX1", "ieeest": "EXDC2", "ieeest_v": "EXDC2"}
 CONFIG = {
     'PQ': dict(pq2z=0, p2p=0.0, p2i=0.0, p2z=1.0, q2q=0.0, q2i=0.0, q2z=1.0),
     'TDS': dict(method='trapezoid', tf=T_FINAL, tstep=H_STEP, fixt=1, shrinkt=0, tol=1e-6, no_tqdm=1, criteria=0),
@@ -69,7 +69,9 @@ def load(case, vpf7=None):
             setattr(cfg, k, val)
     assert all(b == 0.0 for b in ss.GENROU.SAT_B.v)
     assert getattr(ss, MODEL[case]).n == 4, case
-    assert ss.IEEEST.n == (1 if case == 'ieeest' else 0)
+    assert ss.IEEEST.n == (1 if case in EC.IEEEST_INPUT else 0)
+    if case in EC.IEEEST_INPUT:
+        assert ss.IEEEST.MODE.v[0] == EC.IEEEST_INPUT[case]
     return ss
 
 
@@ -105,7 +107,7 @@ def main():
         k1 = exc.syn.v.index(syn1)
         efd = y[:, int(exc.vout.a[k1])]
         vt = y[:, int(ss.Bus.v.a[ss.Bus.idx.v.index(1)])]
-        vs = y[:, int(ss.IEEEST.vsout.a[0])] if case == 'ieeest' else np.zeros_like(t)
+        vs = y[:, int(ss.IEEEST.vsout.a[0])] if case in EC.IEEEST_INPUT else np.zeros_like(t)
         cols = np.column_stack([f, efd, vt, vs])
         post = t > T_EVENT + 1e-9
         s = np.array([cols[int(np.argmin(np.abs(t - tg)))] if tg <= T_EVENT + 1e-9 else
