@@ -391,9 +391,17 @@ def steady_state(
     from zigrid_cli.solver.grid_network import build_grid_network
     from zigrid_cli.solver.measure import positive_sequence
 
-    g = load_grid(grid)
+    from zigrid_cli.configs import grid_path
+    from zigrid_cli.grid.psse import load_psse, psse_source
+
+    src = psse_source(grid_path(grid))
+    if src is not None and src.dyr is not None:  # a PSS/E case: its units' sources from its own DYR and RAW
+        g, params = load_psse(grid_path(grid))
+    else:
+        g = load_grid(grid)
+        params = load_unit_params(g)
     pf = solve_power_flow(g)
-    sources = {k: v.source for k, v in load_unit_params(g).items()}
+    sources = {k: v.source for k, v in params.items()}
     net = build_grid_network(g, pf, sources)
     sim = Simulation(net, dt, t_max=t_end, record_every=max(1, int(round(1e-3 / dt))))
     t0 = time.perf_counter()

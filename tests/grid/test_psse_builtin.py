@@ -92,6 +92,18 @@ def test_q_limits_reproduce_the_raw_solution_ieee14():
             assert abs(s.real - r.values["PG"]) < 0.05 and abs(s.imag - r.values["QG"]) < 0.01, r.values["I"]
 
 
+def test_steady_state_of_a_users_case_reads_its_dyr(tmp_path):
+    """``zigrid steady-state`` on a user's grid YAML (RAW + DYR, a name with no
+    configs/units file): the sources from its own files; the held units named."""
+    for ext in ("raw", "dyr"):
+        (tmp_path / f"mine.{ext}").write_bytes((configs_dir() / "grids" / f"ieee14.{ext}").read_bytes())
+    (tmp_path / "mine.yaml").write_text("name: mine\npsse: {raw: mine.raw, dyr: mine.dyr, q_limits: true,\n"
+                                        "  dyr_substitute: {IEEEG1: tgov1, ST2CUT: none}}\n")
+    r = zigrid("steady-state", tmp_path / "mine.yaml", "--t-end", "0.05")
+    assert r.returncode == 0, r.stderr
+    assert "grid mine: power flow" in r.stdout and "held at their Q limits: G2 (max), G3 (max), G6 (max), G8 (max)" in r.stdout
+
+
 def test_q_limits_must_be_a_boolean(tmp_path):
     raw = configs_dir() / "grids" / "ieee14.raw"
     (tmp_path / "g.yaml").write_text(f"name: x\npsse:\n  raw: {raw}\n  q_limits: sometimes\n")
