@@ -100,8 +100,30 @@ else:
 
     _OPTIONS = dict(cache=True, fastmath=False, error_model="numpy", _nrt=False)
 
+    from numba.core.caching import FunctionCache as _FunctionCache
+
+    class _Cache(_FunctionCache):
+        """numba's on-disk cache, loading a kernel without first "refreshing" the
+        compiler. numba refreshes before every load (``Cache.load_overload``): it
+        imports and registers the lowering of every function it supports (0.35-0.45 s
+        of CPU, a sixth of a cached short ``zigrid run``'s main process), which a
+        compilation needs but a load does not: loading links the stored machine code
+        and makes its Python wrapper, and a compilation, should one follow, refreshes
+        itself (numba's ``CompilerBase``). The loaded code is the stored code: the
+        same results bit for bit."""
+
+        def load_overload(self, sig: Any, target_context: Any) -> Any:
+            with self._guard_against_spurious_io_errors():
+                return self._load_overload(sig, target_context)
+
+    def _fast_load(d: Any) -> Any:
+        # only where numba's cache is the class this was written against
+        if type(getattr(d, "_cache", None)) is _FunctionCache and hasattr(_FunctionCache, "_load_overload"):
+            d._cache.__class__ = _Cache
+        return d
+
     def jit(fn: Callable[..., Any]) -> Callable[..., Any]:
-        return numba.njit(**_OPTIONS)(fn)
+        return _fast_load(numba.njit(**_OPTIONS)(fn))
 
     class _KernelOnly(numba.core.registry.CPUDispatcher):
         """A stage compiled without a Python entry point: called from Python it would
@@ -114,10 +136,10 @@ else:
     def jit_inline(fn: Callable[..., Any]) -> Callable[..., Any]:
         d = numba.njit(forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, **_OPTIONS)(fn)
         d.__class__ = _KernelOnly
-        return d
+        return _fast_load(d)
 
     def jit_inline_py(fn: Callable[..., Any]) -> Callable[..., Any]:
-        return numba.njit(forceinline=True, **_OPTIONS)(fn)
+        return _fast_load(numba.njit(forceinline=True, **_OPTIONS)(fn))
 
     from llvmlite import ir as _ir
     from numba.core import types as _types
@@ -140,30 +162,45 @@ else:
 
 
 def prepare() -> None:
-    """Load numba's lowering registries now, without scipy.linalg: call before the
-    first kernel is compiled or loaded from the cache.
+    """Compile without scipy.linalg: call before the first kernel is compiled or
+    loaded (``Simulation`` does).
 
-    At its first compilation (a cache load included) numba imports its array-math
-    module, which checks that a BLAS exists by importing ``scipy.linalg.cython_blas``,
-    and with it the whole of ``scipy.linalg``: 0.4-0.6 s of a 2 s cached ``zigrid
-    run`` for a package no kernel of the time loop uses. The result of that check
-    only chooses how ``np.dot``/``np.vdot`` are compiled (BLAS, or numba's own loop):
-    no zigrid kernel calls either, and numba's ``np.linalg`` functions check for
-    LAPACK again when they are compiled, with the import allowed by then. So the
-    import is blocked (a ``None`` in ``sys.modules``, Python's way to make an
-    import fail) while that module loads, and allowed again at once. Where
-    scipy.linalg is already imported, nothing is blocked."""
+    At its first compilation numba "refreshes" its compiler: it imports and registers
+    the lowering of every Python and numpy function it supports, among them its
+    array-math module, which checks that a BLAS exists by importing
+    ``scipy.linalg.cython_blas``, and with it the whole of ``scipy.linalg`` (0.4-0.6 s),
+    a package no kernel of the time loop uses. The result of that check only chooses
+    how ``np.dot``/``np.vdot`` are compiled (BLAS, or numba's own loop): no zigrid
+    kernel calls either, and numba's ``np.linalg`` functions check for LAPACK again
+    when they are compiled, with the import allowed by then. So the first refresh
+    runs with the import blocked (a ``None`` in ``sys.modules``, Python's way to make
+    an import fail) while that module loads, and allowed again at once. Where
+    scipy.linalg is already imported, nothing is blocked.
+
+    A kernel loaded from the cache needs no refresh at all (see ``_Cache``)."""
     if NO_JIT or "numba.np.arraymath" in sys.modules:
         return
-    name = "scipy.linalg.cython_blas"
-    block = "scipy.linalg" not in sys.modules and name not in sys.modules
-    if block:
-        sys.modules[name] = None  # type: ignore[assignment]
-    try:
-        import numba.np.arraymath  # noqa: F401
-    finally:
-        if block and sys.modules.get(name, 0) is None:
-            del sys.modules[name]
+    from numba.core.registry import cpu_target
+
+    ctx = cpu_target.target_context
+    if "refresh" in vars(ctx):  # already wrapped
+        return
+    refresh = ctx.refresh
+
+    def first_refresh() -> None:
+        del ctx.refresh  # the class's method again from now on
+        name = "scipy.linalg.cython_blas"
+        block = "scipy.linalg" not in sys.modules and name not in sys.modules
+        if block:
+            sys.modules[name] = None  # type: ignore[assignment]
+        try:
+            import numba.np.arraymath  # noqa: F401
+        finally:
+            if block and sys.modules.get(name, 0) is None:
+                del sys.modules[name]
+        refresh()
+
+    ctx.refresh = first_refresh
 
 
 def kernels_cached() -> bool:

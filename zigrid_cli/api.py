@@ -164,7 +164,9 @@ def run_scenario(rs: ResolvedScenario, out_dir: Path, *, quiet: bool = True, plo
     metrics["scenario_hash"] = resolved["hash"]
     metrics["code_hash"] = SOURCE_HASH
     metrics["scenario"] = sc.name
-    resolved_text = yaml.safe_dump(resolved, sort_keys=False)
+    # one text for the file and the Parquet's metadata (dumping it was a tenth of a
+    # short run's main process)
+    resolved_text = R.yaml_text(resolved)
     meta = {"zigrid.units": json.dumps({c: TS.column_unit(c) for c in cols}), "zigrid.scenario": resolved_text,
             "zigrid.version": resolved["zigrid_version"]}
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -181,7 +183,7 @@ def run_scenario(rs: ResolvedScenario, out_dir: Path, *, quiet: bool = True, plo
     log.append(f"{sim.time:.9f}\trun {status}: {res.verdict.reason}")
     R.write_text(out_dir / "events.log", "\n".join(log) + "\n")
     metrics["events_applied"] = [{"t_s": t, "action": a} for t, a in res.applied]
-    R.write_yaml(out_dir / "scenario.resolved.yaml", resolved)
+    R.write_text(out_dir / "scenario.resolved.yaml", resolved_text)
     R.write_json(out_dir / "metrics.json", _clean(metrics))
     if figures is not None:
         drawn = plotter is not None and plotter.ok and plotter.wait()

@@ -49,13 +49,16 @@ def run(
 
     Example: zigrid run scenarios/paper/sg3-loadstep.yaml --out results/loadstep
     """
-    plotter = None
-    if not no_plots and (os.cpu_count() or 1) > 1:
+    from zigrid_cli.report import plot_worker
+
+    plotter = plot_worker.take_early()  # forked by the console script (console.py)
+    if no_plots and plotter is not None:
+        plotter.close()
+        plotter = None
+    elif not no_plots and plotter is None and (os.cpu_count() or 1) > 1:
         # forked first, before numba and the scenario are imported and read: matplotlib
         # loads in the child while this process imports the rest, reads and runs
-        from zigrid_cli.report.plot_worker import PlotWorker
-
-        plotter = PlotWorker()
+        plotter = plot_worker.PlotWorker()
     try:
         from zigrid_cli.configs import scenario_path
         from zigrid_cli.schema.load import load_scenario
@@ -505,6 +508,9 @@ def entry() -> None:
         code = 0
     except SystemExit as exc:
         code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+    from zigrid_cli.report.plot_worker import discard_early
+
+    discard_early()  # forked by console.py for a run that never started (a usage error)
     sys.stdout.flush()
     sys.stderr.flush()
     os._exit(code)

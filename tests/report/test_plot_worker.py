@@ -59,8 +59,24 @@ def test_failure_is_reported(tmp_path):
     assert not w.wait()
 
 
+def test_failure_after_layout_is_reported(tmp_path):
+    """With a layout the worker and a second process draw a part each: a figure of
+    either part that cannot be drawn is reported."""
+    for missing in ("G1_p_mw", "G2_p_mw", "system_freq_hz"):
+        w = PlotWorker()
+        w.layout(["G1", "G2"], {"G1": 1, "G2": 2}, [1, 2], "t")
+        cols = _cols()
+        del cols[missing]
+        w.submit(cols, ["G1", "G2"], {"G1": 1, "G2": 2}, [1, 2], "t", tmp_path / missing)
+        assert not w.wait(), missing
+
+
 def test_closed_without_data_writes_nothing(tmp_path):
     w = PlotWorker()
     w.close()
     assert not (tmp_path / "plots").exists()
     assert not w.wait()  # already reaped
+    w = PlotWorker()
+    w.layout(["G1", "G2"], {"G1": 1, "G2": 2}, [1, 2], "t")
+    w.close()
+    assert not (tmp_path / "plots").exists()

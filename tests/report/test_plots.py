@@ -117,6 +117,35 @@ def test_prebuilt_figures_are_the_figures_drawn_new(tmp_path):
         assert (tmp_path / "pre" / n).read_bytes() == (tmp_path / "new" / n).read_bytes(), n
 
 
+def test_parts_share_the_figures():
+    """Two processes drawing a part each (the plot worker after a layout): every
+    unit's figure in exactly one part, the two parts' figure counts within one, and
+    the two parts drawn apart write the files drawing all at once writes."""
+    for n in range(0, 13):
+        names = [f"G{k}" for k in range(n)]
+        p0, p1 = plots.parts(names)
+        assert sorted(p0 + p1) == sorted(names) and not set(p0) & set(p1)
+        assert abs((2 + len(p0)) - len(p1)) <= 1 or not p0 and len(p1) == n
+
+
+def test_parts_drawn_apart_are_the_whole(tmp_path):
+    c = _cols(1.0)
+    for k in (3, 4, 5):
+        c |= {f"G{k}_freq_hz": c["G1_freq_hz"], f"G{k}_p_mw": c["G1_p_mw"] + k, f"G{k}_q_mvar": c["G1_q_mvar"]}
+    names = ["G1", "G2", "G3", "G4", "G5"]
+    buses = {"G1": 1, "G2": 2, "G3": 1, "G4": 2, "G5": 1}
+    plots._FIGURES.clear()
+    whole = plots.draw(c, names, buses, [1, 2], "case", tmp_path / "whole")
+    for part in (0, 1):
+        plots._FIGURES.clear()
+        plots.prebuild(names, buses, [1, 2], "case", part=part)
+        plots.draw(c, names, buses, [1, 2], "case", tmp_path / "parts", part=part)
+    plots._FIGURES.clear()
+    assert sorted(p.name for p in (tmp_path / "parts").iterdir()) == sorted(p.name for p in whole)
+    for p in whole:
+        assert (tmp_path / "parts" / p.name).read_bytes() == p.read_bytes(), p.name
+
+
 def _many(n_bus: int, n_unit: int, seed: int = 3):
     rng = np.random.default_rng(seed)
     t = np.linspace(0.0, 2.0, 401)

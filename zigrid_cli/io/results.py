@@ -32,8 +32,10 @@ def write_json(path: Path, obj: Any) -> None:
     write_text(path, json.dumps(obj, indent=2, sort_keys=False, allow_nan=False) + "\n")
 
 
-def write_yaml(path: Path, obj: Any) -> None:
-    write_text(path, yaml.safe_dump(obj, sort_keys=False, default_flow_style=None))
+def yaml_text(obj: Any) -> str:
+    """``obj`` as the YAML of zigrid's files: keys in their order, short lists inline."""
+    return yaml.safe_dump(obj, sort_keys=False, default_flow_style=None)
+
 
 
 def _table(cols: dict[str, np.ndarray], metadata: dict[str, str]) -> pa.Table:

@@ -2,17 +2,21 @@
 matplotlib (a third of a short ``zigrid run``'s wall time) happens while the run
 computes instead of after it.
 
-``PlotWorker()`` forks at once. The child ignores Ctrl-C (the parent decides what an
+``PlotWorker()`` forks at once; the console script forks it before anything else is
+imported (``start_early``, for a ``zigrid run`` that draws figures), and ``zigrid
+run`` takes that one (``take_early``). The child ignores Ctrl-C (the parent decides what an
 interrupted run writes), imports matplotlib, renders one small figure to load the
 fonts, and waits on a pipe. ``layout(...)`` (optional, as soon as the scenario is
 read) sends the units, buses and title: the child builds and draws those figures
 once with placeholder data (``plots.prebuild``), so that the real ones reuse them
 (about a third less time per figure, the same bytes) while the run computes.
 ``submit(...)`` sends the figures' data (pickled arrays); the child draws them
-with :func:`zigrid_cli.report.plots.draw` in two processes (it forks once more: the grandchild inherits the imported matplotlib)
-and exits with 0 when every file is written. ``wait()`` says whether it did; the
+with :func:`zigrid_cli.report.plots.draw` in two processes (it forks once more: the
+grandchild inherits the imported matplotlib; after a ``layout`` message it forks at
+once, and the two prebuild and draw a part each, see ``plots.parts``) and exits with
+0 when every file is written. ``wait()`` says whether it did; the
 caller draws the figures itself when it did not. ``close()`` without a submit
-sends nothing: the child reads end-of-file and exits, writing nothing. Each figure
+ends the child (it may still be importing matplotlib): nothing is written. Each figure
 is written under a temporary name and renamed (plots._save), so a figure is either
 absent or whole. Where ``os.fork`` is missing or fails, ``ok`` is False and the
 caller draws as before.
@@ -30,6 +34,7 @@ class PlotWorker:
     def __init__(self) -> None:
         self.pid = 0
         self._w: int | None = None
+        self._laid_out = False
         self._sender = None
         if not hasattr(os, "fork"):
             return
@@ -74,6 +79,7 @@ class PlotWorker:
     def layout(self, *args: Any) -> None:
         """Send the arguments of :func:`plots.prebuild` to the child: the figures to
         expect (a wrong guess costs nothing but the reuse)."""
+        self._laid_out = True
         self._send(_pickled(("layout", args, {})), last=False)
 
     def submit(self, *args: Any, **kw: Any) -> None:
@@ -95,11 +101,20 @@ class PlotWorker:
             self._sender = None
 
     def close(self) -> None:
-        """No figures after all (the run failed before its outputs)."""
+        """No figures after all (the run failed before its outputs, or the command
+        line was wrong). Before a layout the child is ended at once rather than left
+        to finish its imports (up to a second on the way out of a bad-input exit);
+        after one it has forked its second drawer, so it is told by end-of-file and
+        ends that one before it exits (within the layout it is building)."""
         self._join()
         if self._w is not None:
             os.close(self._w)
             self._w = None
+            if self.pid > 0 and not self._laid_out:
+                try:
+                    os.kill(self.pid, signal.SIGKILL)
+                except OSError:
+                    pass
         self.wait()
 
     def wait(self) -> bool:
@@ -118,6 +133,32 @@ class PlotWorker:
         return status == 0
 
 
+_EARLY: PlotWorker | None = None
+
+
+def start_early() -> None:
+    """Fork the worker now: the console script calls this first thing for a ``zigrid
+    run`` with figures, so that matplotlib loads in the child while the parent imports
+    numpy, typer, numba and pydantic (0.2-0.5 s earlier than forking in ``run``)."""
+    global _EARLY
+    if _EARLY is None:
+        _EARLY = PlotWorker()
+
+
+def take_early() -> PlotWorker | None:
+    """The worker ``start_early`` forked, if any (once: the next call gets None)."""
+    global _EARLY
+    w, _EARLY = _EARLY, None
+    return w if w is not None and w.ok else None
+
+
+def discard_early() -> None:
+    """End the early worker if no run took it (a usage error, ``--help``)."""
+    w = take_early()
+    if w is not None:
+        w.close()
+
+
 def _pickled(msg: tuple) -> bytes:
     return pickle.dumps(msg, protocol=pickle.HIGHEST_PROTOCOL)
 
@@ -126,14 +167,78 @@ def _serve(r: int) -> int:
     from zigrid_cli.report import plots
 
     plots.warm_up()
-    with os.fdopen(r, "rb") as f:
-        while True:
+    second = None  # (pid, pipe) of the second drawer, forked at the layout message
+    try:
+        with os.fdopen(r, "rb") as f:
+            while True:
+                try:
+                    kind, args, kw = pickle.load(f)
+                except EOFError:  # closed without a submit
+                    return 0
+                if kind == "layout":
+                    if second is None:
+                        second = _fork_second(args)
+                    plots.prebuild(*args, part=0 if second else None)
+                    continue
+                if second is None:
+                    plots.draw(*args, **kw, jobs=2)
+                    return 0
+                pid, w = second
+                with os.fdopen(w, "wb") as g:  # its copy of the data
+                    second = pid, -1
+                    try:
+                        g.write(_pickled((args, kw)))
+                    except OSError:  # gone: waitpid says so
+                        pass
+                plots.draw(*args, **kw, part=0)
+                _, status = os.waitpid(pid, 0)
+                second = None
+                if status != 0:  # it failed: its figures here, and any error shows
+                    plots.draw(*args, **kw, part=1)
+                return 0
+    finally:
+        if second is not None:  # no data came, or this part failed: nothing left running
+            pid, w = second
+            if w >= 0:
+                os.close(w)  # it reads end-of-file and exits
             try:
-                kind, args, kw = pickle.load(f)
-            except EOFError:  # closed without a submit
-                return 0
-            if kind == "layout":
-                plots.prebuild(*args)
-            else:
-                plots.draw(*args, **kw, jobs=2)
-                return 0
+                os.waitpid(pid, 0)
+            except ChildProcessError:
+                pass
+
+
+def _fork_second(layout: tuple) -> tuple[int, int] | None:
+    """Fork the second drawing process as soon as the layout is known, so that the
+    two build their figures' layouts side by side (:func:`plots.parts`: each its own
+    figures); it reads the data from a pipe of its own, draws its part and exits
+    with 0 when every file of it is written. None where the fork fails: the worker
+    then prebuilds everything and forks when it draws, as without a layout."""
+    try:
+        r, w = os.pipe()
+    except OSError:
+        return None
+    try:
+        pid = os.fork()
+    except OSError:
+        os.close(r)
+        os.close(w)
+        return None
+    if pid:
+        os.close(r)
+        return pid, w
+    os.close(w)  # the child: never returns
+    code = 1
+    try:
+        from zigrid_cli.report import plots
+
+        plots.prebuild(*layout, part=1)
+        with os.fdopen(r, "rb") as g:
+            try:
+                args, kw = pickle.load(g)
+            except EOFError:  # no figures after all
+                os._exit(0)
+        plots.draw(*args, **kw, part=1)
+        code = 0
+    except BaseException:  # noqa: BLE001 - the worker draws this part instead
+        code = 1
+    os._exit(code)

@@ -11,9 +11,7 @@ import os
 from pathlib import Path
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
-
+from zigrid_cli.report.mpl import Figure, FigureCanvasAgg
 from zigrid_cli.report.png import save_figure
 
 
@@ -47,18 +45,38 @@ def _save(fig, path: Path) -> None:
     tmp.replace(path)
 
 
+def parts(unit_names: list[str]) -> tuple[list[str], list[str]]:
+    """The units whose figures each of two drawing processes makes, when they split
+    the work by layout (the plot worker): part 0 draws the frequencies and the bus
+    voltages and the units of the second list's tail, part 1 the first units, as many
+    as make about half the figures. So each process builds the layouts of its own
+    figures only (part 1 only the unit layout) while the run computes."""
+    half = -(-(len(unit_names) + 2) // 2)
+    k = min(len(unit_names), half)
+    return unit_names[k:], unit_names[:k]
+
+
 def draw(cols: dict[str, np.ndarray], unit_names: list[str], unit_buses: dict[str, int], buses: list[int],
-         title: str, out: Path, jobs: int = 1) -> list[Path]:
+         title: str, out: Path, jobs: int = 1, part: int | None = None) -> list[Path]:
     """The run's figures into ``out``: frequencies, one per unit (its bus voltage, P,
     Q), bus voltages. ``jobs`` = 2 draws half of them in a forked child process (the
     figures are independent; each file is written under a temporary name and renamed),
     which on two cores takes about half the wall time; where ``os.fork`` is missing
-    or fails, all are drawn here."""
+    or fails, all are drawn here. ``part`` (0 or 1): only that part's figures
+    (:func:`parts`), here. Returns the paths of every figure of the run."""
     out.mkdir(parents=True, exist_ok=True)
     t = cols["time_s"]
     figures = [(out / "frequencies.png", lambda: _frequencies(t, cols, unit_names, title))]
     figures += [(out / f"unit_{u}.png", lambda u=u: _unit(t, cols, u, unit_buses[u], title)) for u in unit_names]
     figures.append((out / "bus_voltages.png", lambda: _bus_voltages(t, cols, buses, title)))
+    paths = [p for p, _ in figures]
+    if part is not None:
+        units = set(parts(unit_names)[part])
+        for path, make in figures:
+            unit = path.stem[5:] if path.stem.startswith("unit_") else None
+            if (unit in units) if unit is not None else part == 0:
+                _save(make(), path)
+        return paths
     mine = figures
     pid = 0
     if jobs > 1 and len(figures) > 1 and hasattr(os, "fork"):
@@ -83,15 +101,17 @@ def draw(cols: dict[str, np.ndarray], unit_names: list[str], unit_buses: dict[st
         if status != 0:  # the child failed: draw its share here, and let any error show
             for path, make in figures[1::2]:
                 _save(make(), path)
-    return [p for p, _ in figures]
+    return paths
 
 
-def prebuild(unit_names: list[str], unit_buses: dict[str, int], buses: list[int], title: str) -> None:
+def prebuild(unit_names: list[str], unit_buses: dict[str, int], buses: list[int], title: str,
+             part: int | None = None) -> None:
     """Build and render, once, the figures :func:`draw` will make for these units and
     buses, with placeholder data: the real figures then reuse them (``_FIGURES``), the
     same PNG as if drawn new. The plot worker of ``zigrid run`` calls this while the
     run computes. A guess that turns out wrong (an island's extra lines) only means
-    that figure is built when it is drawn."""
+    that figure is built when it is drawn. ``part``: only the layouts of that part's
+    figures (:func:`parts`)."""
     t = np.array([0.0, 1.0])
     cols: dict[str, np.ndarray] = {"time_s": t, "system_freq_hz": t}
     for u in unit_names:
@@ -99,9 +119,12 @@ def prebuild(unit_names: list[str], unit_buses: dict[str, int], buses: list[int]
         cols |= {f"{u}_freq_hz": t, f"bus{b}_v_kv": t, f"{u}_p_mw": t, f"{u}_q_mvar": t}
     for b in buses:
         cols[f"bus{b}_v_pu"] = t
-    made = [_frequencies(t, cols, unit_names, title), _bus_voltages(t, cols, buses, title)]
-    if unit_names:
-        made.append(_unit(t, cols, unit_names[0], unit_buses[unit_names[0]], title))  # one layout for every unit
+    made = []
+    if part in (None, 0):
+        made += [_frequencies(t, cols, unit_names, title), _bus_voltages(t, cols, buses, title)]
+    mine = unit_names if part is None else parts(unit_names)[part]
+    if mine:
+        made.append(_unit(t, cols, mine[0], unit_buses[mine[0]], title))  # one layout for every unit
     for fig in made:
         fig.set_dpi(DPI)
         fig.canvas.draw()

@@ -90,7 +90,7 @@ class Simulation:
     ) -> None:
         if not dt > 0:
             raise ValueError("dt must be > 0")
-        _numba.prepare()  # before the first kernel is loaded (see there: 0.5 s of start-up)
+        _numba.prepare()  # before the first kernel is compiled (see there: 0.5 s of a compilation)
         self.net = net
         self.dt = float(dt)
         self.omega = 2 * math.pi * net.frequency_hz

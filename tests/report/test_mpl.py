@@ -1,0 +1,48 @@
+"""report/mpl.py: matplotlib imported without its artists' ``set()`` documentation
+draws the same figures, byte for byte, as matplotlib imported as it is; ``set()``
+still takes every property and alias, and classes defined afterwards are documented
+again. Fresh processes: the import is what is tested."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+DRAW = r"""
+import sys
+if sys.argv[1] == "plain":
+    import matplotlib.figure, matplotlib.backends.backend_agg  # as it is, before zigrid's
+import numpy as np
+from pathlib import Path
+from zigrid_cli.report import plots
+t = np.linspace(0.0, 2.0, 4001)
+cols = {"time_s": t, "system_freq_hz": 60 - 0.3 * (1 - np.exp(-t)) }
+for u, b in (("G1", 1), ("G2", 2)):
+    cols |= {f"{u}_freq_hz": cols["system_freq_hz"] + 0.01 * np.sin(7 * t), f"bus{b}_v_kv": 230 + np.cos(3 * t),
+             f"{u}_p_mw": 100 + 5 * t, f"{u}_q_mvar": 10 - t}
+for b in (1, 2, 3):
+    cols[f"bus{b}_v_pu"] = 1.0 - 0.01 * b * t
+plots.draw(cols, ["G1", "G2"], {"G1": 1, "G2": 2}, [1, 2, 3], "case", Path(sys.argv[2]))
+from matplotlib.lines import Line2D
+line = Line2D([0, 1], [0, 1])
+line.set(lw=3, color="r", label="x")  # an alias and two properties
+assert (line.get_linewidth(), line.get_color(), line.get_label()) == (3, "r", "x")
+class Mine(Line2D):
+    pass
+doc = Mine.set.__doc__ or ""
+assert "linewidth" in doc, "a class defined afterwards lost its set() documentation"
+print("patched" if "linewidth" not in (Line2D.set.__doc__ or "") else "plain")
+"""
+
+
+def test_same_figures_as_matplotlib_imported_as_it_is(tmp_path):
+    seen = {}
+    for how in ("plain", "zigrid"):
+        r = subprocess.run([sys.executable, "-c", DRAW, how, str(tmp_path / how)], capture_output=True, text=True,
+                           timeout=300)
+        assert r.returncode == 0, r.stderr
+        seen[how] = r.stdout.strip()
+    # the zigrid import did skip the documentation (else this compares nothing)
+    assert seen == {"plain": "plain", "zigrid": "patched"}
+    for name in ("frequencies.png", "unit_G1.png", "unit_G2.png", "bus_voltages.png"):
+        assert (tmp_path / "zigrid" / name).read_bytes() == (tmp_path / "plain" / name).read_bytes(), name

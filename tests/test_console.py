@@ -1,0 +1,27 @@
+"""zigrid_cli/console.py: the console script forks the plot worker first only for a
+``zigrid run`` that draws figures, and a run whose command line is wrong still exits
+with 2 and one line, the early worker ended (its output pipe closed: ``run`` returns)."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+
+from tests.test_cli import ZIGRID
+from zigrid_cli.console import _draws_figures
+
+
+def test_which_command_lines_fork_early():
+    many = (os.cpu_count() or 1) > 1 and hasattr(os, "fork")
+    assert _draws_figures(["run", "s.yaml", "--out", "x"]) is many
+    for argv in (["run", "s.yaml", "--no-plots"], ["run", "--help"], ["run", "-h"], ["sweep", "s.yaml"],
+                 ["validate", "s.yaml"], []):
+        assert not _draws_figures(argv), argv
+
+
+def test_usage_error_after_an_early_fork(tmp_path):
+    r = subprocess.run([ZIGRID, "run", "paper/sg3-loadstep", "--no-such-option", "--out", str(tmp_path / "o")],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2
+    assert "--no-such-option" in r.stderr
+    assert not (tmp_path / "o").exists()
