@@ -16,7 +16,9 @@ grandchild inherits the imported matplotlib; after a ``layout`` message it forks
 once, and the two prebuild and draw a part each, see ``plots.parts``) and exits with
 0 when every file is written. ``wait()`` says whether it did; the
 caller draws the figures itself when it did not. ``close()`` without a submit
-ends the child (it may still be importing matplotlib): nothing is written. Each figure
+writes nothing: before a layout it ends the child at once (it may still be
+importing matplotlib), after one it closes the pipe and the child, at end-of-file,
+ends its second drawer and exits. Each figure
 is written under a temporary name and renamed (plots._save), so a figure is either
 absent or whole. Where ``os.fork`` is missing or fails, ``ok`` is False and the
 caller draws as before.
@@ -66,12 +68,7 @@ class PlotWorker:
         ``last``: then close it."""
         if self._w is None:
             return
-        data = memoryview(data)
-        try:
-            while data:
-                data = data[os.write(self._w, data):]
-        except OSError:  # the child is gone: wait() says so
-            pass
+        _write_all(self._w, data)  # a child gone is what wait() says
         if last:
             os.close(self._w)
             self._w = None
@@ -159,6 +156,17 @@ def discard_early() -> None:
         w.close()
 
 
+def _write_all(fd: int, data: bytes) -> None:
+    """All of ``data`` down the pipe ``fd``, or as much as a reader that has gone
+    allowed."""
+    view = memoryview(data)
+    try:
+        while view:
+            view = view[os.write(fd, view):]
+    except OSError:
+        pass
+
+
 def _pickled(msg: tuple) -> bytes:
     return pickle.dumps(msg, protocol=pickle.HIGHEST_PROTOCOL)
 
@@ -184,12 +192,9 @@ def _serve(r: int) -> int:
                     plots.draw(*args, **kw, jobs=2)
                     return 0
                 pid, w = second
-                with os.fdopen(w, "wb") as g:  # its copy of the data
-                    second = pid, -1
-                    try:
-                        g.write(_pickled((args, kw)))
-                    except OSError:  # gone: waitpid says so
-                        pass
+                second = pid, -1
+                _write_all(w, _pickled((args, kw)))  # its copy of the data (gone: waitpid says so)
+                os.close(w)
                 plots.draw(*args, **kw, part=0)
                 _, status = os.waitpid(pid, 0)
                 second = None
