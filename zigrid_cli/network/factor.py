@@ -15,14 +15,17 @@ The dense product costs m^2 multiply-adds per phase, the substitutions about
 nnz(L + U) (NPCC's 140-node block: 19 600 against 926). Measured by the kernel's
 own solve (benchmarks/sparse_threshold.py -> sparse_threshold.json; three phases
 sharing a block, one shared core, 20 000 solves, best of 5). Since the dense
-product runs column by column (four rows per vector operation, solver/kernel.py),
-on synthetic grid-like blocks dense is faster up to 144 nodes (40: 1.05 against
-3.6 us; 128: 12.6/14.1; 144: 14.4/16.6), the two cross between 160 and 192, and
-sparse wins from 256 (58/38 us; 384: 139/62). Real grids are sparser than the
-synthetic blocks: NPCC's 140-node block dense 16.9, sparse 13.1 us (nnz 926 against
-the synthetic 144-node block's 1484); IEEE 39 dense 1.3, sparse 2.9 us. Hence 128:
-NPCC sparse, every smaller block dense (a synthetic block of 128-176 nodes pays up
-to 15 % for that). Before the column sweep (row tiles, scalar) dense lost from 80
+product runs column by column (four rows per vector operation, solver/kernel.py)
+and the substitutions take the three phases together (each entry of L and U loaded
+once for three independent sums), on synthetic grid-like blocks dense is faster up
+to 96 nodes (40: 1.4 against 4.1 us; 96: 8.4/9.8), the two are about even at 112-128
+(12.2/11.7, 13.5/13.7), and sparse wins from 144 (21/10 us; 256: 72/29; 384:
+113/38). NPCC's 140-node block: dense 15.5, sparse 8.1 us; IEEE 39's 39-node block
+dense 1.3, sparse 2.0 us. Hence 128: NPCC sparse, every smaller block dense. (With
+the phases substituted one after the other, chains of dependent multiply-subtracts,
+sparse won only from 176-256 synthetic nodes and lost to dense in NPCC's step,
+1.04-1.09 paired; taken together, NPCC's step 0.80 of that.) Before the column
+sweep (row tiles, scalar) dense lost from 80
 nodes and the threshold was 64.
 """
 

@@ -95,12 +95,55 @@ def _solve_lu(m, ns, s0, o, p, node_ptr, nodes, perm_r, perm_c, l_ptr, l_idx, l_
     # One sparse LU (network/factor.py) for the ns node sets that share it, their
     # right-hand sides interleaved (row i of set q at i ns + q): y = P_r b, forward
     # substitution with L (unit diagonal), back substitution with U, x = P_c y.
-    # Every sum in a fixed order: bit for bit the same from run to run.
+    # Every sum in a fixed order: bit for bit the same from run to run. Three sets
+    # (the phases) are substituted together, each entry of L and U loaded once for
+    # three independent sums (each in the same order as one set alone): the sets one
+    # after the other were chains of dependent multiply-subtracts, slower in the step
+    # than the dense product on NPCC's 140-node block (1.04-1.09 paired).
     y0 = m * ns
     for q in range(ns):
         p0 = node_ptr[s0 + q]
         for i in range(m):
             buf[y0 + perm_r[o + i] * ns + q] = rhs[nodes[p0 + i]]
+    if ns == 3:  # the three phases: one load of each factor entry, three independent sums
+        for i in range(m):
+            a = l_ptr[p + i]
+            b = l_ptr[p + i + 1]
+            r = y0 + 3 * i
+            x0 = buf[r]
+            x1 = buf[r + 1]
+            x2 = buf[r + 2]
+            for k in range(a, b):
+                w = l_val[k]
+                c = y0 + 3 * l_idx[k]
+                x0 -= w * buf[c]
+                x1 -= w * buf[c + 1]
+                x2 -= w * buf[c + 2]
+            buf[r] = x0
+            buf[r + 1] = x1
+            buf[r + 2] = x2
+        for i in range(m - 1, -1, -1):
+            a = u_ptr[p + i]
+            b = u_ptr[p + i + 1]
+            dinv = u_dinv[o + i]
+            r = y0 + 3 * i
+            x0 = buf[r]
+            x1 = buf[r + 1]
+            x2 = buf[r + 2]
+            for k in range(a, b):
+                w = u_val[k]
+                c = y0 + 3 * u_idx[k]
+                x0 -= w * buf[c]
+                x1 -= w * buf[c + 1]
+                x2 -= w * buf[c + 2]
+            buf[r] = x0 * dinv
+            buf[r + 1] = x1 * dinv
+            buf[r + 2] = x2 * dinv
+        for q in range(3):
+            p0 = node_ptr[s0 + q]
+            for i in range(m):
+                v[nodes[p0 + i]] = buf[y0 + perm_c[o + i] * 3 + q]
+        return
     for i in range(m):
         a = l_ptr[p + i]
         b = l_ptr[p + i + 1]
