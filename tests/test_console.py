@@ -7,8 +7,11 @@ from __future__ import annotations
 import os
 import subprocess
 
+import pytest
+
 from tests.test_cli import ZIGRID
 from zigrid_cli.console import _draws_figures
+from zigrid_cli.report import plot_worker
 
 
 def test_which_command_lines_fork_early():
@@ -25,3 +28,18 @@ def test_usage_error_after_an_early_fork(tmp_path):
     assert r.returncode == 2
     assert "--no-such-option" in r.stderr
     assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="no os.fork")
+def test_an_untaken_early_worker_is_ended():
+    """No run took the early worker: it is ended by SIGTERM (exit 1 through the
+    exception its handler raises, so matplotlib's font-cache lock is released; or the
+    signal itself, when it comes before the handler is set, with nothing begun), not
+    left to finish its imports and then exit 0 at end-of-file."""
+    plot_worker.start_early()
+    w = plot_worker._EARLY
+    assert w is not None and w.ok
+    plot_worker.discard_early()
+    assert plot_worker.take_early() is None
+    st = w.status
+    assert (os.WIFEXITED(st) and os.WEXITSTATUS(st) == 1) or (os.WIFSIGNALED(st) and os.WTERMSIG(st) == 15), st

@@ -116,9 +116,13 @@ else:
             with self._guard_against_spurious_io_errors():
                 return self._load_overload(sig, target_context)
 
+    # only where numba's load is the one this was written against (numba 0.59-0.68: a
+    # refresh, then the guarded load); any other, as numba has it
+    _LOAD_AS_KNOWN = getattr(getattr(_FunctionCache.load_overload, "__code__", None), "co_names", None) == (
+        "refresh", "_guard_against_spurious_io_errors", "_load_overload")
+
     def _fast_load(d: Any) -> Any:
-        # only where numba's cache is the class this was written against
-        if type(getattr(d, "_cache", None)) is _FunctionCache and hasattr(_FunctionCache, "_load_overload"):
+        if _LOAD_AS_KNOWN and type(getattr(d, "_cache", None)) is _FunctionCache:
             d._cache.__class__ = _Cache
         return d
 
@@ -170,9 +174,9 @@ def prepare() -> None:
     array-math module, which checks that a BLAS exists by importing
     ``scipy.linalg.cython_blas``, and with it the whole of ``scipy.linalg`` (0.4-0.6 s),
     a package no kernel of the time loop uses. The result of that check only chooses
-    how ``np.dot``/``np.vdot`` are compiled (BLAS, or numba's own loop): no zigrid
-    kernel calls either, and numba's ``np.linalg`` functions check for LAPACK again
-    when they are compiled, with the import allowed by then. So the first refresh
+    how ``np.correlate``/``np.convolve`` are compiled (BLAS, or numba's own loop): no
+    zigrid kernel calls either, and numba's ``np.linalg`` functions check for LAPACK
+    again when they are compiled, with the import allowed by then. So the first refresh
     runs with the import blocked (a ``None`` in ``sys.modules``, Python's way to make
     an import fail) while that module loads, and allowed again at once. Where
     scipy.linalg is already imported, nothing is blocked.

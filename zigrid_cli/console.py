@@ -23,10 +23,17 @@ def _draws_figures(argv: list[str]) -> bool:
 
 
 def entry() -> None:
-    if _draws_figures(sys.argv[1:]):
-        from zigrid_cli.report import plot_worker
+    if not _draws_figures(sys.argv[1:]):
+        from zigrid_cli import cli
 
-        plot_worker.start_early()
-    from zigrid_cli import cli
+        cli.entry()
+        return
+    from zigrid_cli.report import plot_worker
 
-    cli.entry()
+    plot_worker.start_early()
+    try:
+        from zigrid_cli import cli
+    except BaseException:  # Ctrl-C during the imports: the worker is not left behind
+        plot_worker.discard_early()
+        raise
+    cli.entry()  # which ends the worker if no run takes it

@@ -125,7 +125,7 @@ def test_parts_share_the_figures():
         names = [f"G{k}" for k in range(n)]
         p0, p1 = plots.parts(names)
         assert sorted(p0 + p1) == sorted(names) and not set(p0) & set(p1)
-        assert abs((2 + len(p0)) - len(p1)) <= 1 or not p0 and len(p1) == n
+        assert abs((2 + len(p0)) - len(p1)) <= 1 or n == 0
 
 
 def test_parts_drawn_apart_are_the_whole(tmp_path):

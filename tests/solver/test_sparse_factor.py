@@ -62,6 +62,34 @@ def test_random_grid_like_matrix():
     assert np.array_equal(vs, _solve(F.factorise(net, g), rhs))  # deterministic, factorisation included
 
 
+def test_three_phases_together_are_each_alone():
+    """Three phases sharing one LU are substituted together (``_solve_lu``'s three-set
+    path); each must come out bit for bit as its own block solved alone (the general
+    path, one set), and as one of four sets (the general path, four interleaved)."""
+    rng = np.random.default_rng(11)
+    m = 160
+    base = [(k, (k + 1) % m) for k in range(m)] + [tuple(rng.choice(m, 2, replace=False)) for _ in range(m // 2)]
+    gs = rng.uniform(5, 50, len(base))
+    gg = rng.uniform(0.1, 1.0, m)
+
+    def phases(n):
+        edges = [(a + p * m, b + p * m, x) for p in range(n) for (a, b), x in zip(base, gs)]
+        ground = [(a + p * m, gg[a]) for p in range(n) for a in range(m)]
+        net, g = _net(n * m, edges, ground)
+        fac = F.factorise(net, g)
+        assert fac.n_sparse == 1 and fac.n_inverses == 1 and fac.n_blocks == n
+        return fac
+
+    rhs = rng.standard_normal(4 * m)
+    three = _solve(phases(3), rhs[:3 * m])
+    four = _solve(phases(4), rhs)
+    one = phases(1)
+    for p in range(3):
+        alone = _solve(one, rhs[p * m:(p + 1) * m])
+        assert np.array_equal(three[p * m:(p + 1) * m], alone), p
+        assert np.array_equal(four[p * m:(p + 1) * m], alone), p
+
+
 @pytest.fixture(scope="module")
 def npcc_case():
     import benchmarks.grid_scaling as B

@@ -37,7 +37,6 @@ def yaml_text(obj: Any) -> str:
     return yaml.safe_dump(obj, sort_keys=False, default_flow_style=None)
 
 
-
 def _table(cols: dict[str, np.ndarray], metadata: dict[str, str]) -> pa.Table:
     table = pa.table({k: pa.array(np.asarray(v)) for k, v in cols.items()})
     meta = dict(table.schema.metadata or {})

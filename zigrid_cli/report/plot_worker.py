@@ -16,8 +16,9 @@ grandchild inherits the imported matplotlib; after a ``layout`` message it forks
 once, and the two prebuild and draw a part each, see ``plots.parts``) and exits with
 0 when every file is written. ``wait()`` says whether it did; the
 caller draws the figures itself when it did not. ``close()`` without a submit
-writes nothing: before a layout it ends the child at once (it may still be
-importing matplotlib), after one it closes the pipe and the child, at end-of-file,
+writes nothing: before a layout it ends the child at once with SIGTERM (it may still
+be importing matplotlib; the signal unwinds it as an exception, so that matplotlib's
+font-cache lock is released), after one it closes the pipe and the child, at end-of-file,
 ends its second drawer and exits. Each figure
 is written under a temporary name and renamed (plots._save), so a figure is either
 absent or whole. Where ``os.fork`` is missing or fails, ``ok`` is False and the
@@ -37,6 +38,8 @@ class PlotWorker:
         self.pid = 0
         self._w: int | None = None
         self._laid_out = False
+        #: the child's wait status once reaped (os.waitpid's)
+        self.status: int | None = None
         self._sender = None
         if not hasattr(os, "fork"):
             return
@@ -52,6 +55,9 @@ class PlotWorker:
             code = 1
             try:
                 signal.signal(signal.SIGINT, signal.SIG_IGN)
+                # ended by close() with SIGTERM: raised as SystemExit, so that what is in
+                # progress unwinds (matplotlib's font-cache lock and file, on a first run)
+                signal.signal(signal.SIGTERM, _exit_on_term)
                 code = _serve(r)
             except BaseException:  # noqa: BLE001 - the parent draws what is missing
                 code = 1
@@ -105,13 +111,13 @@ class PlotWorker:
         ends that one before it exits (within the layout it is building)."""
         self._join()
         if self._w is not None:
-            os.close(self._w)
-            self._w = None
             if self.pid > 0 and not self._laid_out:
-                try:
-                    os.kill(self.pid, signal.SIGKILL)
+                try:  # before the pipe closes: the child cannot take end-of-file for its cue first
+                    os.kill(self.pid, signal.SIGTERM)
                 except OSError:
                     pass
+            os.close(self._w)
+            self._w = None
         self.wait()
 
     def wait(self) -> bool:
@@ -127,6 +133,7 @@ class PlotWorker:
         except ChildProcessError:
             status = 1
         self.pid = -1
+        self.status = status
         return status == 0
 
 
@@ -154,6 +161,10 @@ def discard_early() -> None:
     w = take_early()
     if w is not None:
         w.close()
+
+
+def _exit_on_term(signum: int, frame: Any) -> None:
+    raise SystemExit(1)
 
 
 def _write_all(fd: int, data: bytes) -> None:
@@ -185,16 +196,18 @@ def _serve(r: int) -> int:
                     return 0
                 if kind == "layout":
                     if second is None:
-                        second = _fork_second(args)
+                        second = _fork_second(args, r)
                     plots.prebuild(*args, part=0 if second else None)
                     continue
                 if second is None:
                     plots.draw(*args, **kw, jobs=2)
                     return 0
                 pid, w = second
-                second = pid, -1
-                _write_all(w, _pickled((args, kw)))  # its copy of the data (gone: waitpid says so)
-                os.close(w)
+                try:
+                    _write_all(w, _pickled((args, kw)))  # its copy of the data (gone: waitpid says so)
+                finally:
+                    os.close(w)
+                    second = pid, -1
                 plots.draw(*args, **kw, part=0)
                 _, status = os.waitpid(pid, 0)
                 second = None
@@ -212,7 +225,7 @@ def _serve(r: int) -> int:
                 pass
 
 
-def _fork_second(layout: tuple) -> tuple[int, int] | None:
+def _fork_second(layout: tuple, parent_pipe: int) -> tuple[int, int] | None:
     """Fork the second drawing process as soon as the layout is known, so that the
     two build their figures' layouts side by side (:func:`plots.parts`: each its own
     figures); it reads the data from a pipe of its own, draws its part and exits
@@ -231,7 +244,10 @@ def _fork_second(layout: tuple) -> tuple[int, int] | None:
     if pid:
         os.close(r)
         return pid, w
-    os.close(w)  # the child: never returns
+    # the child: never returns. It keeps no end of the parent's pipe (the parent must
+    # see the worker alone, should the worker die), only its own.
+    os.close(w)
+    os.close(parent_pipe)
     code = 1
     try:
         from zigrid_cli.report import plots
