@@ -90,6 +90,22 @@ STATUS_DONE, STATUS_SWITCH, STATUS_DIVERGED = 0, 1, 2
 
 
 @jit_inline
+def _row_sums3(a, b, val, idx, buf, y0, r):
+    """Row ``r`` of three interleaved sets minus the factor's entries ``a .. b-1`` times
+    the rows they name, each set's sum in the entries' order (``_solve_lu``)."""
+    x0 = buf[r]
+    x1 = buf[r + 1]
+    x2 = buf[r + 2]
+    for k in range(a, b):
+        w = val[k]
+        c = y0 + 3 * idx[k]
+        x0 -= w * buf[c]
+        x1 -= w * buf[c + 1]
+        x2 -= w * buf[c + 2]
+    return x0, x1, x2
+
+
+@jit_inline
 def _solve_lu(m, ns, s0, o, p, node_ptr, nodes, perm_r, perm_c, l_ptr, l_idx, l_val, u_ptr, u_idx, u_val, u_dinv,
               rhs, v, buf):
     # One sparse LU (network/factor.py) for the ns node sets that share it, their
@@ -107,35 +123,15 @@ def _solve_lu(m, ns, s0, o, p, node_ptr, nodes, perm_r, perm_c, l_ptr, l_idx, l_
             buf[y0 + perm_r[o + i] * ns + q] = rhs[nodes[p0 + i]]
     if ns == 3:  # the three phases: one load of each factor entry, three independent sums
         for i in range(m):
-            a = l_ptr[p + i]
-            b = l_ptr[p + i + 1]
             r = y0 + 3 * i
-            x0 = buf[r]
-            x1 = buf[r + 1]
-            x2 = buf[r + 2]
-            for k in range(a, b):
-                w = l_val[k]
-                c = y0 + 3 * l_idx[k]
-                x0 -= w * buf[c]
-                x1 -= w * buf[c + 1]
-                x2 -= w * buf[c + 2]
+            x0, x1, x2 = _row_sums3(l_ptr[p + i], l_ptr[p + i + 1], l_val, l_idx, buf, y0, r)
             buf[r] = x0
             buf[r + 1] = x1
             buf[r + 2] = x2
         for i in range(m - 1, -1, -1):
-            a = u_ptr[p + i]
-            b = u_ptr[p + i + 1]
-            dinv = u_dinv[o + i]
             r = y0 + 3 * i
-            x0 = buf[r]
-            x1 = buf[r + 1]
-            x2 = buf[r + 2]
-            for k in range(a, b):
-                w = u_val[k]
-                c = y0 + 3 * u_idx[k]
-                x0 -= w * buf[c]
-                x1 -= w * buf[c + 1]
-                x2 -= w * buf[c + 2]
+            x0, x1, x2 = _row_sums3(u_ptr[p + i], u_ptr[p + i + 1], u_val, u_idx, buf, y0, r)
+            dinv = u_dinv[o + i]
             buf[r] = x0 * dinv
             buf[r + 1] = x1 * dinv
             buf[r + 2] = x2 * dinv
