@@ -111,14 +111,39 @@ class PlotWorker:
         ends that one before it exits (within the layout it is building)."""
         self._join()
         if self._w is not None:
-            if self.pid > 0 and not self._laid_out:
+            ending = self.pid > 0 and not self._laid_out
+            if ending:
                 try:  # before the pipe closes: the child cannot take end-of-file for its cue first
                     os.kill(self.pid, signal.SIGTERM)
                 except OSError:
-                    pass
+                    ending = False
             os.close(self._w)
             self._w = None
+            if ending:
+                self._reap_or_kill(2.0)
         self.wait()
+
+    def _reap_or_kill(self, grace_s: float) -> None:
+        """Reap the child if it ends within ``grace_s``; else SIGKILL it (a child stuck
+        where SIGTERM's handler cannot run, e.g. on a lock a thread of a threaded parent
+        held at the fork, must not hold the caller up)."""
+        import time
+
+        end = time.monotonic() + grace_s
+        while time.monotonic() < end:
+            try:
+                pid, status = os.waitpid(self.pid, os.WNOHANG)
+            except ChildProcessError:
+                self.pid, self.status = -1, 1
+                return
+            if pid:
+                self.pid, self.status = -1, status
+                return
+            time.sleep(0.005)
+        try:
+            os.kill(self.pid, signal.SIGKILL)
+        except OSError:
+            pass
 
     def wait(self) -> bool:
         """True when the child drew and wrote every figure."""
