@@ -30,16 +30,28 @@ def test_usage_error_after_an_early_fork(tmp_path):
     assert not (tmp_path / "o").exists()
 
 
+EARLY = r"""
+import os
+from zigrid_cli.report import plot_worker
+plot_worker.start_early()
+w = plot_worker._EARLY
+assert w is not None and w.ok
+plot_worker.discard_early()
+assert plot_worker.take_early() is None
+print(w.status)
+"""
+
+
 @pytest.mark.skipif(not hasattr(os, "fork"), reason="no os.fork")
 def test_an_untaken_early_worker_is_ended():
     """No run took the early worker: it is ended by SIGTERM (exit 1 through the
     exception its handler raises, so matplotlib's font-cache lock is released; or the
     signal itself, when it comes before the handler is set, with nothing begun), not
-    left to finish its imports and then exit 0 at end-of-file."""
-    plot_worker.start_early()
-    w = plot_worker._EARLY
-    assert w is not None and w.ok
-    plot_worker.discard_early()
-    assert plot_worker.take_early() is None
-    st = w.status
+    left to finish its imports and then exit 0 at end-of-file. In a fresh process, as
+    the console script forks it (a test process may have SIGTERM ignored by then)."""
+    import sys
+
+    r = subprocess.run([sys.executable, "-c", EARLY], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    st = int(r.stdout.strip())
     assert (os.WIFEXITED(st) and os.WEXITSTATUS(st) == 1) or (os.WIFSIGNALED(st) and os.WTERMSIG(st) == 15), st
