@@ -11,7 +11,6 @@ import pytest
 
 from tests.test_cli import ZIGRID
 from zigrid_cli.console import _draws_figures
-from zigrid_cli.report import plot_worker
 
 
 def test_which_command_lines_fork_early():
