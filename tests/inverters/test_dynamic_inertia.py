@@ -73,3 +73,17 @@ def test_default_alpha_min_holds_a_unit_on_its_limit(ieee9, ieee9_params):
     assert np.all(np.abs(p["G3"][end] - 1.0) < 0.01)
     for n in ("G1", "G2"):
         assert p[n][end].mean() > p[n][before].mean() + 0.05  # the others take the rest
+
+
+def test_the_control_frame_stays_on_the_exact_angle(ieee9, ieee9_params):
+    # a load step moves the units' angles; the control frame's cos and sin are turned
+    # between exact evaluations (network/frames.py): after 2 s they match
+    # cos(w_b t + θ_set) of the angle they were last turned to
+    ev = [LoadStepEvent(0.2, 5, 0.3, 0.0001, "ls5")]
+    r = run_study(ieee9, ieee9_params, {"G1": "ibr", "G2": "ibr", "G3": "ibr"}, ev, t_end=2.0, dt=20e-6)
+    B = r.sim.iv.B
+    for m in range(B.shape[0]):
+        th = r.sim.omega * B[m, L.TH_T] + B[m, L.TH_A]
+        assert B[m, L.TH_N] < 255  # the last frame was turned, not taken exactly
+        assert abs(B[m, L.COS_T] - np.cos(th)) < 1e-12
+        assert abs(B[m, L.SIN_T] - np.sin(th)) < 1e-12

@@ -86,7 +86,7 @@ from zigrid_cli.inverters.controls import droop, dvoc, dynamic_vsg, matching, vs
 from zigrid_cli.inverters.converter import averaged, modulator, switching
 from zigrid_cli.inverters.inner import cascaded
 from zigrid_cli.network.columns import E, G, I
-from zigrid_cli.network.frames import alpha_beta, set_emf_abc, set_emf_step_average
+from zigrid_cli.network.frames import alpha_beta, set_emf_abc, set_emf_step_average, turned_frame
 
 #: Q parameters, Y states, F/FP derivatives now/before, YP predicted, W scratch,
 #: B algebraic values, br the bridge branch of each phase, node the bus nodes,
@@ -259,11 +259,8 @@ def inverters_predict(t_a, t_b, h, bh, wb, Q, Y, F, FP, YP, W, B, ibr, hp, d, f,
             vset, _ = _vset(Q, m, YP)
             B[m, L.VSET] = vset
             B[m, L.THSET] = th_set
-            th = wb * t_b + th_set
-            c = np.cos(th)
-            s_ = np.sin(th)
-            B[m, L.COS_T] = c
-            B[m, L.SIN_T] = s_
+            # the control frame θ = ω_b t + θ_set (network/frames.py: turned, not taken afresh)
+            c, s_ = turned_frame(t_b, h, wb, th_set, 0.0, B, m, L.COS_T, L.SIN_T, L.TH_A, L.TH_T, L.TH_N)
             er, ei = _bridge_reference(Q, m, YP, B, vset, c, s_, casc)
             if conv is None or Q[m, L.MODEL] == L.MODEL_AVERAGED:
                 # endpoint EMFs, which the trapezoidal rule averages over the step

@@ -89,8 +89,9 @@ from __future__ import annotations
     VI_S,  # virtual_impedance: how far it is engaged, (|i|_f − I_th)/(I_max − I_th) (0: not)
     IUD, IUQ,  # cascaded: the current reference before the limit (dq, rating pu)
     VDF, VQF,  # direct, limited: the terminal voltage (dq) through a 2 ms filter (current_limit.py)
+    TH_A, TH_T, TH_N,  # the frame's angle θ_set (COS_T, SIN_T) was taken at, its time, steps to the next exact one
     N_ALG,
-) = range(72)
+) = range(75)
 
 INNER_DIRECT = 0
 INNER_CASCADED = 1

@@ -63,14 +63,13 @@ import numpy as np
 
 from zigrid_cli._numba import jit, jit_inline
 from zigrid_cli.network.columns import I
-from zigrid_cli.network.frames import alpha_beta, set_emf_abc
+from zigrid_cli.network.frames import alpha_beta, set_emf_abc, turned_frame
 from zigrid_cli.machines import layout as L
 from zigrid_cli.machines.layout import (
     CD, CQ, D, DELTA, ED1, EFD, EQ1, GDT, GOV_ON, GPOWER, GQD, GSA, GSB, GT23, GVMAX, GVMIN, GX1, GX2, I2H, ID, IGR, IGT1,
-    IGT3, IN_SERVICE, IQ, IQ_PREV, ITD10, ITD20, ITQ10, ITQ20, KD1, KD2, KQ1,
-    KQ2, MODEL, MODEL_TWO_AXIS, NX, OMEGA, PE, PECE, PREF, PSI1D, PSI2Q, QE, SEA, SEB, SPEEDV, TE_, THETA_C, THETA_D,
-    THETA_N, THETA_S, THETA_T, TM,
-    VT, XD, XD1, XD2, XINT, XL, XQ, XQ1, XQ2,
+    IGT3, IN_SERVICE, IQ, IQ_PREV, ITD10, ITD20, ITQ10, ITQ20, KD1, KD2, KQ1, KQ2, MODEL, MODEL_TWO_AXIS, NX, OMEGA, PE,
+    PECE, PREF, PSI1D, PSI2Q, QE, SEA, SEB, SPEEDV, TE_, THETA_C, THETA_D, THETA_N, THETA_S, THETA_T,
+    TM, VT, XD, XD1, XD2, XINT, XL, XQ, XQ1, XQ2,
 )
 
 #: P parameters, X states, F derivatives at the last step, FP the step before, XP
@@ -343,44 +342,6 @@ def _derivs(P, m, x, i_d, i_q, v_d, v_q, vt, se, wb, out, A):
     A[m, L.VS] = vs
 
 
-#: steps between two exact evaluations of the rotor frame's cos and sin
-EXACT_EVERY = 256.0
-
-
-@jit_inline
-def _rotor_frame(t_new, h, wb, delta, A, m):
-    """cos and sin of the rotor angle theta = w_b t + delta - pi/2 at ``t_new``, into
-    A[m, THETA_C], A[m, THETA_S].
-
-    From one step to the next theta moves by phi = w_b h + (delta - delta_prev)
-    (0.019 rad at 50 us): the previous (cos, sin) turned by phi, whose cos and sin
-    are their Taylor series to phi^8 and phi^9 (truncation below 3e-17 for
-    |phi| <= 0.1). A library sin and cos per unit and step cost more than the rest
-    of the rotation; every EXACT_EVERY steps, after a step that was not the one
-    before (a unit back in service, a first step) or a larger turn, they are taken
-    exactly, so the rounding the turns accumulate stays below 1e-14."""
-    phi = wb * h + (delta - A[m, THETA_D])
-    if A[m, THETA_N] > 0.0 and abs(phi) <= 0.1 and abs(t_new - h - A[m, THETA_T]) <= 1e-3 * h:
-        u = phi * phi
-        cp = 1.0 - u * (0.5 - u * (1.0 / 24.0 - u * (1.0 / 720.0 - u * (1.0 / 40320.0))))
-        sp = phi * (1.0 - u * (1.0 / 6.0 - u * (1.0 / 120.0 - u * (1.0 / 5040.0 - u * (1.0 / 362880.0)))))
-        c0 = A[m, THETA_C]
-        s0 = A[m, THETA_S]
-        c = c0 * cp - s0 * sp
-        s_ = s0 * cp + c0 * sp
-        A[m, THETA_N] -= 1.0
-    else:
-        th = wb * t_new + delta - 0.5 * np.pi
-        c = np.cos(th)
-        s_ = np.sin(th)
-        A[m, THETA_N] = EXACT_EVERY
-    A[m, THETA_C] = c
-    A[m, THETA_S] = s_
-    A[m, THETA_D] = delta
-    A[m, THETA_T] = t_new
-    return c, s_
-
-
 @jit_inline
 def units_predict(t_new, h, wb, P, X, F, FP, XP, W, A, ubr, hp, d, f, rhs):
     """Predict the states at ``t_new``, write each unit's EMF and its injection."""
@@ -409,7 +370,9 @@ def units_predict(t_new, h, wb, P, X, F, FP, XP, W, A, ubr, hp, d, f, rhs):
         w = XP[m, OMEGA] if P[m, SPEEDV] > 0.0 else 1.0
         ed = -w * psiq + dpsid / wb
         eq = w * psid + dpsiq / wb
-        c, s_ = _rotor_frame(t_new, h, wb, XP[m, DELTA], A, m)
+        # the rotor frame theta = w_b t + delta - pi/2 (network/frames.py: turned, not taken afresh)
+        c, s_ = turned_frame(t_new, h, wb, XP[m, DELTA], 0.5 * np.pi, A, m, THETA_C, THETA_S, THETA_D,
+                             THETA_T, THETA_N)
         set_emf_abc(ed * c - eq * s_, ed * s_ + eq * c, ubr[m, 0], ubr[m, 1], ubr[m, 2], d, f, rhs)
 
 

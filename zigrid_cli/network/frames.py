@@ -1,4 +1,5 @@
-"""Space vectors, compiled: the one place that turns three phase values into one.
+"""Space vectors and rotating frames, compiled: the one place that turns three phase
+values into one, and a frame's angle into its cos and sin.
 
 Amplitude-invariant: ``x_s = (2/3)(x_a + a x_b + a^2 x_c)``, so a balanced set of
 amplitude X is a vector of length X (for a per-unit network, the RMS per-unit
@@ -59,3 +60,46 @@ def set_emf_step_average(ea, eb, ec, k0, k1, k2, d, f, rhs, bh, x0):
     _emf_average(ea + x0, k0, d, f, rhs, bh)
     _emf_average(eb + x0, k1, d, f, rhs, bh)
     _emf_average(ec + x0, k2, d, f, rhs, bh)
+
+
+#: steps between two exact evaluations of a turned frame's cos and sin
+EXACT_EVERY = 256.0
+
+
+@jit_inline
+def turned_frame(t_new, h, wb, ang, off, R, m, cc, cs, ca, ct, cn):
+    """cos and sin of a frame's angle theta = w_b t + ang - off at ``t_new``, kept in
+    row ``m`` of ``R``: columns ``cc``, ``cs`` (cos, sin), ``ca`` (the ``ang`` they were
+    taken at), ``ct`` (its time), ``cn`` (steps left to the next exact evaluation).
+
+    From one step to the next theta moves by phi = w_b h + (ang - ang_prev) (0.019
+    rad at 50 us): the previous (cos, sin) turned by phi, whose cos and sin are
+    their Taylor series to phi^8 and phi^9 (truncation below 3e-17 for |phi| <=
+    0.1). A library sin and cos cost more than the rest of the rotation; every
+    EXACT_EVERY steps, after a step that was not the one before (a unit back in
+    service, a first step, a shortened step's neighbour is one: the time is checked)
+    or after a larger turn, they are taken exactly, so the rounding the turns
+    accumulate stays below 1e-14. Against an exact evaluation at the step's time the
+    turned frame differs by about 1e-12 at 10 s, and that is the time's rounding:
+    the turn is by w_b h, the exact argument w_b t carries t's last bit (2e-15 s at
+    10 s, 7e-13 rad)."""
+    phi = wb * h + (ang - R[m, ca])
+    if R[m, cn] > 0.0 and abs(phi) <= 0.1 and abs(t_new - h - R[m, ct]) <= 1e-3 * h:
+        u = phi * phi
+        cp = 1.0 - u * (0.5 - u * (1.0 / 24.0 - u * (1.0 / 720.0 - u * (1.0 / 40320.0))))
+        sp = phi * (1.0 - u * (1.0 / 6.0 - u * (1.0 / 120.0 - u * (1.0 / 5040.0 - u * (1.0 / 362880.0)))))
+        c0 = R[m, cc]
+        s0 = R[m, cs]
+        c = c0 * cp - s0 * sp
+        s_ = s0 * cp + c0 * sp
+        R[m, cn] -= 1.0
+    else:
+        th = wb * t_new + ang - off
+        c = np.cos(th)
+        s_ = np.sin(th)
+        R[m, cn] = EXACT_EVERY
+    R[m, cc] = c
+    R[m, cs] = s_
+    R[m, ca] = ang
+    R[m, ct] = t_new
+    return c, s_
