@@ -21,8 +21,9 @@ be importing matplotlib; the signal unwinds it as an exception, so that matplotl
 font-cache lock is released), after one it closes the pipe and the child, at end-of-file,
 ends its second drawer and exits. Each figure
 is written under a temporary name and renamed (plots._save), so a figure is either
-absent or whole. Where ``os.fork`` is missing or fails, ``ok`` is False and the
-caller draws as before.
+absent or whole. Where ``os.fork`` is missing or fails, or another Python thread runs
+(a fork could copy a lock it holds: ``forking.py``), ``ok`` is False and the caller
+draws as before.
 """
 
 from __future__ import annotations
@@ -31,6 +32,8 @@ import os
 import pickle
 import signal
 from typing import Any
+
+from zigrid_cli.report.forking import fork_is_safe
 
 
 class PlotWorker:
@@ -41,7 +44,7 @@ class PlotWorker:
         #: the child's wait status once reaped (os.waitpid's)
         self.status: int | None = None
         self._sender = None
-        if not hasattr(os, "fork"):
+        if not fork_is_safe():  # another Python thread runs (forking.py): the caller draws
             return
         r, w = os.pipe()
         try:

@@ -11,6 +11,8 @@ import os
 from pathlib import Path
 
 import numpy as np
+
+from zigrid_cli.report.forking import fork_is_safe
 from zigrid_cli.report.mpl import Figure, FigureCanvasAgg
 from zigrid_cli.report.png import save_figure
 
@@ -62,7 +64,7 @@ def draw(cols: dict[str, np.ndarray], unit_names: list[str], unit_buses: dict[st
     Q), bus voltages. ``jobs`` = 2 draws half of them in a forked child process (the
     figures are independent; each file is written under a temporary name and renamed),
     which on two cores takes about half the wall time; where ``os.fork`` is missing
-    or fails, all are drawn here. ``part`` (0 or 1): only that part's figures
+    or fails, or another Python thread runs (forking.py), all are drawn here. ``part`` (0 or 1): only that part's figures
     (:func:`parts`), here. Returns the paths of every figure of the run."""
     out.mkdir(parents=True, exist_ok=True)
     t = cols["time_s"]
@@ -79,7 +81,7 @@ def draw(cols: dict[str, np.ndarray], unit_names: list[str], unit_buses: dict[st
         return paths
     mine = figures
     pid = 0
-    if jobs > 1 and len(figures) > 1 and hasattr(os, "fork"):
+    if jobs > 1 and len(figures) > 1 and fork_is_safe():
         try:
             pid = os.fork()
         except OSError:
