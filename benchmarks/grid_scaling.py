@@ -227,6 +227,7 @@ def figure(res: dict) -> Path:
 
     ax.set_xscale("log")
     ax.set_yscale("log")
+    ax.set_xlim(18, 1200)  # room left of the smallest grid for its neighbour's label
     for axis, ticks in ((ax.xaxis, [20, 50, 100, 200, 500, 1000]), (ax.yaxis, [0.5, 1, 2, 5, 10, 20, 50])):
         axis.set_major_locator(FixedLocator(ticks))
         axis.set_major_formatter(StrMethodFormatter("{x:g}"))
