@@ -83,7 +83,8 @@ def test_the_control_frame_stays_on_the_exact_angle(ieee9, ieee9_params):
     r = run_study(ieee9, ieee9_params, {"G1": "ibr", "G2": "ibr", "G3": "ibr"}, ev, t_end=2.0, dt=20e-6)
     B = r.sim.iv.B
     for m in range(B.shape[0]):
+        assert abs(B[m, L.TH_T] - r.sim.time) < 1e-9 and B[m, L.TH_A] == B[m, L.THSET]  # the last step's frame
         th = r.sim.omega * B[m, L.TH_T] + B[m, L.TH_A]
-        assert B[m, L.TH_N] < 255  # the last frame was turned, not taken exactly
+        assert B[m, L.TH_N] < 256  # the last frame was turned, not taken exactly
         assert abs(B[m, L.COS_T] - np.cos(th)) < 1e-12
         assert abs(B[m, L.SIN_T] - np.sin(th)) < 1e-12

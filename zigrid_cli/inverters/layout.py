@@ -89,7 +89,7 @@ from __future__ import annotations
     VI_S,  # virtual_impedance: how far it is engaged, (|i|_f − I_th)/(I_max − I_th) (0: not)
     IUD, IUQ,  # cascaded: the current reference before the limit (dq, rating pu)
     VDF, VQF,  # direct, limited: the terminal voltage (dq) through a 2 ms filter (current_limit.py)
-    TH_A, TH_T, TH_N,  # the frame's angle θ_set (COS_T, SIN_T) was taken at, its time, steps to the next exact one
+    TH_A, TH_T, TH_N,  # control at every step: the θ_set COS_T, SIN_T were taken at, its time, turns left (frames.py)
     N_ALG,
 ) = range(75)
 

@@ -62,7 +62,7 @@ def set_emf_step_average(ea, eb, ec, k0, k1, k2, d, f, rhs, bh, x0):
     _emf_average(ec + x0, k2, d, f, rhs, bh)
 
 
-#: steps between two exact evaluations of a turned frame's cos and sin
+#: turns between two exact evaluations of a turned frame's cos and sin
 EXACT_EVERY = 256.0
 
 
@@ -75,11 +75,11 @@ def turned_frame(t_new, h, wb, ang, off, R, m, cc, cs, ca, ct, cn):
     From one step to the next theta moves by phi = w_b h + (ang - ang_prev) (0.019
     rad at 50 us): the previous (cos, sin) turned by phi, whose cos and sin are
     their Taylor series to phi^8 and phi^9 (truncation below 3e-17 for |phi| <=
-    0.1). A library sin and cos cost more than the rest of the rotation; every
-    EXACT_EVERY steps, after a step that was not the one before (a unit back in
-    service, a first step, a shortened step's neighbour is one: the time is checked)
-    or after a larger turn, they are taken exactly, so the rounding the turns
-    accumulate stays below 1e-14. Against an exact evaluation at the step's time the
+    0.1). A library sin and cos cost more than the rest of the rotation; after
+    EXACT_EVERY turns (``cn`` counts the turns left), on a first step or one that does
+    not follow the last (the time is checked: a frame not advanced meanwhile; a
+    shortened step does follow its neighbours and is turned) or after a larger turn,
+    they are taken exactly, so the rounding the turns accumulate stays below 1e-14. Against an exact evaluation at the step's time the
     turned frame differs by about 1e-12 at 10 s, and that is the time's rounding:
     the turn is by w_b h, the exact argument w_b t carries t's last bit (2e-15 s at
     10 s, 7e-13 rad)."""
