@@ -78,6 +78,22 @@ def test_interrupted_sweep_resumes(tmp_path):
     r = zigrid("sweep", sw, "--out", out, "--workers", "1")
     assert r.returncode == 0
     assert "sw-3sg-h24: skipped (done)" in r.stderr and "sw-3sg-h10: completed (" in r.stderr
+    # a resumed sweep stopped before it reached a done case keeps that case in its
+    # summary: the first case redone, the second done, the signal while the first runs
+    (out / "sw-3sg-h24" / "metrics.json").unlink()
+    first.unlink()
+    p = subprocess.Popen([ZIGRID, "sweep", str(sw), "--out", str(out), "--workers", "1"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    t0 = time.time()
+    while not first.exists() and time.time() - t0 < 120:
+        time.sleep(0.05)
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=120)
+    assert p.returncode == 130, err
+    done = {x["case"]: x["status"] for x in summary(out / "summary.parquet")}
+    assert done["sw-3sg-h10"] == "completed", done
+    assert done.get("sw-3sg-h24") in (None, "interrupted"), done
 
 
 def test_compare_is_two_sided(tmp_path):

@@ -224,7 +224,11 @@ def run_sweep(path: Path, out: Path | str, workers: int | None, force: bool, sch
             else:
                 _dispatch_pool([(run_resolved, (*a, plots)) for a in submit], workers, lambda r: _land(r, store, record))
         else:
-            args = [(n, lab, loaded.resolved[n], str(store.local_root), force, plots) for n, lab, _ in all_cases]
+            # the cases already done are recorded before any runs: an interrupt then
+            # leaves them in the summary (recorded as the pool reached them, a resumed
+            # sweep stopped early rewrote its summary without the ones it had not reached)
+            todo = _resolved_cases(all_cases, loaded.resolved, store, force, record)
+            args = [(n, lab, rs, str(store.local_root), force, plots) for n, lab, rs in todo]
             _dispatch_pool([(run_case, a) for a in args], workers, record)
     except KeyboardInterrupt:
         log(f"interrupted: {len(rows)} of {len(order)} cases recorded in {store.join('summary.parquet')}")
