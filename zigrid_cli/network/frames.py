@@ -70,19 +70,19 @@ EXACT_EVERY = 256.0
 def turned_frame(t_new, h, wb, ang, off, R, m, cc, cs, ca, ct, cn):
     """cos and sin of a frame's angle theta = w_b t + ang - off at ``t_new``, kept in
     row ``m`` of ``R``: columns ``cc``, ``cs`` (cos, sin), ``ca`` (the ``ang`` they were
-    taken at), ``ct`` (its time), ``cn`` (steps left to the next exact evaluation).
+    taken at), ``ct`` (its time), ``cn`` (turns left before the next exact evaluation).
 
     From one step to the next theta moves by phi = w_b h + (ang - ang_prev) (0.019
     rad at 50 us): the previous (cos, sin) turned by phi, whose cos and sin are
     their Taylor series to phi^8 and phi^9 (truncation below 3e-17 for |phi| <=
     0.1). A library sin and cos cost more than the rest of the rotation; after
-    EXACT_EVERY turns (``cn`` counts the turns left), on a first step or one that does
-    not follow the last (the time is checked: a frame not advanced meanwhile; a
-    shortened step does follow its neighbours and is turned) or after a larger turn,
-    they are taken exactly, so the rounding the turns accumulate stays below 1e-14. Against an exact evaluation at the step's time the
-    turned frame differs by about 1e-12 at 10 s, and that is the time's rounding:
-    the turn is by w_b h, the exact argument w_b t carries t's last bit (2e-15 s at
-    10 s, 7e-13 rad)."""
+    EXACT_EVERY turns, on a first step or one that does not follow the last (the time
+    is checked: a frame not advanced meanwhile; a shortened step does follow its
+    neighbours and is turned) or after a larger turn, they are taken exactly, so the
+    rounding the turns accumulate stays below 1e-14. Against an exact evaluation at
+    the step's time the turned frame differs by about 1e-12 at 10 s, and that is the
+    time's rounding: the turn is by w_b h, the exact argument w_b t carries t's last
+    bit (2e-15 s at 10 s, 7e-13 rad)."""
     phi = wb * h + (ang - R[m, ca])
     if R[m, cn] > 0.0 and abs(phi) <= 0.1 and abs(t_new - h - R[m, ct]) <= 1e-3 * h:
         u = phi * phi

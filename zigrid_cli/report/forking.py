@@ -9,9 +9,9 @@ So zigrid forks a drawer only from a process whose one Python thread is the call
 (the console script's early worker, forked before anything is imported, and
 ``zigrid run``'s drawing in two processes); elsewhere (a program of its own with
 threads, a test runner's worker) the figures are drawn in the calling process. A
-sweep's cases draw their figures in their own process, without a fork. Threads without
-a Python thread state (OpenBLAS's, Arrow's pools) do not count: they take no lock
-Python code waits on, and those libraries reset themselves in a child
+sweep's cases draw their figures in their own process, without a fork. Threads
+without a Python thread state (OpenBLAS's, Arrow's pools) do not count: they take
+no lock Python code waits on, and those libraries reset themselves in a child
 (``pthread_atfork``).
 """
 

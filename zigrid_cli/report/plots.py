@@ -65,7 +65,8 @@ def draw(cols: dict[str, np.ndarray], unit_names: list[str], unit_buses: dict[st
     figures are independent; each file is written under a temporary name and renamed),
     which on two cores takes about half the wall time; where ``os.fork`` is missing
     or fails, or another Python thread runs (forking.py), all are drawn here.
-    ``part`` (0 or 1): only that part's figures (:func:`parts`), here. Returns the paths of every figure of the run."""
+    ``part`` (0 or 1): only that part's figures (:func:`parts`), here. Returns the
+    paths of every figure of the run."""
     out.mkdir(parents=True, exist_ok=True)
     t = cols["time_s"]
     figures = [(out / "frequencies.png", lambda: _frequencies(t, cols, unit_names, title))]
