@@ -167,7 +167,10 @@ def measure(grid: str, units: dict, bergeron: bool = False, dense_only: bool = F
                         for u in range(sim.factor.n_inverses) if sim.factor.sparse[u])
     wall = min(walls)
     steps = int(round(T_SIM / DT))
-    return {"nodes": int(net.n_nodes), "branches": int(len(net.kind)), "blocks": len(blocks), "units": len(sim.units),
+    # nodes: the grid's (three per bus and the lines' ends); matrix_nodes: those the solve
+    # sees (the buses of machines folded with their transformers left out, network/merge.py)
+    return {"nodes": int(net.n_nodes), "matrix_nodes": int(sum(blocks)), "branches": int(len(net.kind)),
+            "blocks": len(blocks), "units": len(sim.units),
             "bergeron_lines": n_berg, "largest_block": max(blocks) if blocks else None,
             "sparse_blocks": sparse_blocks, "solve": "dense only" if dense_only else "dense/sparse by size",
             "wall_s": wall, "wall_s_all": walls, "us_per_step": wall / steps * 1e6, "real_time_factor": T_SIM / wall,

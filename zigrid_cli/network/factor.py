@@ -155,17 +155,27 @@ def assemble(net: Network, g: np.ndarray) -> np.ndarray:
     return G
 
 
-def factorise(net: Network, g: np.ndarray, sparse_min: int | None = None) -> Factor:
+def factorise(net: Network, g: np.ndarray, sparse_min: int | None = None, fold: tuple | None = None) -> Factor:
     """Invert (or, from ``sparse_min`` nodes, default ``SPARSE_MIN_SIZE``, factorise
-    sparsely) each connected block of ``G``; a block with no path to ground is an error."""
+    sparsely) each connected block of ``G``; a block with no path to ground is an error.
+
+    ``fold``: ``(nodes, far, g_fold)`` of the folded branches (network/merge.py): the
+    original branches of each pair are given zero in ``g``, each pair is a shunt of
+    ``g_fold`` at its far node, and its bus node is left out of the matrix."""
     sparse_min = SPARSE_MIN_SIZE if sparse_min is None else sparse_min
     G = assemble(net, g)
-    ncomp, labels = components(G != 0.0)
+    keep = np.arange(net.n_nodes)
+    if fold is not None and len(fold[0]):
+        drop, far, gf = fold
+        np.add.at(G, (far, far), gf)
+        keep = np.setdiff1d(keep, drop)
+    Gk = G[np.ix_(keep, keep)]
+    ncomp, labels = components(Gk != 0.0)
     # Group the blocks by their matrix, bit for bit.
     groups: dict[tuple[int, bytes], list[np.ndarray]] = {}
     mats: dict[tuple[int, bytes], np.ndarray] = {}
     for c in range(ncomp):
-        members = np.flatnonzero(labels == c)
+        members = keep[np.flatnonzero(labels == c)]
         block = G[np.ix_(members, members)]
         # A block that floats (no conductance to ground) is singular; say which nodes.
         scale = np.max(np.abs(block)) if block.size else 0.0

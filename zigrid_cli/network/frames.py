@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from zigrid_cli._numba import jit_inline
-from zigrid_cli.network.columns import E, G, H
+from zigrid_cli.network.columns import E, G, H, WF
 
 INV_SQ3 = 1.0 / np.sqrt(3.0)
 THIRD = 1.0 / 3.0
@@ -29,14 +29,15 @@ def alpha_beta(xa, xb, xc):
 @jit_inline
 def set_emf_abc(xr, xi, k0, k1, k2, d, f, rhs, x0=0.0):
     """Write the phase EMFs of the space vector ``xr + j xi`` plus a zero-sequence
-    part ``x0`` into branches k0, k1, k2 (unit-weight shunts to ground; ``d`` the
-    branch rows, network/columns.py) and add their injections g e."""
+    part ``x0`` into branches k0, k1, k2 (shunts to ground; ``d`` the branch rows,
+    network/columns.py) and add their injections w_f g e (w_f = 1 but for a machine
+    folded behind a tapped transformer, network/merge.py)."""
     d[k0, E] = xr + x0
     d[k1, E] = -0.5 * xr + SQ3_2 * xi + x0
     d[k2, E] = -0.5 * xr - SQ3_2 * xi + x0
-    rhs[f[k0]] += d[k0, G] * d[k0, E]
-    rhs[f[k1]] += d[k1, G] * d[k1, E]
-    rhs[f[k2]] += d[k2, G] * d[k2, E]
+    rhs[f[k0]] += d[k0, WF] * d[k0, G] * d[k0, E]
+    rhs[f[k1]] += d[k1, WF] * d[k1, G] * d[k1, E]
+    rhs[f[k2]] += d[k2, WF] * d[k2, G] * d[k2, E]
 
 
 @jit_inline

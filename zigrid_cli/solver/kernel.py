@@ -11,6 +11,10 @@ the loop of :func:`advance`::
     3. update      u = w_f v_f + w_t v_t - e,   i = g u + h;  the units correct their states
     4. history     h' = a i + b u for the next step, rhs = -sum w h'   (same pass as 3)
 
+A machine folded with its step-up transformer (network/merge.py) is one shunt row
+at the far bus; its update (3) also recovers the voltage of the unit's bus, which
+the solve does not see, before the units read it.
+
 Bergeron lines (``tw``, when the run has any) add their history sources to rhs
 just before the solve, from their ring buffers, and store the solved step's end
 voltages and currents just after it (network/bergeron.py).
@@ -53,13 +57,18 @@ import numpy as np
 from zigrid_cli._numba import jit, jit_inline
 from zigrid_cli.inverters.kernel import inverters_correct, inverters_predict
 from zigrid_cli.machines.kernel import units_correct, units_predict
-from zigrid_cli.network.columns import A, A_BE, A_TR, B, B_BE, B_TR, E, G, H, I, U, WF, WT
+from zigrid_cli.network.columns import (
+    A, A_BE, A_TR, B, B_BE, B_TR, E, G, H, I, S_AM, S_AM_BE, S_AM_TR, S_AT, S_AT_BE, S_AT_TR, S_BM, S_BM_BE, S_BM_TR,
+    S_BT, S_BT_BE, S_BT_TR, S_HM, S_HT, S_RM, S_RT, S_UT, U, WF, WT,
+)
 from zigrid_cli.network.follower import followers_emf, followers_track
 
 #: d: the branch rows (columns in network.columns); f, t: nodes, ground mapped to the extra node ``n`` (whose voltage stays 0), so the
 #: loops need no test for ground; cls: boundaries of the branch classes (see
-#: network.merge.MergePlan.classes).
-Branches = namedtuple("Branches", "d f t cls")
+#: network.merge.MergePlan.classes); s: the section rows of the folded branches
+#: (the first cls[0] rows of d; columns ``S_*``), sn: the bus node of each, which
+#: the solve does not see and the update writes.
+Branches = namedtuple("Branches", "d f t cls s sn")
 #: Sinusoidal EMFs: branch index and phasor parts, e(t) = ec cos(w t) - es sin(w t).
 Emfs = namedtuple("Emfs", "branch ec es")
 #: Switch poles. branch: the branch index; pending: 1 while an open-at-current-zero
@@ -225,16 +234,24 @@ def _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf, sparse, pe
 
 
 @jit_inline
-def _use_rule(ca, cb, d):
-    """Put the history coefficients of a rule (columns ``ca``, ``cb``) in use."""
+def _use_rule(be, d, s):
+    """Put the history coefficients of a rule in use: backward Euler (``be``) or
+    trapezoidal, in the branch rows and the folded branches' section rows."""
+    ca, cb = (A_BE, B_BE) if be else (A_TR, B_TR)
     for k in range(d.shape[0]):
         d[k, A] = d[k, ca]
         d[k, B] = d[k, cb]
+    for k in range(s.shape[0]):
+        s[k, S_AT] = s[k, S_AT_BE] if be else s[k, S_AT_TR]
+        s[k, S_BT] = s[k, S_BT_BE] if be else s[k, S_BT_TR]
+        s[k, S_AM] = s[k, S_AM_BE] if be else s[k, S_AM_TR]
+        s[k, S_BM] = s[k, S_BM_BE] if be else s[k, S_BM_TR]
 
 
 @jit_inline
-def _history(f, t, d, rh):
-    """h = a i + b u for every branch, and its injection into ``rh``."""
+def _history(f, t, d, s, rh):
+    """h = a i + b u for every branch (a folded one: from its sections), and its
+    injection into ``rh``."""
     for n in range(rh.size):
         rh[n] = 0.0
     for k in range(f.size):
@@ -242,6 +259,14 @@ def _history(f, t, d, rh):
         d[k, H] = hk
         rh[f[k]] -= d[k, WF] * hk
         rh[t[k]] -= d[k, WT] * hk
+    for k in range(s.shape[0]):  # folded rows (their A, B are zero): each section's own history
+        ht = s[k, S_AT] * d[k, I] + s[k, S_BT] * s[k, S_UT]
+        hm = s[k, S_AM] * d[k, I] + s[k, S_BM] * (d[k, U] - s[k, S_UT])
+        s[k, S_HT] = ht
+        s[k, S_HM] = hm
+        hk = d[k, G] * (s[k, S_RT] * ht + s[k, S_RM] * hm)
+        d[k, H] = hk
+        rh[f[k]] -= d[k, WF] * hk
 
 
 @jit_inline
@@ -261,17 +286,35 @@ def _sources(t_new, omega, eb, ec, es, f, t, d, rhs):
 
 
 @jit_inline
-def _update(cls, f, t, d, v, rh):
+def _update(cls, f, t, d, s, sn, v, rh):
     """u, i from the solved v; the next step's history h' = a i + b u and its
     injection ``rh`` in the same pass (``rh`` is the next step's
     right-hand side: the solve is done with it). One loop per branch class, each
     with only the operations its class needs. The indices are taken unsigned
     (``np.uint64``, the same values): numba then does not test each one for a
     negative index to wrap around, which was a third of these loops' instructions."""
-    c0, c1, c2 = cls[0], cls[1], cls[2]
+    cf, c0, c1, c2 = cls[0], cls[1], cls[2], cls[3]
     for n in range(rh.size):
         rh[n] = 0.0
-    for kk in range(c0):  # shunts with an EMF
+    for kk in range(cf):  # folded: a machine (EMF behind R-L) behind its series branch
+        k = np.uint64(kk)
+        fk = np.uint64(f[k])
+        wv = d[k, WF] * v[fk]
+        uk = wv - d[k, E]
+        ik = d[k, G] * uk + d[k, H]
+        ut = (ik - s[k, S_HT]) * s[k, S_RT]  # the series section's voltage, far node to bus
+        v[np.uint64(sn[k])] = wv - ut  # the bus the solve did not see
+        ht = s[k, S_AT] * ik + s[k, S_BT] * ut
+        hm = s[k, S_AM] * ik + s[k, S_BM] * (uk - ut)
+        hk = d[k, G] * (s[k, S_RT] * ht + s[k, S_RM] * hm)
+        d[k, U] = uk
+        d[k, I] = ik
+        d[k, H] = hk
+        s[k, S_UT] = ut
+        s[k, S_HT] = ht
+        s[k, S_HM] = hm
+        rh[fk] -= d[k, WF] * hk
+    for kk in range(cf, c0):  # shunts with an EMF
         k = np.uint64(kk)
         fk = np.uint64(f[k])
         uk = v[fk] - d[k, E]
@@ -417,7 +460,7 @@ def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec
     # unpacked once here (with reference counting, taking an array out of a tuple in
     # the loop cost an atomic pair per array per step; without it, as compiled now,
     # a field of ``un`` or ``iv`` is a plain load, so those stay tuples that may be None)
-    d, f, t, cls = br
+    d, f, t, cls, sec, sn = br
     eb, ec, es = emf
     (size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf, sparse, perm_ptr, perm_r, perm_c, row_ptr,
      l_ptr, l_idx, l_val, u_ptr, u_idx, u_val, u_dinv) = sol
@@ -425,11 +468,8 @@ def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec
     every, rt, rv, ri, rbranches, rux, rua, rix, ria, row = rec
     c_from, ct, cx, cnodes, cbranches, cemfs, crow = cap
     # Coefficients may have changed since the last call (a switching): history afresh.
-    if cda > 0:
-        _use_rule(A_BE, B_BE, d)
-    else:
-        _use_rule(A_TR, B_TR, d)
-    _history(f, t, d, rhs)
+    _use_rule(cda > 0, d, sec)
+    _history(f, t, d, sec, rhs)
     n_nodes = v.size - 1
     for s in range(n_steps):
         t_start = t0 + s * dt
@@ -465,8 +505,8 @@ def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec
             if tw is not None:
                 _tw_store(t_b, tw.node, tw.y, tw.bt, tw.buf, tw.head, tw.cur, tw.ih, v)
             if damped and last and cda == 0:
-                _use_rule(A_TR, B_TR, d)  # the next step's history is trapezoidal again
-            _update(cls, f, t, d, v, rhs)
+                _use_rule(False, d, sec)  # the next step's history is trapezoidal again
+            _update(cls, f, t, d, sec, sn, v, rhs)
             if un is not None:
                 units_correct(h, omega, un.P, un.X, un.F, un.FP, un.XP, un.W, un.A, un.br, un.node, un.hp, d, v)
             if iv is not None:

@@ -14,8 +14,10 @@ Numerical choices made here:
   continues from there; times within 1e-9 dt of a step are on it.
 - Topology: a factorisation is cached per switch state (and step size), so
   reclosing into a known state costs no inversion.
-- Work: parallel branches that are one companion branch are merged
-  (:mod:`zigrid_cli.network.merge`); switches, sources and recorded branches stay apart.
+- Work: parallel branches that are one companion branch are merged, and a machine
+  behind its bus's one series branch (its step-up transformer) is folded with it,
+  the bus out of the network matrix (:mod:`zigrid_cli.network.merge`); switches,
+  sources and recorded branches stay apart.
 - Bergeron lines: ring buffers of ``2 ceil(tau_max/dt) + RING_MARGIN`` steps,
   allocated here once; a steady start fills them with the periodic steady state's
   past (the discrete two-port of each line, network/bergeron.py).
@@ -87,7 +89,11 @@ class Simulation:
         units: Sequence[SgUnit] = (),
         inverters: Sequence[IbrUnit] = (),
         s_base_mva: float = 100.0,
+        fold_units: bool = True,
     ) -> None:
+        """``fold_units``: each synchronous machine behind its bus's one series branch
+        folded with it (network/merge.py; False keeps every bus in the matrix, the same
+        results to rounding, slower: what tests compare the folding with)."""
         if not dt > 0:
             raise ValueError("dt must be > 0")
         _numba.prepare()  # before the first kernel is compiled (see there: 0.5 s of a compilation)
@@ -115,7 +121,10 @@ class Simulation:
         cascaded = [u for u in self.inverters if u.params.inner == "cascaded"
                     or u.params.current_limit.resolved_mode(u.params.inner) != "none"]
         apart = set(idx.tolist()) | {k for u in cascaded for k in u.caps}
-        self.plan = plan_merge(net, self._nominal(self.dt), apart, ground=n)
+        # each machine behind its step-up transformer: one computational branch, its bus out of the
+        # matrix; a recorded machine current is the folded row's own, so recording does not stop it
+        fold = {k for u in self.units for k in u.branches} if fold_units else set()
+        self.plan = plan_merge(net, self._nominal(self.dt), apart, ground=n, fold=fold)
         cmap = self.plan.comp_of
         coef = self._coef(self.dt)
         ccoef = self.plan.coefficients(coef)
@@ -123,7 +132,9 @@ class Simulation:
         d = np.zeros((nc, C.N_COL))
         d[:, [C.G, C.A_TR, C.B_TR, C.A_BE, C.B_BE]] = ccoef
         d[:, C.WF], d[:, C.WT] = self.plan.wf, self.plan.wt
-        self.br = K.Branches(d, self.plan.f, self.plan.t, self.plan.classes)
+        sec = np.zeros((self.plan.n_fold, C.S_N_COL))
+        sec[:, : C.S_N_COEF] = self.plan.section_coefficients(coef)
+        self.br = K.Branches(d, self.plan.f, self.plan.t, self.plan.classes, sec, self.plan.fold_node.copy())
         has = net.src >= 0
         sine = np.flatnonzero(has & ~np.isin(net.src, np.flatnonzero(net.emf_driven)))
         phasors = net.emf[net.src[sine]]
@@ -155,6 +166,7 @@ class Simulation:
             ss = steady_state(net, coef, self.omega, self.dt)
             d[:, C.I] = self.plan.sum_current(ss.i.real)
             d[:, C.U] = self.plan.element_voltage(ss.u.real)
+            sec[:, C.S_UT] = self.plan.partner_voltage(ss.u.real)
             self.v[:n] = ss.v.real
             init_units(self.units, self.un, [-ss.i[u.branches[0]] for u in self.units], [ss.v[u.nodes[0]] for u in self.units],
                        s_base_mva)
@@ -262,9 +274,14 @@ class Simulation:
         coef = self._coef(h)
         ccoef = self.plan.coefficients(coef)
         self.br.d[:, [C.G, C.A_TR, C.B_TR, C.A_BE, C.B_BE]] = ccoef
+        self.br.s[:, : C.S_N_COEF] = self.plan.section_coefficients(coef)
         fac = self._factors.get(key)
         if fac is None:
-            fac = factorise(self.net, coef[:, 0])
+            g = coef[:, 0].copy()
+            p = self.plan
+            g[p.fold_machine] = 0.0
+            g[p.fold_partner] = 0.0
+            fac = factorise(self.net, g, fold=(p.fold_node, p.f[: p.n_fold], p.wf[: p.n_fold] ** 2 * ccoef[: p.n_fold, 0]))
             self._factors[key] = fac
         self.factor = fac
         # work: the gathered right-hand sides (and, for a sparse LU, its solution vector)
