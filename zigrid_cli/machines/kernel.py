@@ -352,20 +352,24 @@ def units_predict(t_new, h, wb, P, X, F, FP, XP, W, A, ubr, hp, d, f, rhs):
             continue
         for s in range(int(P[m, NX])):
             XP[m, s] = X[m, s] + h * ((1.0 + r) * F[m, s] - r * FP[m, s])
-            W[m, s] = F[m, s] + q * (F[m, s] - FP[m, s])  # derivative at t_new, extrapolated
+        # the flux states' derivatives at t_new, extrapolated (the only ones the EMF needs)
+        w_eq1 = F[m, EQ1] + q * (F[m, EQ1] - FP[m, EQ1])
+        w_ed1 = F[m, ED1] + q * (F[m, ED1] - FP[m, ED1])
         # subtransient fluxes behind X_int and their derivatives (transformer voltage)
         if P[m, MODEL] == MODEL_TWO_AXIS:
             diq = (A[m, IQ] - A[m, IQ_PREV]) / hp[0]
             dx = P[m, XQ1] - P[m, XINT]
             psid = XP[m, EQ1]
             psiq = -XP[m, ED1] - dx * (A[m, IQ] + h * diq)
-            dpsid = W[m, EQ1]
-            dpsiq = -W[m, ED1] - dx * diq
+            dpsid = w_eq1
+            dpsiq = -w_ed1 - dx * diq
         else:
+            w_psi1d = F[m, PSI1D] + q * (F[m, PSI1D] - FP[m, PSI1D])
+            w_psi2q = F[m, PSI2Q] + q * (F[m, PSI2Q] - FP[m, PSI2Q])
             psid = P[m, KD1] * XP[m, EQ1] + P[m, KD2] * XP[m, PSI1D]
             psiq = -P[m, KQ1] * XP[m, ED1] + P[m, KQ2] * XP[m, PSI2Q]
-            dpsid = P[m, KD1] * W[m, EQ1] + P[m, KD2] * W[m, PSI1D]
-            dpsiq = -P[m, KQ1] * W[m, ED1] + P[m, KQ2] * W[m, PSI2Q]
+            dpsid = P[m, KD1] * w_eq1 + P[m, KD2] * w_psi1d
+            dpsiq = -P[m, KQ1] * w_ed1 + P[m, KQ2] * w_psi2q
         # speed voltage with the rotor speed (EMT), or at 1 pu (the phasor tools' stator)
         w = XP[m, OMEGA] if P[m, SPEEDV] > 0.0 else 1.0
         ed = -w * psiq + dpsid / wb
