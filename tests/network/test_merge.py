@@ -5,11 +5,23 @@ The reference is the same network with every bus kept in the matrix
 (``fold_units=False``): the two solve the same companion equations, the folded one
 with two branches in series written as one (i = g u + h with g = 1/(r_T + r_M) and
 each section's history kept), so their trajectories may differ only by rounding,
-through a unit trip (the folded branch's breaker opening at current zero), a fault
-and its clearing, and the critical-damping half steps after each switching.
+through a unit trip (the folded branch's breaker opening at current zero, or at
+once), a fault and its clearing, a shortened step, and the critical-damping half
+steps after each switching.
+
+One exception, in the reference: the tripped unit's own exciter between its first
+and last pole opening. A pole opens where its current crossed zero between two
+steps, so the current it chops is small but not zero; unfolded, the transformer
+keeps that current in its history and, the bus having nothing else on it, puts
+L di/dt of it on the dead bus for the damped half step, which the exciter (still in
+service until the last pole opens) measures. Folded, the open row has no current
+and no voltage across its transformer section. That exciter's states are compared
+loosely (1e-3 of their range; found 1e-5 to 1e-4), everything else to 1e-9.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 import pytest
@@ -18,7 +30,8 @@ from zigrid_cli.grid import load_grid
 from zigrid_cli.grid.units import load_unit_params
 from zigrid_cli.machines import layout as ML
 from zigrid_cli.network import columns as C
-from zigrid_cli.network.builder import NetworkBuilder
+from zigrid_cli.machines.unit import SgUnit
+from zigrid_cli.network.builder import PHASES, NetworkBuilder
 from zigrid_cli.network.companion import coefficients
 from zigrid_cli.network.merge import plan_merge
 from zigrid_cli.powerflow import solve_power_flow
@@ -114,14 +127,26 @@ def test_a_folded_run_is_the_unfolded_one_to_rounding(grid, fault, trip):
     va, vb = a.rec.v[:n], b.rec.v[:n]
     # every node, the folded buses (recovered after each solve) among them
     assert np.max(np.abs(va - vb)) <= 1e-9 * np.max(np.abs(va))
-    for col in (0, 1):  # rotor angle and speed of every unit
-        xa, xb = a.rec.ux[:n, :, col], b.rec.ux[:n, :, col]
-        assert np.max(np.abs(xa - xb)) <= 1e-9 * max(1.0, np.max(np.abs(xa)))
-    # the tripped unit is out on both sides, its poles opened at the same steps
     m = [u.name for u in a.units].index(trip)
+    _same_states(a, b, tripped=m)
+    # the tripped unit is out on both sides, its poles opened at the same steps
     assert a.un.A[m, ML.IN_SERVICE] == 0.0 and b.un.A[m, ML.IN_SERVICE] == 0.0
     assert a.events == b.events
     assert sum("pole open at current zero" in e[1] for e in b.events) == 3
+
+
+EXCITER = [ML.VM, ML.VR, ML.RF, ML.EFD, ML.XLL, ML.XI, ML.EQ1]
+
+
+def _same_states(a: Simulation, b: Simulation, tripped: int | None = None) -> None:
+    """Every state of every unit within 1e-9 of its range, the tripped unit's exciter
+    (and E'q, which its field voltage drives) within 1e-3 (module docstring)."""
+    n = a.n_rows
+    for m in range(len(a.units)):
+        for col in range(ML.N_STATE):
+            xa, xb = a.rec.ux[:n, m, col], b.rec.ux[:n, m, col]
+            tol = 1e-3 if (m == tripped and col in EXCITER) else 1e-9
+            assert np.max(np.abs(xa - xb)) <= tol * max(1.0, np.max(np.abs(xa))), (a.units[m].name, col)
 
 
 def _pair_network(tap: float, partner_from_bus: bool):
@@ -145,7 +170,7 @@ def test_the_folded_row_is_the_two_sections_in_series(partner_from_bus):
     tap = 0.95
     net, k, j = _pair_network(tap, partner_from_bus)
     coef = coefficients(net.kind, net.r, net.l, net.c, DT)
-    plan = plan_merge(net, coef, set(), ground=net.n_nodes, fold={k})
+    plan = plan_merge(net, coef, set(), ground=net.n_nodes, fold=[(k,)])
     assert plan.n_fold == 1 and plan.classes[0] == 1
     assert plan.fold_partner[0] == j and plan.fold_node[0] == 0 and plan.f[0] == 1
     assert plan.wf[0] == pytest.approx(tap)
@@ -161,3 +186,109 @@ def test_the_folded_row_is_the_two_sections_in_series(partner_from_bus):
     u[j] = (v[0] - tap * v[1]) if partner_from_bus else (tap * v[1] - v[0])
     assert plan.element_voltage(u)[0] == pytest.approx(tap * v[1] - e, rel=1e-14)
     assert plan.partner_voltage(u)[0] == pytest.approx(tap * v[1] - v[0], rel=1e-14)
+
+
+# -- a small grid with resistance in both sections (in the 9-bus both are pure
+# inductances, which split the voltage in proportion whatever the split's error)
+
+def _mini(variant: str, tap: float = 0.95, two_units: bool = False):
+    """A unit at bus 1 behind a series branch T to bus 2 (a load, a line to a stiff
+    source); ``variant``: T from the far node to the bus with the tap on the far side,
+    from the bus to the far node, an inductor, a resistor. ``two_units``: a second
+    unit on bus 2 and nothing else but T (two machine buses tied by one branch)."""
+    grid = load_grid("ieee9")
+    p = load_unit_params(grid)["G1"]
+    p.sg.machine.ra_pu = 0.004
+    wb = 2 * math.pi * 60.0
+    nb = NetworkBuilder(frequency_hz=60.0)
+    b1, b2 = nb.add_bus(1), nb.add_bus(2)
+    b3 = nb.add_phase_nodes("stiff")
+    for q, ph in enumerate(PHASES):
+        if variant == "far_to_bus":
+            nb.series_rl(b2[q], b1[q], 0.005, 0.1 / wb, name=f"T.{ph}", wf=tap)
+        elif variant == "bus_to_far":
+            nb.series_rl(b1[q], b2[q], 0.005, 0.1 / wb, name=f"T.{ph}", wt=-tap)
+        elif variant == "L":
+            nb.inductor(b2[q], b1[q], 0.1 / wb, name=f"T.{ph}")
+        else:
+            nb.resistor(b2[q], b1[q], 0.02, name=f"T.{ph}")
+        if not two_units:
+            nb.series_rl(b2[q], -1, 2.0, 0.5 / wb, name=f"LD.{ph}")
+            nb.series_rl(b2[q], b3[q], 0.01, 0.2 / wb, name=f"LN.{ph}")
+            nb.series_rl(b3[q], -1, 0.001, 0.05 / wb, name=f"S.{ph}", emf=np.exp(-2j * np.pi * q / 3))
+        else:
+            nb.resistor(b3[q], -1, 1.0, name=f"R.{ph}")
+    units = [SgUnit.build(nb, "G1", 1, p.rating_mva, p.sg, 1.05 * np.exp(0.3j))]
+    if two_units:
+        units.append(SgUnit.build(nb, "G2", 2, p.rating_mva, p.sg.model_copy(update={"governor": None}),
+                                  np.exp(-0.1j)))
+    return nb.build(), units
+
+
+def _mini_run(net, units, fold: bool, script) -> Simulation:
+    sim = Simulation(net, DT, t_max=0.2, record_every=1, units=units, fold_units=fold, start="steady")
+    script(sim)
+    assert sim.status == "running"
+    return sim
+
+
+def _trip_at_zero(sim):
+    sim.advance_to(0.03)
+    sim.open("UNIT G1")
+    sim.advance_to(0.2)
+
+
+def _trip_at_once_off_grid(sim):
+    sim.advance_to(0.03 + 0.37 * DT)  # a shortened step: its own factorisation and coefficients
+    sim.open("UNIT G1", immediate=True)
+    sim.advance_to(0.1 + 0.61 * DT)
+    sim.advance_to(0.2)
+
+
+@pytest.mark.parametrize("variant", ["far_to_bus", "bus_to_far", "L", "R"])
+@pytest.mark.parametrize("script", [_trip_at_zero, _trip_at_once_off_grid])
+def test_the_fold_on_a_small_grid_with_resistance(variant, script):
+    net, units = _mini(variant)
+    a, b = _mini_run(net, units, False, script), _mini_run(net, units, True, script)
+    assert b.plan.n_fold == 3 and a.plan.n_fold == 0
+    assert a.n_rows == b.n_rows and a.events == b.events
+    n = a.n_rows
+    assert np.max(np.abs(a.rec.v[:n] - b.rec.v[:n])) <= 1e-9 * np.max(np.abs(a.rec.v[:n]))
+    _same_states(a, b, tripped=0)
+
+
+def test_two_machine_buses_tied_by_one_branch_do_not_fold():
+    """Each pair would drop the node the other stands on: neither folds. (With a tap on
+    one side only the other unit could fold, and would: then it is valid.)"""
+    net, units = _mini("L", two_units=True)
+    sim = Simulation(net, DT, t_max=0.01, units=units)
+    assert sim.plan.n_fold == 0
+    assert sorted(sim.factor.block_sizes()) == [1, 1, 1, 2, 2, 2]  # buses 1 and 2; the resistor's node
+    sim.advance_to(0.01)
+    assert sim.status == "running"
+
+
+def test_a_unit_folds_all_its_phases_or_none():
+    """A recorded transformer phase keeps its branch apart, so none of the unit's three
+    phases fold (the phases keep one matrix, one inverse)."""
+    net, units = _mini("far_to_bus")
+    sim = Simulation(net, DT, t_max=0.01, units=units, record_branches=["T.b"])
+    assert sim.plan.n_fold == 0
+    assert sim.factor.n_inverses == 1
+
+
+def test_a_folded_machine_branch_reads_as_its_own():
+    """The folded row's current is the machine's; its element voltage less the
+    transformer's section is the machine branch's (against the unfolded run)."""
+    net, units = _mini("bus_to_far")
+    a, b = (Simulation(net, DT, t_max=0.01, units=units, fold_units=f) for f in (False, True))
+    for s in (a, b):
+        s.advance_to(0.01)
+    k = units[0].branches[1]
+    ia, ua = a.branch_state(k)
+    ib, ub = b.branch_state(k)
+    assert ib == pytest.approx(ia, rel=1e-9, abs=1e-12) and ub == pytest.approx(ua, rel=1e-9, abs=1e-12)
+    with pytest.raises(ValueError, match="folded with a machine"):
+        b.branch_state(net.branch("T.b"))
+    with pytest.raises(ValueError, match="folded with its transformer"):
+        b.set_branch_state(k, 0.0, 0.0)

@@ -34,6 +34,7 @@ nodes. Folded rows come first (class -1 below).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -126,11 +127,13 @@ class MergePlan:
         return self.fold_sign * u[self.fold_partner]
 
 
-def plan_merge(net: Network, coef: np.ndarray, keep: set[int], ground: int, fold: set[int] = frozenset()) -> MergePlan:
+def plan_merge(net: Network, coef: np.ndarray, keep: set[int], ground: int,
+               fold: Sequence[Sequence[int]] = ()) -> MergePlan:
     """``coef``: nominal rows of the original branches; ``keep``: branches never merged;
     ``ground``: the node index that stands for ground in the computational arrays;
     ``fold``: machine interface branches that may be folded with their bus's one
-    series branch (module docstring)."""
+    series branch (module docstring), in groups folded all or none (a unit's phases:
+    a partial fold would give the phases different matrices, no longer one inverse)."""
     nb = net.n_branches
     resistive = (net.kind == KIND_R) & (net.src < 0)
     keep = set(keep) | set(int(k) for k in net.switch_branch) | set(int(k) for k in np.flatnonzero(net.src >= 0))
@@ -209,11 +212,13 @@ def plan_merge(net: Network, coef: np.ndarray, keep: set[int], ground: int, fold
     return plan
 
 
-def _fold_pairs(net: Network, keep: set[int], fold: set[int]) -> list[tuple[int, int, int, int]]:
-    """(machine branch, partner, bus node, far node) of every branch of ``fold`` that
-    can be folded: a shunt from its bus to ground whose bus has exactly one other
-    branch, plain (R, L or R-L, weights 1 and -1, no EMF, no switch, not kept apart)
-    to another node, and no Bergeron line end."""
+def _fold_pairs(net: Network, keep: set[int], fold: Sequence[Sequence[int]]) -> list[tuple[int, int, int, int]]:
+    """(machine branch, partner, bus node, far node) of the branches of ``fold`` that
+    can be folded, a group (a unit's phases) all or none: each a shunt from its bus to
+    ground whose bus has exactly one other branch, plain (R, L or R-L, no EMF, no
+    switch, not kept apart, the bus side's weight that of a current into the bus) to a
+    node that is not itself the bus of another foldable unit, and no Bergeron line end
+    on the bus."""
     if not fold:
         return []
     ends = {int(x) for tw in net.travelling for x in (tw.k, tw.m)}
@@ -222,14 +227,14 @@ def _fold_pairs(net: Network, keep: set[int], fold: set[int]) -> list[tuple[int,
         for n in (int(net.f[k]), int(net.t[k])):
             if n >= 0:
                 at.setdefault(n, []).append(k)
-    pairs = []
-    for k in sorted(fold):
+
+    def pair(k: int) -> tuple[int, int, int, int] | None:
         n = int(net.f[k])
         if net.t[k] >= 0 or net.wf[k] != 1.0 or n < 0 or n in ends or len(at.get(n, [])) != 2:
-            continue
+            return None
         j = next(b for b in at[n] if b != k)
         if j in keep or net.kind[j] == KIND_C:
-            continue
+            return None
         # the bus side's weight must be the one of a current into the bus (-1 at t, 1 at f);
         # the far side's (an off-nominal tap) becomes the folded row's weight
         if net.t[j] == n and net.wt[j] == -1.0:
@@ -237,8 +242,18 @@ def _fold_pairs(net: Network, keep: set[int], fold: set[int]) -> list[tuple[int,
         elif net.f[j] == n and net.wf[j] == 1.0:
             far = int(net.t[j])
         else:
-            continue
+            return None
         if far < 0 or far == n:
-            continue
-        pairs.append((k, j, n, far))
+            return None
+        return k, j, n, far
+
+    groups = [[pair(int(k)) for k in group] for group in fold]
+    groups = [g for g in groups if g and all(p is not None for p in g)]
+    # two machine buses tied by one branch: neither folds (each pair would drop the
+    # node the other stands on)
+    dropped = {p[2] for g in groups for p in g}
+    pairs: list[tuple[int, int, int, int]] = []
+    for g in groups:
+        if not any(p[3] in dropped for p in g):
+            pairs += g
     return pairs

@@ -123,7 +123,7 @@ class Simulation:
         apart = set(idx.tolist()) | {k for u in cascaded for k in u.caps}
         # each machine behind its step-up transformer: one computational branch, its bus out of the
         # matrix; a recorded machine current is the folded row's own, so recording does not stop it
-        fold = {k for u in self.units for k in u.branches} if fold_units else set()
+        fold = [u.branches for u in self.units] if fold_units else []
         self.plan = plan_merge(net, self._nominal(self.dt), apart, ground=n, fold=fold)
         cmap = self.plan.comp_of
         coef = self._coef(self.dt)
@@ -465,8 +465,20 @@ class Simulation:
         m = [u.name for u in self.inverters].index(name)
         return self.rec.ia[: self.n_rows, m, col]
 
-    def _own(self, k: int) -> int:
+    def _folded(self, k: int) -> int | None:
+        """The row of a machine branch folded with its transformer, or None."""
         c = int(self.plan.comp_of[k])
+        return c if c < self.plan.n_fold and int(self.plan.fold_machine[c]) == k else None
+
+    def _own(self, k: int) -> int:
+        """The computational row of original branch ``k``, whose current (and EMF) are
+        its own: an unmerged branch, or a machine folded with its transformer."""
+        c = int(self.plan.comp_of[k])
+        if self._folded(k) is not None:
+            return c
+        if c < self.plan.n_fold:
+            raise ValueError(f"branch {self.net.branch_names[k]!r} is folded with a machine's (network/merge.py); "
+                             "a Simulation with fold_units=False keeps it apart")
         if np.count_nonzero(self.plan.comp_of == c) != 1:
             raise ValueError(f"branch {self.net.branch_names[k]!r} is merged with others; record it to keep it apart")
         return c
@@ -474,10 +486,16 @@ class Simulation:
     def branch_state(self, k: int) -> tuple[float, float]:
         """Present current and element voltage of (unmerged) original branch ``k``."""
         c = self._own(k)
-        return float(self.br.d[c, C.I]), float(self.br.d[c, C.U])
+        u = self.br.d[c, C.U]
+        if self._folded(k) is not None:  # the row's voltage less the transformer's section
+            u = u - self.br.s[c, C.S_UT]
+        return float(self.br.d[c, C.I]), float(u)
 
     def set_branch_state(self, k: int, i: float, u: float) -> None:
         """Set an initial condition of (unmerged) original branch ``k`` before running."""
+        if self._folded(k) is not None:
+            raise ValueError(f"branch {self.net.branch_names[k]!r} is folded with its transformer: "
+                             "its state is the unit's, set at the start")
         c = self._own(k)
         self.br.d[c, C.I] = i
         self.br.d[c, C.U] = u
