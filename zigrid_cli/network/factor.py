@@ -125,7 +125,8 @@ class Factor:
     def solve_args(self, rhs: np.ndarray, v: np.ndarray) -> tuple:
         """The arguments of solver/kernel.py ``solve_repeat`` (and ``Solve``) for this
         factor: ``rhs`` and ``v`` have n + 1 entries (ground last)."""
-        # dense: the gathered right-hand sides, then the accumulators (ld rows per set)
+        # dense: the gathered right-hand sides, then the accumulators (ld rows per set);
+        # three sets of m <= LANES_MAX nodes (kernel._solve_lanes) use 4 m + 1 of them
         work = max(int(self.set_ptr[u + 1] - self.set_ptr[u])
                    * (2 * int(self.size[u]) if self.sparse[u] else int(self.size[u]) + (int(self.size[u]) + 3) // 4 * 4)
                    for u in range(self.n_inverses))

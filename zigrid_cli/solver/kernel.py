@@ -172,6 +172,54 @@ def _solve_lu(m, ns, s0, o, p, node_ptr, nodes, perm_r, perm_c, l_ptr, l_idx, l_
             v[nodes[p0 + i]] = buf[y0 + perm_c[o + i] * ns + q]
 
 
+#: blocks of up to this many nodes per phase are solved row by row with the phases
+#: as lanes (``_solve_lanes``), larger ones column by column
+LANES_MAX = 8
+
+
+@jit_inline
+def _solve_lanes(m, ld, off, s0, node_ptr, nodes, inv, rhs, v, buf):
+    """The three phases of a small block (m <= LANES_MAX nodes each) that share one
+    inverse: row by row, each row's three dot products side by side (and a fourth of
+    zeros), so that one product and one sum of four lanes serve every phase and the sums
+    stay in registers. Each output is the sum over j = 0 .. m-1 of inv[r, j] b[j], from
+    0.0, in that order, as in the column-by-column products: the same bits. Why: at
+    six nodes (the folded 9-bus) the column loop's accumulators live in ``buf``, a
+    load and a store per product, and its rows (eight, padded) are too few for the
+    vectorised loop to pay; this is 1.3-1.6x faster up to eight nodes and slower
+    beyond (each row's sum is one chain of m additions), measured on a 3 x m block
+    of random data against the column path (m = 3 .. 20). ``buf`` holds the
+    right-hand sides interleaved by fours, then the spare lane's sum."""
+    p0 = np.uint64(node_ptr[s0])
+    p1 = np.uint64(node_ptr[s0 + 1])
+    p2 = np.uint64(node_ptr[s0 + 2])
+    for j in range(m):
+        jj = np.uint64(j)
+        b4 = np.uint64(4 * j)
+        buf[b4] = rhs[np.uint64(nodes[p0 + jj])]
+        buf[b4 + np.uint64(1)] = rhs[np.uint64(nodes[p1 + jj])]
+        buf[b4 + np.uint64(2)] = rhs[np.uint64(nodes[p2 + jj])]
+        buf[b4 + np.uint64(3)] = 0.0
+    for r in range(m):
+        a0 = 0.0
+        a1 = 0.0
+        a2 = 0.0
+        a3 = 0.0
+        for j in range(m):
+            w = inv[np.uint64(off + j * ld + r)]
+            b4 = np.uint64(4 * j)
+            a0 += w * buf[b4]
+            a1 += w * buf[b4 + np.uint64(1)]
+            a2 += w * buf[b4 + np.uint64(2)]
+            a3 += w * buf[b4 + np.uint64(3)]
+        rr = np.uint64(r)
+        v[np.uint64(nodes[p0 + rr])] = a0
+        v[np.uint64(nodes[p1 + rr])] = a1
+        v[np.uint64(nodes[p2 + rr])] = a2
+        # kept (a zero) so that the four sums stay one operation of four lanes
+        buf[np.uint64(4 * m)] = a3
+
+
 @jit_inline
 def _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf, sparse, perm_ptr, perm_r, perm_c, row_ptr,
            l_ptr, l_idx, l_val, u_ptr, u_idx, u_val, u_dinv):
@@ -193,6 +241,9 @@ def _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf, sparse, pe
         if sparse[uu] != 0:
             _solve_lu(m, ns, s0, perm_ptr[uu], row_ptr[uu], node_ptr, nodes, perm_r, perm_c, l_ptr, l_idx, l_val,
                       u_ptr, u_idx, u_val, u_dinv, rhs, v, buf)
+            continue
+        if ns == 3 and m <= LANES_MAX:
+            _solve_lanes(m, ld, off, s0, node_ptr, nodes, inv, rhs, v, buf)
             continue
         for q in range(ns):
             p0 = np.uint64(node_ptr[s0 + q])
