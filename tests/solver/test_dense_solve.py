@@ -1,6 +1,7 @@
 """The dense path of the network solve (solver/kernel.py ``_solve``): three phases
 sharing one inverse are solved together, row by row with the phases as lanes up to
-``LANES_MAX`` nodes (``_solve_lanes``) and column by column beyond. Against
+``LANES_MAX`` nodes (``_solve_lanes``) and column by column beyond (four columns a pass
+from ``QUAD_MIN``). Against
 numpy's solve of the assembled matrix, and bit for bit against each phase solved
 alone (one set: the general column path, the same order of summation)."""
 
@@ -10,7 +11,7 @@ import numpy as np
 import pytest
 
 from zigrid_cli.network import factor as F
-from zigrid_cli.solver.kernel import LANES_MAX
+from zigrid_cli.solver.kernel import LANES_MAX, QUAD_MIN
 
 from tests.solver.test_sparse_factor import _net, _solve
 
@@ -31,7 +32,7 @@ def _phases(n_sets: int, m: int, rng: np.random.Generator):
     return net, g, fac
 
 
-@pytest.mark.parametrize("m", [1, 2, 3, 5, 6, 7, LANES_MAX, LANES_MAX + 1, 12, 31])
+@pytest.mark.parametrize("m", [1, 2, 3, 5, 6, 7, LANES_MAX, LANES_MAX + 1, 12, QUAD_MIN, QUAD_MIN + 3, 31])
 def test_three_phases_are_each_alone_and_numpys(m):
     rng = np.random.default_rng(100 + m)
     net, g, three = _phases(3, m, rng)

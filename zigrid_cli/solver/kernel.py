@@ -175,6 +175,8 @@ def _solve_lu(m, ns, s0, o, p, node_ptr, nodes, perm_r, perm_c, l_ptr, l_idx, l_
 #: blocks of up to this many nodes per phase are solved row by row with the phases
 #: as lanes (``_solve_lanes``), larger ones column by column
 LANES_MAX = 8
+#: blocks of this many nodes or more take four columns a pass in the column loop
+QUAD_MIN = 16
 
 
 @jit_inline
@@ -221,6 +223,58 @@ def _solve_lanes(m, ld, off, s0, node_ptr, nodes, inv, rhs, v, buf):
 
 
 @jit_inline
+def _columns4(m, ld, off, inv, buf, acc, a1, a2):
+    """The column loop of three phases four columns a pass (each accumulator read and
+    written once for four products, added in the order of the columns: the same bits
+    as one at a time); returns the first column left."""
+    j0 = 0
+    while j0 + 4 <= m:
+        xa0 = buf[3 * j0]
+        xb0 = buf[3 * j0 + 1]
+        xc0 = buf[3 * j0 + 2]
+        xa1 = buf[3 * j0 + 3]
+        xb1 = buf[3 * j0 + 4]
+        xc1 = buf[3 * j0 + 5]
+        xa2 = buf[3 * j0 + 6]
+        xb2 = buf[3 * j0 + 7]
+        xc2 = buf[3 * j0 + 8]
+        xa3 = buf[3 * j0 + 9]
+        xb3 = buf[3 * j0 + 10]
+        xc3 = buf[3 * j0 + 11]
+        c0 = np.uint64(off + j0 * ld)
+        c1 = c0 + np.uint64(ld)
+        c2 = c1 + np.uint64(ld)
+        c3 = c2 + np.uint64(ld)
+        for rr in range(ld):
+            r = np.uint64(rr)
+            w0 = inv[c0 + r]
+            w1 = inv[c1 + r]
+            w2 = inv[c2 + r]
+            w3 = inv[c3 + r]
+            buf[acc + r] = (((buf[acc + r] + w0 * xa0) + w1 * xa1) + w2 * xa2) + w3 * xa3
+            buf[a1 + r] = (((buf[a1 + r] + w0 * xb0) + w1 * xb1) + w2 * xb2) + w3 * xb3
+            buf[a2 + r] = (((buf[a2 + r] + w0 * xc0) + w1 * xc1) + w2 * xc2) + w3 * xc3
+        j0 += 4
+    return j0
+
+
+@jit_inline
+def _columns1(j0, m, ld, off, inv, buf, acc, a1, a2):
+    """The column loop of three phases from column ``j0``, one column a pass."""
+    for j in range(j0, m):
+        xa = buf[3 * j]
+        xb = buf[3 * j + 1]
+        xc = buf[3 * j + 2]
+        col = np.uint64(off + j * ld)
+        for rr in range(ld):
+            r = np.uint64(rr)
+            w = inv[col + r]
+            buf[acc + r] += w * xa
+            buf[a1 + r] += w * xb
+            buf[a2 + r] += w * xc
+
+
+@jit_inline
 def _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf, sparse, perm_ptr, perm_r, perm_c, row_ptr,
            l_ptr, l_idx, l_val, u_ptr, u_idx, u_val, u_dinv):
     # Products with each inverse, stored column-major with its leading dimension
@@ -257,17 +311,15 @@ def _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf, sparse, pe
         if ns == 3:  # the three phases of a balanced network: one load of each column for all three
             a1 = acc + np.uint64(ld)
             a2 = acc + np.uint64(2 * ld)
-            for j in range(m):
-                xa = buf[3 * j]
-                xb = buf[3 * j + 1]
-                xc = buf[3 * j + 2]
-                col = np.uint64(off + j * ld)
-                for rr in range(ld):
-                    r = np.uint64(rr)
-                    w = inv[col + r]
-                    buf[acc + r] += w * xa
-                    buf[a1 + r] += w * xb
-                    buf[a2 + r] += w * xc
+            # from QUAD_MIN nodes, four columns a pass (``_columns4``): on random 3 x m
+            # blocks 0.7-0.9 of the one-column loop from 16 nodes (0.4-0.9 at 31),
+            # slower at 9-14; the IEEE 39 step (31 nodes) 0.96 paired. Two call sites, so
+            # that the smaller blocks' loop starts at a constant 0 (from a variable start
+            # the 3-IBR 9-bus step was 1.04-1.06 paired, its loop untouched otherwise)
+            if m >= QUAD_MIN:
+                _columns1(_columns4(m, ld, off, inv, buf, acc, a1, a2), m, ld, off, inv, buf, acc, a1, a2)
+            else:
+                _columns1(0, m, ld, off, inv, buf, acc, a1, a2)
         else:
             for q in range(ns):
                 aq = acc + np.uint64(q * ld)
