@@ -7,7 +7,7 @@ imported (``start_early``, for a ``zigrid run`` that draws figures), and ``zigri
 run`` takes that one (``take_early``). The child ignores Ctrl-C (the parent decides what an
 interrupted run writes), imports matplotlib, renders one small figure to load the
 fonts, and waits on a pipe. ``layout(...)`` (optional, as soon as the scenario is
-read) sends the units, buses and title: the child builds and draws those figures
+read) sends the units, buses and title: the child builds and lays out those figures
 once with placeholder data (``plots.prebuild``), so that the real ones reuse them
 (about a third less time per figure, the same bytes) while the run computes.
 ``submit(...)`` sends the figures' data (pickled arrays); the child draws them

@@ -109,7 +109,7 @@ def draw(cols: dict[str, np.ndarray], unit_names: list[str], unit_buses: dict[st
 
 def prebuild(unit_names: list[str], unit_buses: dict[str, int], buses: list[int], title: str,
              part: int | None = None) -> None:
-    """Build and render, once, the figures :func:`draw` will make for these units and
+    """Build and lay out, once, the figures :func:`draw` will make for these units and
     buses, with placeholder data: the real figures then reuse them (``_FIGURES``), the
     same PNG as if drawn new. The plot worker of ``zigrid run`` calls this while the
     run computes. A guess that turns out wrong (an island's extra lines) only means
@@ -130,7 +130,10 @@ def prebuild(unit_names: list[str], unit_buses: dict[str, int], buses: list[int]
         made.append(_unit(t, cols, mine[0], unit_buses[mine[0]], title))  # one layout for every unit
     for fig in made:
         fig.set_dpi(DPI)
-        fig.canvas.draw()
+        # laid out (ticks, text extents, legend) but not rasterised: that is what the real
+        # figure reuses; the pixels are drawn anew anyway (0.6-0.7 of a full draw's CPU,
+        # on the plot worker while the run computes; the same PNG bytes either way)
+        fig.draw_without_rendering()
 
 
 def envelope(t: np.ndarray, y: np.ndarray, bins: int) -> tuple[np.ndarray, np.ndarray]:
