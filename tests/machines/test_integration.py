@@ -99,3 +99,31 @@ def test_the_rotor_frame_stays_on_the_exact_angle(ieee9, ieee9_pf, ieee9_params)
         assert A[m, L.THETA_N] < 255  # the last frame was turned, not taken exactly
         assert abs(A[m, L.THETA_C] - np.cos(th)) < 1e-12
         assert abs(A[m, L.THETA_S] - np.sin(th)) < 1e-12
+
+
+@pytest.mark.parametrize("pece", [False, True])
+def test_a_unit_out_of_service_keeps_its_states(ieee9, ieee9_pf, ieee9_params, pece):
+    """The state loops run over every unit at once (machines/kernel.py): a unit that
+    has left service must keep its states, bit for bit, from its last pole's opening
+    on, while the others move (G2 tripped; with PECE, the stiff G1 of the test above
+    takes the final evaluation, a path of its own in the correction)."""
+    params = _stiff(ieee9_params, 35e-6) if pece else ieee9_params
+    sim = _sim(ieee9, ieee9_pf, params, 0.5)
+    assert (sim.un.P[0, L.PECE] == 1.0) == pece
+    sim.advance_to(0.1)
+    sim.open("UNIT G2")
+    sim.advance_to(0.5)
+    assert sim.status == "running"
+    t_out = [t for t, what in sim.events if what == "UNIT G2: out of service"]
+    assert len(t_out) == 1
+    t = sim.rec.t[: sim.n_rows]
+    after = t > t_out[0] + 1e-9
+    m = [u.name for u in sim.units].index("G2")
+    ux = sim.rec.ux[: sim.n_rows]
+    frozen = ux[after, m, :]
+    assert after.sum() > 300
+    assert np.array_equal(frozen, np.broadcast_to(frozen[0], frozen.shape))
+    # the others move: their speeds change after the trip
+    for k in range(len(sim.units)):
+        if k != m:
+            assert np.ptp(ux[after, k, L.OMEGA]) > 1e-5

@@ -45,9 +45,10 @@ Limits on states (exciter regulators, governor valve) are non-windup: the state 
 clamped and its derivative is zero while it pushes against the limit; limits on
 signals (input limiters, output clamps) clamp the signal. Exciters and the
 stabiliser are dispatched on the integer model codes of ``P[m, EXC]`` and
-``P[m, PSS]`` (layout.py); each unit integrates its first ``P[m, NX]`` states
-only (a unit with IEEET1 and no stabiliser: the 12 it had before the other
-models came).
+``P[m, PSS]`` (layout.py). A unit's derivatives beyond its first ``P[m, NX]``
+states (a unit with IEEET1 and no stabiliser: 12) are never written and stay zero,
+so the state loops, which run over every column of every unit at once, leave
+those states as they are.
 
 Implementation note: these functions take their arrays as arguments and index
 rows as ``P[m, COL]``, never making row views or unpacking tuples inside the step:
@@ -74,8 +75,10 @@ from zigrid_cli.machines.layout import (
 
 #: P parameters, X states, F derivatives at the last step, FP the step before, XP
 #: the predicted states, W scratch, A algebraic values; br the network branch of
-#: each phase (computational index), node its bus node; hp[0] the previous step size.
-Units = namedtuple("Units", "P X F FP XP W A br node hp")
+#: each phase (computational index), node its bus node; hp[0] the previous step size;
+#: xf, ff, fpf, xpf, wf: X, F, FP, XP, W as flat views of the same memory (the state
+#: updates of every unit in one loop, below).
+Units = namedtuple("Units", "P X F FP XP W A br node hp xf ff fpf xpf wf")
 
 
 
@@ -343,15 +346,23 @@ def _derivs(P, m, x, i_d, i_q, v_d, v_q, vt, se, wb, out, A):
 
 
 @jit_inline
-def units_predict(t_new, h, wb, P, X, F, FP, XP, W, A, ubr, hp, d, f, rhs):
-    """Predict the states at ``t_new``, write each unit's EMF and its injection."""
+def units_predict(t_new, h, wb, P, X, F, FP, XP, W, A, ubr, hp, d, f, rhs, xf, ff, fpf, xpf):
+    """Predict the states at ``t_new``, write each unit's EMF and its injection.
+
+    The AB2 prediction runs over every state column of every unit in one loop of the
+    flat views (``xf`` .. of X, F, FP, XP): a unit's columns beyond its ``P[m, NX]``,
+    and all of a unit out of service, have zero derivatives (they are never written;
+    a unit's are zeroed when it leaves service, solver/simulation.py), so there the
+    prediction is the state itself. Why: one loop of n x N_STATE elements instead of
+    a short loop (its NX, 12 for most units) per unit; the per-unit loops' fixed costs
+    were about a fifth of the IEEE 39 step."""
     r = h / (2.0 * hp[0])
     q = h / hp[0]
+    for i in range(xf.size):
+        xpf[i] = xf[i] + h * ((1.0 + r) * ff[i] - r * fpf[i])
     for m in range(P.shape[0]):
         if A[m, IN_SERVICE] == 0.0:
             continue
-        for s in range(int(P[m, NX])):
-            XP[m, s] = X[m, s] + h * ((1.0 + r) * F[m, s] - r * FP[m, s])
         # the flux states' derivatives at t_new, extrapolated (the only ones the EMF needs)
         w_eq1 = F[m, EQ1] + q * (F[m, EQ1] - FP[m, EQ1])
         w_ed1 = F[m, ED1] + q * (F[m, ED1] - FP[m, ED1])
@@ -381,42 +392,65 @@ def units_predict(t_new, h, wb, P, X, F, FP, XP, W, A, ubr, hp, d, f, rhs):
 
 
 @jit_inline
-def units_correct(h, wb, P, X, F, FP, XP, W, A, ubr, unode, hp, d, v):
-    """Correct the states with the solved currents and terminal voltages."""
+def _terminal_dq(m, A, unode, v):
+    """The terminal voltage of unit ``m`` in its rotor frame (``A``'s cos and sin of
+    the step), and its magnitude."""
+    vsr, vsi = alpha_beta(v[unode[m, 0]], v[unode[m, 1]], v[unode[m, 2]])
+    c = A[m, THETA_C]
+    s_ = A[m, THETA_S]
+    return vsr * c + vsi * s_, -vsr * s_ + vsi * c, np.sqrt(vsr * vsr + vsi * vsi)
+
+
+@jit_inline
+def _saturation(P, m, XP):
+    """IEEET1's saturation factor, once per step at the predicted field voltage (it
+    moves slowly)."""
+    return P[m, SEA] * np.exp(P[m, SEB] * XP[m, EFD]) if P[m, SEA] > 0.0 else 0.0
+
+
+@jit_inline
+def units_correct(h, wb, P, X, F, FP, XP, W, A, ubr, unode, hp, d, v, xf, ff, fpf, wf):
+    """Correct the states with the solved currents and terminal voltages: each unit's
+    derivatives at the prediction, then the trapezoidal correction of every state of
+    every unit in one loop of the flat views (as the prediction, ``units_predict``),
+    the limits and (PECE units) the final evaluation unit by unit, and the derivatives
+    shifted, again in one loop."""
+    pece = False
     for m in range(P.shape[0]):
         if A[m, IN_SERVICE] == 0.0:
             continue
         # generator currents leave the machine: minus the branch current (bus -> ground)
         isr, isi = alpha_beta(-d[ubr[m, 0], I], -d[ubr[m, 1], I], -d[ubr[m, 2], I])
-        vsr, vsi = alpha_beta(v[unode[m, 0]], v[unode[m, 1]], v[unode[m, 2]])
         c = A[m, THETA_C]
         s_ = A[m, THETA_S]
         i_d = isr * c + isi * s_
         i_q = -isr * s_ + isi * c
-        v_d = vsr * c + vsi * s_
-        v_q = -vsr * s_ + vsi * c
-        vt = np.sqrt(vsr * vsr + vsi * vsi)
+        v_d, v_q, vt = _terminal_dq(m, A, unode, v)
         A[m, IQ_PREV] = A[m, IQ]
         A[m, ID] = i_d
         A[m, IQ] = i_q
         A[m, VT] = vt
         A[m, PE] = v_d * i_d + v_q * i_q
         A[m, QE] = v_q * i_d - v_d * i_q
-        # IEEET1 saturation once per step, at the predicted field voltage (it moves slowly)
-        se = P[m, SEA] * np.exp(P[m, SEB] * XP[m, EFD]) if P[m, SEA] > 0.0 else 0.0
-        nx = int(P[m, NX])
-        _derivs(P, m, XP, i_d, i_q, v_d, v_q, vt, se, wb, W, A)  # f(x*, i_{n+1})
-        for s in range(nx):
-            X[m, s] += 0.5 * h * (F[m, s] + W[m, s])
+        _derivs(P, m, XP, i_d, i_q, v_d, v_q, vt, _saturation(P, m, XP), wb, W, A)  # f(x*, i_{n+1})
+        if P[m, PECE] > 0.0:
+            pece = True
+    k = 0.5 * h
+    for i in range(xf.size):
+        xf[i] += k * (ff[i] + wf[i])
+    for m in range(P.shape[0]):
+        if A[m, IN_SERVICE] == 0.0:
+            continue
         if P[m, L.EXC] > 0.0:
-            _clamp_exciter(P, m, X, vt)
+            _clamp_exciter(P, m, X, A[m, VT])
         if P[m, GOV_ON] > 0.0:
             X[m, GX1] = min(max(X[m, GX1], P[m, GVMIN]), P[m, GVMAX])
-        if P[m, PECE] > 0.0:
-            _derivs(P, m, X, i_d, i_q, v_d, v_q, vt, se, wb, W, A)  # f_{n+1}
-        for s in range(nx):
-            FP[m, s] = F[m, s]
-            F[m, s] = W[m, s]
+        if pece and P[m, PECE] > 0.0:
+            v_d, v_q, vt = _terminal_dq(m, A, unode, v)
+            _derivs(P, m, X, A[m, ID], A[m, IQ], v_d, v_q, vt, _saturation(P, m, XP), wb, W, A)  # f_{n+1}
+    for i in range(xf.size):
+        fpf[i] = ff[i]
+        ff[i] = wf[i]
     hp[0] = h
 
 

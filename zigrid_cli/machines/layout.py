@@ -31,13 +31,13 @@ from __future__ import annotations
     PLSMAX, PLSMIN, PVCU, PVCL,
     # GENROU saturation S_e(psi'') psi'' = GSB (psi'' - GSA)^2 (GSB = 0: none); GQD = (Xq - Xl)/(Xd - Xl)
     GSA, GSB, GQD,
-    NX,  # the number of state columns the unit uses (the loops over states stop there)
+    NX,  # the number of state columns the unit uses (its Jacobian's size; the others' derivatives stay zero)
     PECE,  # 1: the final evaluation of the derivatives (PECE), 0: PEC (kernel.py, "Integration")
     N_PAR,
 ) = range(109)
 
 # States X[m, :] (their derivatives in F[m, :] with the same columns); the ones
-# most units use come first: a unit loops over its first P[m, NX] columns only
+# most units use come first: a unit uses its first P[m, NX] columns only
 (
     EQ1, PSI1D, ED1, PSI2Q, DELTA, OMEGA,  # machine
     VM, VR, RF, EFD,  # exciter: transducer, regulator, feedback, field (model docstrings)

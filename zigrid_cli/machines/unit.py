@@ -145,8 +145,11 @@ def pack_units(units: list[SgUnit], comp_of: np.ndarray, s_base_mva: float, dt: 
     node = np.array([list(u.nodes) for u in units], dtype=np.int64).reshape(n, 3)
     A = np.zeros((n, L.N_ALG))
     A[:, L.IN_SERVICE] = 1.0
-    z = lambda: np.zeros((n, L.N_STATE))  # noqa: E731
-    return Units(P, z(), z(), z(), z(), z(), A, br, node, np.array([dt]))
+    X, F, FP, XP, W = (np.zeros((n, L.N_STATE)) for _ in range(5))
+    # flat views of the same memory (C order: reshape makes no copy), for the kernel's
+    # state loops over every unit at once
+    return Units(P, X, F, FP, XP, W, A, br, node, np.array([dt]),
+                 X.reshape(-1), F.reshape(-1), FP.reshape(-1), XP.reshape(-1), W.reshape(-1))
 
 
 def init_units(units: list[SgUnit], un: Units, i_gen: list[complex], v: list[complex], s_base_mva: float = 100.0) -> None:

@@ -595,7 +595,8 @@ def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec
             # the step (module docstring): sources, units' EMFs, solve, update, units' states
             _sources(t_b, omega, eb, ec, es, f, t, d, rhs)
             if un is not None:
-                units_predict(t_b, h, omega, un.P, un.X, un.F, un.FP, un.XP, un.W, un.A, un.br, un.hp, d, f, rhs)
+                units_predict(t_b, h, omega, un.P, un.X, un.F, un.FP, un.XP, un.W, un.A, un.br, un.hp, d, f, rhs,
+                              un.xf, un.ff, un.fpf, un.xpf)
             if iv is not None:
                 inverters_predict(t_a, t_b, h, bh, omega, iv.Q, iv.Y, iv.F, iv.FP, iv.YP, iv.W, iv.B, iv.br, iv.hp,
                                   d, f, rhs, casc, conv)
@@ -611,7 +612,8 @@ def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec
                 _use_rule(False, d, sec)  # the next step's history is trapezoidal again
             _update(cls, f, t, d, sec, sn, v, rhs)
             if un is not None:
-                units_correct(h, omega, un.P, un.X, un.F, un.FP, un.XP, un.W, un.A, un.br, un.node, un.hp, d, v)
+                units_correct(h, omega, un.P, un.X, un.F, un.FP, un.XP, un.W, un.A, un.br, un.node, un.hp, d, v,
+                              un.xf, un.ff, un.fpf, un.wf)
             if iv is not None:
                 inverters_correct(t_b, h, omega, iv.Q, iv.Y, iv.F, iv.FP, iv.YP, iv.W, iv.B, iv.br, iv.node, iv.hp,
                                   d, v, casc, conv)

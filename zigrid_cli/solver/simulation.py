@@ -299,6 +299,10 @@ class Simulation:
         for dev, m in self._unit_of_device.items():
             if self.un.A[m, ML.IN_SERVICE] and np.all(self.closed[self.net.devices[dev]] == 0):
                 self.un.A[m, ML.IN_SERVICE] = 0.0
+                # its states frozen: the kernel's state loops run over every unit, and
+                # zero derivatives leave them as they are (machines/kernel.py)
+                for a in (self.un.F, self.un.FP, self.un.W):
+                    a[m] = 0.0
                 self.events.append((self.time, f"{dev}: out of service"))
         for dev, m in self._ibr_of_device.items():
             if self.iv.B[m, IL.ON] and np.all(self.closed[self.net.devices[dev]] == 0):
