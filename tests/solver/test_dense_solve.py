@@ -43,4 +43,3 @@ def test_three_phases_are_each_alone_and_numpys(m):
     assert np.abs(v - ref).max() < 1e-12 * np.abs(ref).max()
     for p in range(3):
         assert np.array_equal(v[p * m:(p + 1) * m], _solve(one, rhs[p * m:(p + 1) * m])), p
-
