@@ -32,9 +32,15 @@ def write_json(path: Path, obj: Any) -> None:
     write_text(path, json.dumps(obj, indent=2, sort_keys=False, allow_nan=False) + "\n")
 
 
+#: libyaml's emitter where PyYAML has it: the same text as the pure-Python one (the
+#: resolved scenario of every shipped scenario, tests/io/test_results.py), a third
+#: of its time (27 ms of a sweep case's 0.33 s outside its figures)
+_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+
+
 def yaml_text(obj: Any) -> str:
     """``obj`` as the YAML of zigrid's files: keys in their order, short lists inline."""
-    return yaml.safe_dump(obj, sort_keys=False, default_flow_style=None)
+    return yaml.dump(obj, Dumper=_DUMPER, sort_keys=False, default_flow_style=None)
 
 
 def _table(cols: dict[str, np.ndarray], metadata: dict[str, str]) -> pa.Table:
@@ -44,16 +50,26 @@ def _table(cols: dict[str, np.ndarray], metadata: dict[str, str]) -> pa.Table:
     return table.replace_schema_metadata(meta)
 
 
+def _write(table: pa.Table, where) -> None:
+    # No timestamps or writer details in the file: same data, same bytes. Dictionary
+    # encoding for the columns that are not floats (text, flags) only: pyarrow tries it on every column by default,
+    # and on a float signal (nearly every sample distinct) it builds the dictionary
+    # only to fall back to plain pages; without that the timeseries of a 10 s run
+    # (10 001 rows, 41 columns) is written in a third of the time (13 ms against 39)
+    # and is a fifth smaller (2.6 MB against 3.3).
+    coded = [f.name for f in table.schema if not pa.types.is_floating(f.type)]
+    pq.write_table(table, where, compression="zstd", write_statistics=True, use_dictionary=coded)
+
+
 def write_parquet(path: Path, cols: dict[str, np.ndarray], metadata: dict[str, str]) -> None:
     table = _table(cols, metadata)
-    # No timestamps or writer details in the file: same data, same bytes.
-    _atomic(path, lambda p: pq.write_table(table, p, compression="zstd", write_statistics=True))
+    _atomic(path, lambda p: _write(table, p))
 
 
 def parquet_bytes(cols: dict[str, np.ndarray], metadata: dict[str, str]) -> bytes:
     """The bytes :func:`write_parquet` would write (for a store that is not a folder)."""
     sink = pa.BufferOutputStream()
-    pq.write_table(_table(cols, metadata), sink, compression="zstd", write_statistics=True)
+    _write(_table(cols, metadata), sink)
     return sink.getvalue().to_pybytes()
 
 

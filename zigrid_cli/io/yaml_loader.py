@@ -34,6 +34,12 @@ class LineMap:
 
 
 _SCALARS = yaml.SafeLoader("")
+#: libyaml's parser where PyYAML was built with it (its wheels are): the same nodes,
+#: tags and line marks as the pure-Python parser (every YAML file of the repository
+#: gives the same data and line map either way), 6-7x faster. The scenario, grid and
+#: unit files of every run and of every case of a sweep are parsed before anything
+#: runs: a sweep of 25 cases spent 0.5 s of its start parsing them in Python.
+_PARSER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 
 def _walk(node: yaml.Node, path: KeyPath, lines: dict[KeyPath, int], active: set[int]) -> Any:
@@ -92,15 +98,9 @@ def load_yaml(path: str | Path) -> tuple[Any, LineMap]:
     except (OSError, UnicodeDecodeError) as exc:
         raise InputError(f"cannot read: {exc}", file=path) from None
     try:
-        root = yaml.compose(text, Loader=yaml.SafeLoader)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        problem = getattr(exc, "problem", None) or str(exc)
-        raise InputError(
-            f"YAML syntax error: {problem}",
-            file=path,
-            line=mark.line + 1 if mark is not None else None,
-        ) from None
+        root = yaml.compose(text, Loader=_PARSER)
+    except yaml.YAMLError:
+        root = _compose_python(text, path)
     if root is None:
         raise InputError("file is empty", file=path)
     lines: dict[KeyPath, int] = {}
@@ -109,6 +109,21 @@ def load_yaml(path: str | Path) -> tuple[Any, LineMap]:
     except InputError as exc:
         raise InputError(exc.message, file=path, line=exc.line, field=exc.field) from None
     return data, LineMap(lines)
+
+
+def _compose_python(text: str, path: Path) -> yaml.Node | None:
+    """The pure-Python parser's nodes, or its error (the messages users have seen;
+    libyaml words some differently) naming the line."""
+    try:
+        return yaml.compose(text, Loader=yaml.SafeLoader)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        problem = getattr(exc, "problem", None) or str(exc)
+        raise InputError(
+            f"YAML syntax error: {problem}",
+            file=path,
+            line=mark.line + 1 if mark is not None else None,
+        ) from None
 
 
 def format_path(path: KeyPath) -> str:
