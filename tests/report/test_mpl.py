@@ -8,6 +8,8 @@ from __future__ import annotations
 import subprocess
 import sys
 
+import numpy as np
+
 DRAW = r"""
 import sys
 if sys.argv[1] == "plain":
@@ -46,3 +48,29 @@ def test_same_figures_as_matplotlib_imported_as_it_is(tmp_path):
     assert seen == {"plain": "plain", "zigrid": "patched"}
     for name in ("frequencies.png", "unit_G1.png", "unit_G2.png", "bus_voltages.png"):
         assert (tmp_path / "zigrid" / name).read_bytes() == (tmp_path / "plain" / name).read_bytes(), name
+
+
+def _pixels(fig, canvas) -> np.ndarray:
+    canvas(fig)
+    fig.canvas.draw()
+    return np.asarray(fig.canvas.buffer_rgba()).copy()
+
+
+def test_kept_text_layouts_and_placed_titles_draw_matplotlibs_pixels():
+    """The canvas's renderer with its kept glyph layouts, and the titles placed at
+    y = 1 (no search), draw what matplotlib's own canvas draws for titles it places."""
+    from matplotlib.backends import backend_agg
+
+    from zigrid_cli.report import mpl, plots
+
+    t = np.linspace(0.0, 10.0, 10001)
+    cols = {"time_s": t, "bus1_v_kv": 230 + np.cos(3 * t), "G1_p_mw": 100 + 5 * np.sin(t), "G1_q_mvar": 10 - t}
+    fig = plots._unit(t, cols, "G1", 1, "case")
+    fig.set_dpi(plots.DPI)
+    ours = [_pixels(fig, mpl.FigureCanvasAgg) for _ in range(2)]  # the second from the kept layouts
+    if mpl._Renderer is not backend_agg.RendererAgg:
+        assert mpl._LAYOUTS, "no layout kept: this compares nothing"
+    for ax in fig.axes:
+        ax.set_title(ax.get_title())  # y not given: matplotlib searches for the title's place
+    plain = _pixels(fig, backend_agg.FigureCanvasAgg)
+    assert all((p == plain).all() for p in ours)

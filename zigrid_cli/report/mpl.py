@@ -1,4 +1,5 @@
-"""matplotlib's ``Figure`` and Agg canvas, imported in about 60 % of the time.
+"""matplotlib's ``Figure`` and an Agg canvas, imported in about 60 % of the time, and
+drawing text with each string's glyph layout kept.
 
 Importing ``matplotlib.figure`` and its Agg backend took 1.2-1.3 s, all of it on the
 critical path of a cached short ``zigrid run`` (the plot worker imports it while the
@@ -51,7 +52,63 @@ def _import() -> None:
 
 _import()
 
-from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
+from matplotlib.backends import backend_agg as _agg  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
+
+#: the names matplotlib 3.11's ``RendererAgg.draw_text`` uses: it shapes the string
+#: (``FT2Font._layout``, through libraqm) and draws the glyphs it gets
+_DRAW_TEXT_3_11 = frozenset({"draw_mathtext", "_prepare_font", "_layout", "get_hinting_flag", "get_fontfeatures",
+                             "get_language", "get_size_in_points", "_draw_text_glyphs_and_boxes"})
+#: glyph layouts by font, size, resolution, hinting, features, language and string
+_LAYOUTS: dict[tuple, list[tuple]] = {}
+_MAX_LAYOUTS = 4096
+
+
+class _Renderer(_agg.RendererAgg):
+    """Agg's renderer, keeping the glyph layout of each string it has drawn.
+
+    matplotlib 3.11 shapes every string anew each time it draws it (0.4-0.5 ms a
+    string, about a sixth of one of the run's figures, ~23 strings each), and the
+    same tick labels, axis labels and legend entries come back figure after figure.
+    The layout of a string depends only on the font, its size, the resolution, the
+    hinting, the OpenType features and the language: with those as the key, the
+    glyphs and their offsets are the ones the shaping gives, and are drawn by
+    matplotlib's own code: the same pixels (tests/report/test_mpl.py). Where
+    ``draw_text`` is not the one this was written against, it is matplotlib's."""
+
+    def draw_text(self, gc, x, y, s, prop, angle, ismath=False, mtext=None):
+        if ismath:
+            return self.draw_mathtext(gc, x, y, s, prop, angle)
+        font = self._prepare_font(prop)
+        flags = _agg.get_hinting_flag()
+        features = mtext.get_fontfeatures() if mtext is not None else None
+        language = mtext.get_language() if mtext is not None else None
+        size = prop.get_size_in_points()
+        key = (font, size, self.dpi, flags, None if features is None else tuple(features), language, s)
+        glyphs = _LAYOUTS.get(key)
+        if glyphs is None:
+            glyphs = [(item.ft_object, item.glyph_index, item.x, item.y)
+                      for item in font._layout(s, flags=flags, features=features, language=language)]
+            if len(_LAYOUTS) >= _MAX_LAYOUTS:
+                _LAYOUTS.clear()
+            _LAYOUTS[key] = glyphs
+        self._draw_text_glyphs_and_boxes(gc, x, y, angle, ((f, size, g, 0, 1, gx, gy) for f, g, gx, gy in glyphs), [])
+
+
+if frozenset(_agg.RendererAgg.draw_text.__code__.co_names) != _DRAW_TEXT_3_11:
+    _Renderer = _agg.RendererAgg  # noqa: F811 - another matplotlib: its own renderer
+
+
+class FigureCanvasAgg(_agg.FigureCanvasAgg):
+    """matplotlib's Agg canvas, drawing with :class:`_Renderer`."""
+
+    def get_renderer(self):
+        w, h = self.get_width_height(physical=True)
+        key = w, h, self.figure.dpi
+        if self._lastKey != key:
+            self.renderer = _Renderer(w, h, self.figure.dpi)
+            self._lastKey = key
+        return self.renderer
+
 
 __all__ = ["Figure", "FigureCanvasAgg"]
