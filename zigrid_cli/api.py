@@ -110,12 +110,7 @@ def run_scenario(rs: ResolvedScenario, out_dir: Path, *, quiet: bool = True, plo
         channels = TS.select_waveform_channels(TS.waveform_channels(rs.grid), sim_cfg.waveform_channels)[0]
     unit_branches = [f"{u.name}.{p}" for u in rs.grid.units for p in "abc" if f"{u.name}_i{p}_ka" in channels]
     if plot and plotter is not None and plotter.ok:
-        # the figures this run will draw, built by the worker while it computes: SG units
-        # then inverters, in the grid's order, as the simulation lists them
-        kinds = {u.name: rs.kinds.get(u.name, "sg") for u in rs.grid.units}
-        guess = [u.name for u in rs.grid.units if kinds[u.name] == "sg"] + \
-                [u.name for u in rs.grid.units if kinds[u.name] == "ibr"]
-        plotter.layout(guess, {u.name: u.bus for u in rs.grid.units}, [b.id for b in rs.grid.buses], sc.name)
+        plotter.layout(*_layout(rs))  # built by the worker while this computes
     t0 = time.perf_counter()
     res = run_study(rs.grid, rs.params, rs.kinds, rs.events, t_end=sim_cfg.t_end, dt=dt, record_every=every_out,
                     record_branches=unit_branches, waveform_every=waveform_every(sim_cfg) if sim_cfg.waveforms else 0,
@@ -194,6 +189,16 @@ def run_scenario(rs: ResolvedScenario, out_dir: Path, *, quiet: bool = True, plo
     elif plotter is not None:
         plotter.close()
     return RunOutcome(out_dir, metrics, wall)
+
+
+def _layout(rs: ResolvedScenario) -> tuple:
+    """The arguments of ``plots.prebuild`` for the figures this run will draw: SG
+    units, then inverters, each in the grid's order, as the simulation lists them;
+    their buses; the grid's buses; the title."""
+    kinds = {u.name: rs.kinds.get(u.name, "sg") for u in rs.grid.units}
+    order = [u.name for u in rs.grid.units if kinds[u.name] == "sg"] + \
+            [u.name for u in rs.grid.units if kinds[u.name] == "ibr"]
+    return order, {u.name: u.bus for u in rs.grid.units}, [b.id for b in rs.grid.buses], rs.scenario.name
 
 
 #: the columns the run's figures draw (report/plots.py), by their name's end

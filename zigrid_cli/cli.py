@@ -58,7 +58,7 @@ def run(
     elif not no_plots and plotter is None and (os.cpu_count() or 1) > 1:
         # forked first, before numba and the scenario are imported and read: matplotlib
         # loads in the child while this process imports the rest, reads and runs
-        plotter = plot_worker.PlotWorker()
+        plotter = plot_worker.PlotWorker([str(scenario)])
     try:
         from zigrid_cli.configs import scenario_path
         from zigrid_cli.schema.load import load_scenario

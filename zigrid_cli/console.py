@@ -30,7 +30,7 @@ def entry() -> None:
         return
     from zigrid_cli.report import plot_worker
 
-    plot_worker.start_early()
+    plot_worker.start_early(sys.argv[2:])
     try:
         from zigrid_cli import cli
     except BaseException:  # Ctrl-C during the imports: the worker is not left behind

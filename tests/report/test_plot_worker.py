@@ -114,3 +114,63 @@ def _closed_without_data_writes_nothing(tmp_path):
     w.layout(["G1", "G2"], {"G1": 1, "G2": 2}, [1, 2], "t")
     w.close()
     assert not (tmp_path / "plots").exists()
+
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_the_guessed_layout_is_the_runs():
+    """The layout the worker reads from a scenario and its grid file is the one the
+    run sends once it has resolved the scenario, for every shipped scenario on a
+    grid YAML (the others are not guessed)."""
+    from zigrid_cli.api import _layout
+    from zigrid_cli.errors import ZigridError
+    from zigrid_cli.report.plot_worker import guess_layout
+    from zigrid_cli.schema.load import load_scenario
+
+    guessed = 0
+    for path in sorted((ROOT / "scenarios").rglob("*.yaml")):
+        try:
+            rs = load_scenario(path)
+        except ZigridError:  # a sweep file, not a scenario
+            continue
+        g = guess_layout(str(path))
+        assert g is None or g == _layout(rs), path
+        guessed += g is not None
+        if "paper" in path.parts:
+            assert g is not None, path
+    assert guessed > 30
+
+
+def test_the_scenario_is_found_among_the_options():
+    from zigrid_cli.report.plot_worker import _scenario_argument
+
+    assert _scenario_argument(["--t-end", "1.5", "paper/sg3-loadstep", "--out", "x"]) == "paper/sg3-loadstep"
+    assert _scenario_argument(["--t-end", "1.5", "no-such-scenario"]) is None
+
+
+def test_a_wrong_guess_draws_the_same_figures(fresh, tmp_path):
+    fresh(_a_wrong_guess_draws_the_same_figures, tmp_path)
+
+
+def _a_wrong_guess_draws_the_same_figures(tmp_path):
+    """A worker that guessed another layout (the 9-bus's three units, from a paper
+    scenario), then is told this one, and one that guessed it (from a scenario on a
+    grid of these two units): the same files as a worker told it alone."""
+    from zigrid_cli.report.plot_worker import guess_layout
+
+    (tmp_path / "grid.yaml").write_text("buses: [{id: 1}, {id: 2}]\nunits: [{name: G1, bus: 1}, {name: G2, bus: 2}]\n")
+    (tmp_path / "two.yaml").write_text("name: t\ngrid: grid.yaml\n")
+    right = [str(tmp_path / "two.yaml")]
+    assert guess_layout(right[0]) == (["G1", "G2"], {"G1": 1, "G2": 2}, [1, 2], "t")
+    for name, args in (("a", [str(ROOT / "scenarios" / "paper" / "3ibr-loadstep.yaml")]), ("c", right), ("b", None)):
+        w = PlotWorker(args)
+        w.layout(["G1", "G2"], {"G1": 1, "G2": 2}, [1, 2], "t")
+        w.submit(_cols(), ["G1", "G2"], {"G1": 1, "G2": 2}, [1, 2], "t", tmp_path / name)
+        assert w.wait()
+    names = sorted(p.name for p in (tmp_path / "b").iterdir())
+    assert len(names) == 4
+    for other in ("a", "c"):
+        assert sorted(p.name for p in (tmp_path / other).iterdir()) == names
+        for n in names:
+            assert (tmp_path / other / n).read_bytes() == (tmp_path / "b" / n).read_bytes(), (other, n)

@@ -9,7 +9,13 @@ interrupted run writes), imports matplotlib, renders one small figure to load th
 fonts, and waits on a pipe. ``layout(...)`` (optional, as soon as the scenario is
 read) sends the units, buses and title: the child builds and lays out those figures
 once with placeholder data (``plots.prebuild``), so that the real ones reuse them
-(about a third less time per figure, the same bytes) while the run computes.
+(about a third less time per figure, the same bytes) while the run computes. Given
+the scenario's name or path, the child does not wait for that message: it reads the
+layout from the scenario and its grid file itself (``guess_layout``) and prebuilds at
+once, and the message then only corrects a wrong guess. Why: the parent reads the
+scenario only after importing numba and the models (0.75 s into a cached run), the
+child is ready at 0.65 s, and its prebuild then ran while the data arrived, holding
+the first figure up by 0.1 s.
 ``submit(...)`` sends the figures' data (pickled arrays); the child draws them
 with :func:`zigrid_cli.report.plots.draw` in two processes (it forks once more: the
 grandchild inherits the imported matplotlib; after a ``layout`` message it forks at
@@ -31,13 +37,18 @@ from __future__ import annotations
 import os
 import pickle
 import signal
+from pathlib import Path
 from typing import Any
 
 from zigrid_cli.report.forking import fork_is_safe
 
 
 class PlotWorker:
-    def __init__(self) -> None:
+    def __init__(self, args: list[str] | None = None) -> None:
+        """Fork the worker; ``args``: the command line after ``run``, the first of them
+        that names a scenario file taken for the run's, whose layout the worker
+        guesses while it waits (``guess_layout``; looked for in the child, off the
+        parent's path)."""
         self.pid = 0
         self._w: int | None = None
         self._laid_out = False
@@ -61,7 +72,7 @@ class PlotWorker:
                 # ended by close() with SIGTERM: raised as SystemExit, so that what is in
                 # progress unwinds (matplotlib's font-cache lock and file, on a first run)
                 signal.signal(signal.SIGTERM, _exit_on_term)
-                code = _serve(r)
+                code = _serve(r, args)
             except BaseException:  # noqa: BLE001 - the parent draws what is missing
                 code = 1
             os._exit(code)
@@ -168,13 +179,55 @@ class PlotWorker:
 _EARLY: PlotWorker | None = None
 
 
-def start_early() -> None:
+def start_early(args: list[str] | None = None) -> None:
     """Fork the worker now: the console script calls this first thing for a ``zigrid
     run`` with figures, so that matplotlib loads in the child while the parent imports
-    numpy, typer, numba and pydantic (0.2-0.5 s earlier than forking in ``run``)."""
+    numpy, typer, numba and pydantic (0.2-0.5 s earlier than forking in ``run``).
+    ``args``: the command line after ``run``, where the child looks for the scenario."""
     global _EARLY
     if _EARLY is None:
-        _EARLY = PlotWorker()
+        _EARLY = PlotWorker(args)
+
+
+def _scenario_argument(args: list[str]) -> str | None:
+    """The first argument that names an existing scenario file (a guess: an option's
+    value is not one)."""
+    from zigrid_cli.configs import scenario_path
+
+    try:
+        return next((a for a in args if not a.startswith("-") and scenario_path(a).is_file()), None)
+    except (OSError, ValueError):
+        return None
+
+
+def guess_layout(scenario: str) -> tuple | None:
+    """The arguments of :func:`plots.prebuild` for a run of ``scenario``, read from the
+    scenario file and its grid YAML as the run will lay out its figures (api.py,
+    ``_layout``): the units on (synchronous ones first, then the inverters, each in the
+    grid's order), their buses, the grid's buses, the scenario's name. None where that
+    takes more than reading two YAML files (a PSS/E grid, a recorded scenario's own
+    data, anything unexpected): the run's layout message then comes as before."""
+    from zigrid_cli.configs import grid_path, scenario_path
+    from zigrid_cli.io.yaml_loader import load_yaml
+
+    try:
+        path = scenario_path(scenario)
+        doc, _ = load_yaml(path)
+        gp = doc.get("grid")
+        if not isinstance(gp, str) or "grid_data" in doc:
+            return None
+        if gp.lower().endswith((".yaml", ".yml")) and not Path(gp).is_absolute():
+            gp = str(path.parent / gp)
+        grid, _ = load_yaml(grid_path(gp))
+        if "psse" in grid:
+            return None
+        choice = doc.get("units") or {}
+        kinds = {u["name"]: (choice.get(u["name"]) or {}).get("kind", "sg") for u in grid["units"]}
+        on = [u for u in grid["units"] if kinds[u["name"]] != "off"]
+        order = [u["name"] for u in on if kinds[u["name"]] == "sg"] + [u["name"] for u in on if kinds[u["name"]] == "ibr"]
+        return order, {u["name"]: u["bus"] for u in on}, [b["id"] for b in grid["buses"]], doc["name"]
+    except Exception:  # noqa: BLE001 - only a guess: the run's own layout follows
+        return None
 
 
 def take_early() -> PlotWorker | None:
@@ -210,12 +263,17 @@ def _pickled(msg: tuple) -> bytes:
     return pickle.dumps(msg, protocol=pickle.HIGHEST_PROTOCOL)
 
 
-def _serve(r: int) -> int:
+def _serve(r: int, args: list[str] | None = None) -> int:
     from zigrid_cli.report import plots
 
     plots.warm_up()
     second = None  # (pid, pipe) of the second drawer, forked at the layout message
+    scenario = _scenario_argument(args or [])
+    laid = guess_layout(scenario) if scenario is not None else None
     try:
+        if laid is not None:
+            second = _fork_second(laid, r)
+            plots.prebuild(*laid, part=0 if second else None)
         with os.fdopen(r, "rb") as f:
             while True:
                 try:
@@ -223,9 +281,14 @@ def _serve(r: int) -> int:
                 except EOFError:  # closed without a submit
                     return 0
                 if kind == "layout":
+                    if tuple(args) == laid:  # guessed right: built already
+                        continue
+                    # guessed wrong (the second drawer, if forked, has built its guess:
+                    # its figures are built when drawn)
                     if second is None:
                         second = _fork_second(args, r)
                     plots.prebuild(*args, part=0 if second else None)
+                    laid = tuple(args)
                     continue
                 if second is None:
                     plots.draw(*args, **kw, jobs=2)
@@ -246,7 +309,11 @@ def _serve(r: int) -> int:
         if second is not None:  # no data came, or this part failed: nothing left running
             pid, w = second
             if w >= 0:
-                os.close(w)  # it reads end-of-file and exits
+                try:  # no data for it: ended now, not after the layout it may be building
+                    os.kill(pid, signal.SIGTERM)
+                except OSError:
+                    pass
+                os.close(w)  # or it reads end-of-file and exits
             try:
                 os.waitpid(pid, 0)
             except ChildProcessError:
