@@ -52,29 +52,59 @@ def _import() -> None:
 
 _import()
 
+import math  # noqa: E402
+
+import numpy as np  # noqa: E402
 from matplotlib.backends import backend_agg as _agg  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
+
+try:
+    from matplotlib.ft2font import RenderMode
+except ImportError:  # before matplotlib 3.11: its own renderer (below)
+    RenderMode = None
 
 #: the names matplotlib 3.11's ``RendererAgg.draw_text`` uses: it shapes the string
 #: (``FT2Font._layout``, through libraqm) and draws the glyphs it gets
 _DRAW_TEXT_3_11 = frozenset({"draw_mathtext", "_prepare_font", "_layout", "get_hinting_flag", "get_fontfeatures",
                              "get_language", "get_size_in_points", "_draw_text_glyphs_and_boxes"})
+#: and its ``_draw_text_glyphs_and_boxes``, which renders and draws them one by one
+_DRAW_GLYPHS_3_11 = frozenset({
+    "Affine2D", "MONO", "NORMAL", "Path", "RenderMode", "_create_closed", "_render_glyph", "_renderer",
+    "_set_transform", "array", "astype", "buffer", "cos", "dpi", "draw_path", "draw_text_image", "get_alpha",
+    "get_antialiased", "get_forced_alpha", "get_hinting_flag", "get_rgb", "get_snap", "height", "int", "left", "len",
+    "math", "mpl", "new_gc", "np", "radians", "restore", "rotate_deg", "round", "set_linewidth", "set_size",
+    "set_snap", "shape", "sin", "top", "transforms", "translate"})
 #: glyph layouts by font, size, resolution, hinting, features, language and string
 _LAYOUTS: dict[tuple, list[tuple]] = {}
-_MAX_LAYOUTS = 4096
+#: glyph bitmaps by font, size, resolution, rotation, hinting, antialiasing, glyph
+#: and the position's fraction of a pixel (1/64 px): (pixels, left, top at that fraction)
+_BITMAPS: dict[tuple, tuple] = {}
+_MAX_KEPT = 8192
 
 
 class _Renderer(_agg.RendererAgg):
-    """Agg's renderer, keeping the glyph layout of each string it has drawn.
+    """Agg's renderer, keeping the glyph layout of each string and the bitmap of each
+    glyph it has drawn.
 
     matplotlib 3.11 shapes every string anew each time it draws it (0.4-0.5 ms a
-    string, about a sixth of one of the run's figures, ~23 strings each), and the
-    same tick labels, axis labels and legend entries come back figure after figure.
-    The layout of a string depends only on the font, its size, the resolution, the
-    hinting, the OpenType features and the language: with those as the key, the
-    glyphs and their offsets are the ones the shaping gives, and are drawn by
-    matplotlib's own code: the same pixels (tests/report/test_mpl.py). Where
-    ``draw_text`` is not the one this was written against, it is matplotlib's."""
+    string, ~23 strings a figure of the run), then renders each glyph with FreeType
+    at its position: together about a third of a figure's drawing, for the same tick
+    labels, axis labels and legend entries figure after figure. What they give
+    depends only on what the keys hold:
+
+    - a string's layout (its glyphs and their offsets): on the font, its size, the
+      resolution, the hinting, the OpenType features and the language;
+    - a glyph's bitmap: on the font, size, resolution, rotation, hinting and
+      antialiasing, and on where the glyph starts within a pixel (FreeType places
+      it in 1/64 px). A whole-pixel shift moves the bitmap by as many pixels and
+      changes none of its values (checked for every glyph of our figures' texts at
+      random positions; only an empty bitmap, a space's, reports other offsets, and
+      it draws nothing), so each is rendered once per fraction and drawn where it
+      falls.
+
+    The glyphs are then drawn as matplotlib 3.11 draws plain text: the same pixels as
+    its canvas (tests/report/test_mpl.py). Where either method is not the one this was
+    written against, the renderer is matplotlib's."""
 
     def draw_text(self, gc, x, y, s, prop, angle, ismath=False, mtext=None):
         if ismath:
@@ -89,13 +119,50 @@ class _Renderer(_agg.RendererAgg):
         if glyphs is None:
             glyphs = [(item.ft_object, item.glyph_index, item.x, item.y)
                       for item in font._layout(s, flags=flags, features=features, language=language)]
-            if len(_LAYOUTS) >= _MAX_LAYOUTS:
+            if len(_LAYOUTS) >= _MAX_KEPT:
                 _LAYOUTS.clear()
             _LAYOUTS[key] = glyphs
-        self._draw_text_glyphs_and_boxes(gc, x, y, angle, ((f, size, g, 0, 1, gx, gy) for f, g, gx, gy in glyphs), [])
+        self._draw_glyphs(gc, x, y, angle, size, flags, glyphs)
+
+    def _draw_glyphs(self, gc, x, y, angle, size, flags, glyphs):
+        """matplotlib 3.11's ``_draw_text_glyphs_and_boxes`` for plain text (no slant,
+        no stretch, no boxes), the bitmaps kept (see the class)."""
+        cos = math.cos(math.radians(angle))
+        sin = math.sin(math.radians(angle))
+        matrix = (0x10000 * np.array([[cos, -sin], [sin, cos]]) @ [[1, 0], [0, 1]]).round().astype(int)
+        turn = tuple(matrix.ravel().tolist())
+        aa = gc.get_antialiased()
+        mode = RenderMode.NORMAL if aa else RenderMode.MONO
+        dpi, height = self.dpi, self.height
+        for font, glyph, dx, dy in glyphs:  # dy is upwards, FreeType's y too
+            px = round(0x40 * (x + dx * cos - dy * sin))
+            py = round(0x40 * (height - y + dx * sin + dy * cos))
+            key = (font, size, dpi, turn, flags, aa, glyph, px & 63, py & 63)
+            kept = _BITMAPS.get(key)
+            if kept is None:
+                font.set_size(size, dpi)
+                font._set_transform(matrix, [px & 63, py & 63])
+                bitmap = font._render_glyph(glyph, flags, mode)
+                pixels = np.array(bitmap.buffer)
+                if not aa:
+                    pixels *= 0xff
+                kept = (pixels, bitmap.left, bitmap.top)
+                if len(_BITMAPS) >= _MAX_KEPT:
+                    _BITMAPS.clear()
+                _BITMAPS[key] = kept
+            pixels, left, top = kept
+            if pixels.size:
+                # draw_text_image's y is downwards and the bitmap's bottom side
+                self._renderer.draw_text_image(pixels, left + (px >> 6), int(height) - (top + (py >> 6)) + pixels.shape[0],
+                                               0, gc)
 
 
-if frozenset(_agg.RendererAgg.draw_text.__code__.co_names) != _DRAW_TEXT_3_11:
+def _names(method) -> frozenset:
+    return frozenset(method.__code__.co_names) if method is not None else frozenset()
+
+
+if (RenderMode is None or _names(_agg.RendererAgg.draw_text) != _DRAW_TEXT_3_11
+        or _names(getattr(_agg.RendererAgg, "_draw_text_glyphs_and_boxes", None)) != _DRAW_GLYPHS_3_11):
     _Renderer = _agg.RendererAgg  # noqa: F811 - another matplotlib: its own renderer
 
 
