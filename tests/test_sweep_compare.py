@@ -256,3 +256,18 @@ def test_a_sweep_without_case_figures(tmp_path, workers):
     r = zigrid("plot", case)
     assert r.returncode == 0, r.stderr
     assert (case / "plots" / "frequencies.png").exists()
+
+
+def test_a_pool_takes_the_longest_cases_first():
+    """On a pool the cases with the most steps go first (ties in the sweep's order);
+    in one process, the sweep's order."""
+    from types import SimpleNamespace
+
+    from zigrid_cli.sweep import _longest_first
+
+    def case(name, t_end, dt):
+        return name, {}, SimpleNamespace(scenario=SimpleNamespace(simulation=SimpleNamespace(t_end=t_end, dt=dt)))
+
+    todo = [case("a", 10.0, 50e-6), case("b", 20.0, 50e-6), case("c", 10.0, 5e-6), case("d", 10.0, 50e-6)]
+    assert [c[0] for c in _longest_first(todo, 2)] == ["c", "b", "a", "d"]
+    assert [c[0] for c in _longest_first(todo, 1)] == ["a", "b", "c", "d"]

@@ -227,7 +227,7 @@ def run_sweep(path: Path, out: Path | str, workers: int | None, force: bool, sch
             # the cases already done are recorded before any runs: an interrupt then
             # leaves them in the summary (recorded as the pool reached them, a resumed
             # sweep stopped early rewrote its summary without the ones it had not reached)
-            todo = _resolved_cases(all_cases, loaded.resolved, store, force, record)
+            todo = _longest_first(_resolved_cases(all_cases, loaded.resolved, store, force, record), workers)
             args = [(n, lab, rs, str(store.local_root), force, plots) for n, lab, rs in todo]
             _dispatch_pool([(run_case, a) for a in args], workers, record)
     except KeyboardInterrupt:
@@ -256,6 +256,16 @@ def _resolved_cases(all_cases, resolved: dict[str, Any], store, force: bool, rec
         else:
             todo.append((name, labels, rs))
     return todo
+
+
+def _longest_first(todo: list[tuple], workers: int | None) -> list[tuple]:
+    """On a pool of more than one process, the cases with the most steps first (the
+    order of the sweep among equals; the summary keeps the sweep's order): a long
+    case taken last ran alone while the other processes idled (the paper matrix's
+    20 s trips, each the last of its row)."""
+    if (workers or os.cpu_count() or 1) <= 1:
+        return todo
+    return sorted(todo, key=lambda c: -c[2].scenario.simulation.t_end / c[2].scenario.simulation.dt)
 
 
 def _land(result: tuple[dict, dict[str, bytes]], store, record) -> None:
