@@ -74,3 +74,35 @@ def test_kept_text_layouts_and_placed_titles_draw_matplotlibs_pixels():
         ax.set_title(ax.get_title())  # y not given: matplotlib searches for the title's place
     plain = _pixels(fig, backend_agg.FigureCanvasAgg)
     assert all((p == plain).all() for p in ours)
+
+
+def test_a_whole_pixel_shift_moves_a_glyph_bitmap_unchanged():
+    """What the kept bitmaps rest on: FreeType's bitmap of a glyph placed a whole
+    number of pixels further is the same pixels at offsets moved by as many; only an
+    empty bitmap (a space) may report other offsets, and it draws nothing."""
+    import pytest
+    from matplotlib.backends.backend_agg import get_hinting_flag
+    from matplotlib.font_manager import FontProperties, fontManager, get_font
+
+    ft2font = pytest.importorskip("matplotlib.ft2font")
+    if not hasattr(ft2font, "RenderMode"):
+        pytest.skip("matplotlib before 3.11 renders whole strings")
+    font = get_font(fontManager._find_fonts_by_props(FontProperties()))
+    flags = get_hinting_flag()
+    rng = np.random.default_rng(3)
+    compared = 0
+    for size, turn in ((8, (0x10000, 0, 0, 0x10000)), (10, (0x10000, 0, 0, 0x10000)), (10, (0, -0x10000, 0x10000, 0))):
+        font.set_size(size, 110)
+        matrix = np.array(turn).reshape(2, 2)
+        for item in font._layout("time (s) frequency (Hz) -0.25 59.95 bus 7 V (kV, LL RMS) Q (Mvar)", flags=flags):
+            for fx, fy in rng.integers(0, 64, (6, 2)):
+                seen = set()
+                for kx, ky in ((0, 0), (3, 5), (-7, 11), (640, 480)):
+                    item.ft_object.set_size(size, 110)
+                    item.ft_object._set_transform(matrix, [int(fx + 64 * kx), int(fy + 64 * ky)])
+                    b = item.ft_object._render_glyph(item.glyph_index, flags, ft2font.RenderMode.NORMAL)
+                    if b.buffer.size:
+                        seen.add((b.buffer.tobytes(), b.buffer.shape, b.left - kx, b.top - ky))
+                        compared += 1
+                assert len(seen) <= 1
+    assert compared > 1000
