@@ -263,12 +263,12 @@ def _pickled(msg: tuple) -> bytes:
     return pickle.dumps(msg, protocol=pickle.HIGHEST_PROTOCOL)
 
 
-def _serve(r: int, args: list[str] | None = None) -> int:
+def _serve(r: int, argv: list[str] | None = None) -> int:
     from zigrid_cli.report import plots
 
     plots.warm_up()
     second = None  # (pid, pipe) of the second drawer, forked at the layout message
-    scenario = _scenario_argument(args or [])
+    scenario = _scenario_argument(argv or [])
     laid = guess_layout(scenario) if scenario is not None else None
     try:
         if laid is not None:
