@@ -39,6 +39,23 @@ def test_libyaml_reads_every_shipped_file_as_the_python_parser_does():
         assert {k: lines.line_of(k) for k in want_lines} == want_lines, path
 
 
+def test_a_tab_is_refused_as_the_python_parser_refuses_it(tmp_path):
+    """libyaml reads ``a:<tab>1`` and a tab before a comment, which the Python parser
+    refuses: a file must load, or not, whichever parser PyYAML has."""
+    from zigrid_cli.errors import InputError
+
+    for text in ("name: x\nt_end:\t1\n", "name: x  \t# a comment\n", "xs: [1,\t2]\n"):
+        bad = tmp_path / "tab.yaml"
+        bad.write_text(text)
+        try:
+            want = _python_load(bad)[0]
+        except yaml.YAMLError:
+            with pytest.raises(InputError, match="YAML syntax error"):
+                Y.load_yaml(bad)
+        else:
+            assert Y.load_yaml(bad)[0] == want
+
+
 def test_a_syntax_error_is_worded_by_the_python_parser(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text("name: x\nunits: {G1: {kind: sg}\nevents: []\n")
@@ -66,6 +83,16 @@ def test_libyaml_writes_the_resolved_scenarios_as_the_python_emitter_does():
         assert R.yaml_text(doc) == yaml.safe_dump(doc, sort_keys=False, default_flow_style=None), path
         n += 1
     assert n > 30
+
+
+def test_text_beyond_ascii_is_written_as_the_python_emitter_writes_it():
+    """The two emitters fold long escaped strings differently: such text goes to the
+    Python one (a file must not depend on which PyYAML has)."""
+    doc = {"name": "x", "description": "Three-machine test \u2014 a load step of 10 % at bus 5, then the governor's "
+                                        "response, damped by the PSS of G2 and G3 (Zf = 0.01 \u03a9).",
+           "units": {"G1": {"kind": "sg"}}, "t": [1.0, 2.5]}
+    assert R.yaml_text(doc) == yaml.safe_dump(doc, sort_keys=False, default_flow_style=None)
+    assert yaml.safe_load(R.yaml_text(doc)) == doc
 
 
 def test_parquet_gives_back_every_value_and_codes_only_the_non_float_columns(tmp_path):

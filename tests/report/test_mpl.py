@@ -56,9 +56,9 @@ def _pixels(fig, canvas) -> np.ndarray:
     return np.asarray(fig.canvas.buffer_rgba()).copy()
 
 
-def test_kept_text_layouts_and_placed_titles_draw_matplotlibs_pixels():
-    """The canvas's renderer with its kept glyph layouts, and the titles placed at
-    y = 1 (no search), draw what matplotlib's own canvas draws for titles it places."""
+def test_kept_text_layouts_draw_matplotlibs_pixels():
+    """The canvas's renderer with its kept glyph layouts and bitmaps draws what
+    matplotlib's own canvas draws, the first time and from what it kept."""
     from matplotlib.backends import backend_agg
 
     from zigrid_cli.report import mpl, plots
@@ -69,11 +69,29 @@ def test_kept_text_layouts_and_placed_titles_draw_matplotlibs_pixels():
     fig.set_dpi(plots.DPI)
     ours = [_pixels(fig, mpl.FigureCanvasAgg) for _ in range(2)]  # the second from the kept layouts
     if mpl._Renderer is not backend_agg.RendererAgg:
-        assert mpl._LAYOUTS, "no layout kept: this compares nothing"
-    for ax in fig.axes:
-        ax.set_title(ax.get_title())  # y not given: matplotlib searches for the title's place
+        assert mpl._LAYOUTS and mpl._BITMAPS, "nothing kept: this compares nothing"
     plain = _pixels(fig, backend_agg.FigureCanvasAgg)
     assert all((p == plain).all() for p in ours)
+
+
+def test_a_long_title_rises_above_a_flat_traces_offset_text():
+    """A flat trace gets an offset text (1e-6+2.3e2) at the axes' top left; a title long
+    enough to reach it must be placed above it (matplotlib's search, which the
+    figures keep)."""
+    from zigrid_cli.report import plots
+
+    t = np.linspace(0.0, 10.0, 2001)
+    cols = {"time_s": t, "bus1_v_kv": 230 + 1e-6 * np.sin(t), "G1_p_mw": 100 + 5 * np.sin(t), "G1_q_mvar": 10 - t}
+    fig = plots._unit(t, cols, "G1", 1, "a scenario name of about fifty characters, long")
+    fig.set_dpi(plots.DPI)
+    fig.canvas.draw()
+    ax = fig.axes[0]
+    offset = ax.yaxis.get_offset_text()
+    assert offset.get_text(), "no offset text: this tests nothing"
+    renderer = fig.canvas.get_renderer()
+    title, off = ax.title.get_window_extent(renderer), offset.get_window_extent(renderer)
+    assert title.x0 < off.x1, "the title does not reach the offset text: this tests nothing"
+    assert title.y0 >= off.y1 - 0.5
 
 
 def test_a_whole_pixel_shift_moves_a_glyph_bitmap_unchanged():

@@ -32,15 +32,28 @@ def write_json(path: Path, obj: Any) -> None:
     write_text(path, json.dumps(obj, indent=2, sort_keys=False, allow_nan=False) + "\n")
 
 
-#: libyaml's emitter where PyYAML has it: the same text as the pure-Python one (the
-#: resolved scenario of every shipped scenario, tests/io/test_results.py), a third
-#: of its time (27 ms of a sweep case's 0.33 s outside its figures)
+#: libyaml's emitter where PyYAML has it: the same text as the pure-Python one for
+#: ASCII (the resolved scenario of every shipped scenario, tests/io/test_results.py),
+#: a third of its time (27 ms of a sweep case's 0.33 s outside its figures). A string
+#: with other characters goes to the Python emitter: the two fold long escaped
+#: strings differently, and a file must not depend on which one PyYAML has.
 _DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+
+
+def _ascii(obj: Any) -> bool:
+    if isinstance(obj, str):
+        return obj.isascii()
+    if isinstance(obj, dict):
+        return all(_ascii(k) and _ascii(v) for k, v in obj.items())
+    if isinstance(obj, (list, tuple)):
+        return all(_ascii(v) for v in obj)
+    return True
 
 
 def yaml_text(obj: Any) -> str:
     """``obj`` as the YAML of zigrid's files: keys in their order, short lists inline."""
-    return yaml.dump(obj, Dumper=_DUMPER, sort_keys=False, default_flow_style=None)
+    dumper = _DUMPER if _ascii(obj) else yaml.SafeDumper
+    return yaml.dump(obj, Dumper=dumper, sort_keys=False, default_flow_style=None)
 
 
 def _table(cols: dict[str, np.ndarray], metadata: dict[str, str]) -> pa.Table:

@@ -38,7 +38,10 @@ _SCALARS = yaml.SafeLoader("")
 #: tags and line marks as the pure-Python parser (every YAML file of the repository
 #: gives the same data and line map either way), 6-7x faster. The scenario, grid and
 #: unit files of every run and of every case of a sweep are parsed before anything
-#: runs: a sweep of 25 cases spent 0.5 s of its start parsing them in Python.
+#: runs: a sweep of 25 cases spent 0.5 s of its start parsing them in Python. A text
+#: with a tab goes to the Python parser: libyaml accepts tabs where it refuses them
+#: (``a:<tab>1``, a tab before a comment), and a file must not load or fail by
+#: which parser PyYAML has.
 _PARSER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 
@@ -97,10 +100,13 @@ def load_yaml(path: str | Path) -> tuple[Any, LineMap]:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise InputError(f"cannot read: {exc}", file=path) from None
-    try:
-        root = yaml.compose(text, Loader=_PARSER)
-    except yaml.YAMLError:
+    if "\t" in text:
         root = _compose_python(text, path)
+    else:
+        try:
+            root = yaml.compose(text, Loader=_PARSER)
+        except yaml.YAMLError:
+            root = _compose_python(text, path)
     if root is None:
         raise InputError("file is empty", file=path)
     lines: dict[KeyPath, int] = {}

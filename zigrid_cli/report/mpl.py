@@ -167,15 +167,14 @@ if (RenderMode is None or _names(_agg.RendererAgg.draw_text) != _DRAW_TEXT_3_11
 
 
 class FigureCanvasAgg(_agg.FigureCanvasAgg):
-    """matplotlib's Agg canvas, drawing with :class:`_Renderer`."""
+    """matplotlib's Agg canvas, drawing with :class:`_Renderer` (matplotlib's own
+    where that is matplotlib's: then this is its canvas unchanged)."""
 
     def get_renderer(self):
-        w, h = self.get_width_height(physical=True)
-        key = w, h, self.figure.dpi
-        if self._lastKey != key:
-            self.renderer = _Renderer(w, h, self.figure.dpi)
-            self._lastKey = key
-        return self.renderer
+        renderer = super().get_renderer()
+        if type(renderer) is not _Renderer:  # a new one (a new size or dpi): ours, the same size
+            renderer = self.renderer = _Renderer(renderer.width, renderer.height, renderer.dpi)
+        return renderer
 
 
 __all__ = ["Figure", "FigureCanvasAgg"]

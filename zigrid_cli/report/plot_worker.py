@@ -273,7 +273,10 @@ def _serve(r: int, argv: list[str] | None = None) -> int:
     try:
         if laid is not None:
             second = _fork_second(laid, r)
-            plots.prebuild(*laid, part=0 if second else None)
+            try:
+                plots.prebuild(*laid, part=0 if second else None)
+            except Exception:  # noqa: BLE001 - only a guess (a second drawer that failed is redrawn here)
+                laid = None
         with os.fdopen(r, "rb") as f:
             while True:
                 try:

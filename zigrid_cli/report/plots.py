@@ -211,10 +211,10 @@ def _panels_figure(figsize: tuple[float, float], t: np.ndarray, panels: list[dic
             ax.relim()
             ax.autoscale_view()
     for ax, p in zip(fig.axes, panels):
-        # y given, the title stays where matplotlib's search would leave it (nothing
-        # is drawn above the axes) and the search is skipped: it measured every tick
-        # label of the figure at each draw, 8 % of a figure's drawing
-        ax.set_title(p.get("title", ""), y=1.0)
+        # placed by matplotlib's search (8 % of a figure's drawing): a flat trace's
+        # offset text (e.g. 1e-6+6e1) sits at the axes' top left, and a long title
+        # must rise above it
+        ax.set_title(p.get("title", ""))
         ax.set_xlabel(p.get("xlabel", ""))
         ax.set_ylabel(p.get("ylabel", ""))
     return fig
