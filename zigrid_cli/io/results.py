@@ -65,11 +65,11 @@ def _table(cols: dict[str, np.ndarray], metadata: dict[str, str]) -> pa.Table:
 
 def _write(table: pa.Table, where) -> None:
     # No timestamps or writer details in the file: same data, same bytes. Dictionary
-    # encoding for the columns that are not floats (text, flags) only: pyarrow tries it on every column by default,
-    # and on a float signal (nearly every sample distinct) it builds the dictionary
-    # only to fall back to plain pages; without that the timeseries of a 10 s run
-    # (10 001 rows, 41 columns) is written in a third of the time (13 ms against 39)
-    # and is a fifth smaller (2.6 MB against 3.3).
+    # encoding only for the columns that are not floats (text, flags): pyarrow tries
+    # it on every column by default, and on a float signal (nearly every sample
+    # distinct) it builds the dictionary only to fall back to plain pages; without
+    # that the time series of a 10 s run (10 001 rows, 41 columns) is written in a
+    # third of the time (13 ms against 39) and is a fifth smaller (2.6 MB against 3.3).
     coded = [f.name for f in table.schema if not pa.types.is_floating(f.type)]
     pq.write_table(table, where, compression="zstd", write_statistics=True, use_dictionary=coded)
 
