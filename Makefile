@@ -5,7 +5,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: all setup test demo bench ci-compare report benchmark-tayyebi tuning validate clean
+.PHONY: all setup test test-fast demo bench ci-compare report benchmark-tayyebi tuning validate clean
 
 all: test
 
@@ -17,10 +17,21 @@ $(STAMP): pyproject.toml
 
 setup: $(STAMP)
 
-# two processes, a file each at a time (its module fixtures shared): 7.3 min on 2 cores
-# from an empty kernel cache, 13.4 min in one process
+# The whole suite, what CI runs (.ci/run): two processes, a file each at a time (its
+# module fixtures shared): 6.3 min on 2 cores from an empty kernel cache (as in CI's
+# fresh clone), 5.0 min with a warm one (both on cores shared with other jobs, load ~3)
 test: $(STAMP)
 	$(PY) -m pytest -q -n 2 --dist loadfile
+
+# The edit-run loop: the suite less the tests marked slow (tests/conftest.py, SLOW: the
+# sweeps, Dask, the ANDES comparisons, the long fault studies, the no-JIT parity). Timed
+# with a warm kernel cache: 38-43 s on 2 cores. From an empty cache every kernel variant
+# is compiled once (2.5-3 min of CPU): 84 s on 2 quiet cores, 4.6 min on cores shared
+# with other jobs. The cache is per version of the code (zigrid_cli/_numba.py: named by
+# a hash of every source file), so the first run after an edit under zigrid_cli/ is a
+# cold one; after an edit of the tests only, a warm one.
+test-fast: $(STAMP)
+	$(PY) -m pytest -q -n 2 --dist loadfile -m "not slow"
 
 # The main job: a paper scenario end to end (300 ms fault on line 5-7, all SG):
 # results/sg3-fault300ms/ gets timeseries.parquet, metrics.json, plots/.
@@ -52,7 +63,10 @@ benchmark-tayyebi: $(STAMP)
 tuning: $(STAMP)
 	$(PY) scripts/vsg_tuning.py
 
-# docs/validation.md: zigrid against pandapower, ANDES, closed forms and phasor calculations
+# docs/validation.md: zigrid against pandapower, ANDES, closed forms and phasor calculations;
+# the page states the commit (+dirty) and code hash it is made from: run it on a committed
+# tree. 41 s from an empty kernel cache, 7 s warm; needs only the test install (pandapower
+# and ANDES made the stored references in tests/*/reference/, and are not run)
 validate: $(STAMP)
 	$(PY) scripts/validation_report.py
 

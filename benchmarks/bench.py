@@ -12,6 +12,12 @@ Figures (one core, the machine otherwise idle):
   (simulated / wall seconds) over 10 s simulated, compilation excluded, output
   recorded at 1 kHz as a run would.
 
+- ``cli_run_1p5s_sg_with_plots``: ``zigrid run paper/sg3-loadstep --t-end 1.5`` with its
+  figures (drawn in the run's process after the time loop), kernels cached.
+- ``paper_matrix_25``: ``zigrid sweep`` of the 25-case paper matrix on 2 local
+  processes, kernels cached, ``--force``, with the cases' figures (``--plots``) and
+  without (the default: the summary's two figures only), in turn; the ratio without /
+  with, pair by pair (issue 27: at most 0.6).
 - ``sweep_cases_per_min``: a sweep of 8 short cases on a local Dask cluster of
   1, 2 and 4 worker processes (benchmarks/sweep_scaling.py).
 - ``dpsim``: when ``import dpsim`` works in this interpreter (the optional extra
@@ -254,11 +260,8 @@ def cli_run_wall(t_end: str = "1.5", repeats: int = 5) -> dict:
 MATRIX_MIXES = 5
 
 
-def paper_matrix_warm(workers: int = 2, plots: bool = True) -> dict:
-    """``zigrid sweep`` of the 25-case paper matrix on ``workers`` local processes,
-    kernels cached (a first sweep warms them), ``--force`` (every case computed),
-    with the cases' figures or (``plots`` False) ``--no-plots``: wall seconds of the
-    whole command (target <= 10 s on 2 workers)."""
+def _matrix25(tmp: Path) -> tuple[Path, int]:
+    """The 25-case matrix as a sweep file in ``tmp``, and its number of cases."""
     import yaml
 
     root = HERE.parent
@@ -266,24 +269,40 @@ def paper_matrix_warm(workers: int = 2, plots: bool = True) -> dict:
     matrix["axes"]["mix"] = dict(list(matrix["axes"]["mix"].items())[:MATRIX_MIXES])
     matrix["name"] = "matrix25"
     matrix["base"] = str(root / "scenarios/paper" / matrix["base"])
+    sweep = tmp / "matrix25.yaml"
+    sweep.write_text(yaml.safe_dump(matrix, sort_keys=False))
+    return sweep, len(matrix["axes"]["mix"]) * len(matrix["axes"]["event"])
+
+
+def paper_matrix_pair(workers: int = 2, rounds: int = 2) -> dict:
+    """``zigrid sweep`` of the 25-case paper matrix on ``workers`` local processes,
+    kernels cached (a first sweep of each kind warms them), ``--force`` (every case
+    computed), with the cases' figures (``--plots``) and without (the default), in
+    turn (with, without, with, without, ...), so that the machine's drift reaches
+    both alike: wall seconds of the whole command, and the ratio without / with pair
+    by pair (issue 27: at most 0.6). The summary's two figures are drawn in both."""
     exe = Path(sys.executable).parent / "zigrid"
+    env = _user_env()
     with tempfile.TemporaryDirectory() as tmp:
-        sweep = Path(tmp) / "matrix25.yaml"
-        sweep.write_text(yaml.safe_dump(matrix, sort_keys=False))
-        cmd = [str(exe), "sweep", str(sweep), "--out", str(Path(tmp) / "out"), "--workers", str(workers), "--force", "--quiet"]
-        if not plots:
-            cmd.append("--no-plots")
-        env = _user_env()
-        subprocess.run(cmd, capture_output=True, env=env)  # warm (exit 1 allowed: some cases do not survive)
-        walls, cals = [], []
-        for _ in range(2):
-            cals.append(calibration_ns())
-            t0 = time.perf_counter()
-            subprocess.run(cmd, capture_output=True, env=env)
-            walls.append(time.perf_counter() - t0)
-    n = len(matrix["axes"]["mix"]) * len(matrix["axes"]["event"])
-    return {"cases": n, "workers": workers, "wall_s_min": min(walls), "wall_s_all": walls, "calibration_ns_all": cals,
-            "scaled_to_34ns_median_s": scaled_to_34ns(walls, cals)}
+        sweep, n = _matrix25(Path(tmp))
+        cmd = {plots: [str(exe), "sweep", str(sweep), "--out", str(Path(tmp) / f"out-{plots}"), "--workers",
+                       str(workers), "--force", "--quiet", *(["--plots"] if plots else [])] for plots in (True, False)}
+        for c in cmd.values():
+            subprocess.run(c, capture_output=True, env=env)  # warm (exit 1 allowed: some cases do not survive)
+        walls: dict[bool, list[float]] = {True: [], False: []}
+        cals: dict[bool, list[float]] = {True: [], False: []}
+        for _ in range(rounds):
+            for plots in (True, False):
+                cals[plots].append(calibration_ns())
+                t0 = time.perf_counter()
+                subprocess.run(cmd[plots], capture_output=True, env=env)
+                walls[plots].append(time.perf_counter() - t0)
+    figures = {plots: {"cases": n, "workers": workers, "case_figures": plots, "wall_s_min": min(walls[plots]),
+                       "wall_s_all": walls[plots], "calibration_ns_all": cals[plots],
+                       "scaled_to_34ns_median_s": scaled_to_34ns(walls[plots], cals[plots])} for plots in (True, False)}
+    ratios = [b / a for a, b in zip(walls[True], walls[False])]
+    return {"with": figures[True], "without": figures[False],
+            "ratio": {"without_to_with_median": statistics.median(ratios), "all": ratios}}
 
 
 def _sweep_scaling() -> dict:
@@ -365,8 +384,7 @@ def main() -> None:
         "calibration_ns": calibration_ns(),
         "cli_run_1s_sg_wall_s": cli_run_overhead_s(),
         "cli_run_1p5s_sg_with_plots": cli_run_wall("1.5"),
-        "paper_matrix_25_warm": paper_matrix_warm(2),
-        "paper_matrix_25_warm_no_case_plots": paper_matrix_warm(2, plots=False),
+        "paper_matrix_25": paper_matrix_pair(2),
         "sweep_cases_per_min": _sweep_scaling(),
         "targets": {
             "ieee9_sources dt_50us wall_s for 10 s": 0.1,
@@ -383,7 +401,10 @@ def main() -> None:
             "issue13 ieee9_3ibr dt_20us wall_s for 10 s": 0.33,
             "issue13 ieee39 10 SG dt_50us wall_s for 10 s (grid_scaling.json)": 0.5,
             "issue13 cli_run_1p5s_sg_with_plots median_s": 1.2,
-            "issue13 paper_matrix_25_warm wall_s_min on 2 workers": 10.0,
+            "issue13 paper_matrix_25 with wall_s_min on 2 workers (the cases' figures drawn, as then)": 10.0,
+            # issue 27: the matrix without the cases' figures (zigrid sweep's default) at
+            # most this fraction of its time with them (--plots)
+            "issue27 paper_matrix_25 ratio without_to_with_median at most": 0.6,
             "issue13 dpsim ratio_dpsim_to_zigrid at least": 50.0,
         },
     }

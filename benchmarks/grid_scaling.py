@@ -179,8 +179,8 @@ def measure(grid: str, units: dict, bergeron: bool = False, dense_only: bool = F
 
 
 #: the figure compared across grids: each grid's best run scaled by the calibration
-#: taken just before it (the machine's speed drifts by ±30 % between two grids'
-#: runs, more than the raw figures of two grids differ by at small sizes)
+#: taken just before it (the machine's speed drifts between two grids' runs by more
+#: than the raw figures of two small grids differ; docs/benchmarks.md)
 COST = "scaled_to_34ns_us_per_step"
 
 

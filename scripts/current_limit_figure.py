@@ -29,7 +29,7 @@ from zigrid_cli.grid.units import load_unit_params  # noqa: E402
 from zigrid_cli.inverters import layout as L  # noqa: E402
 from zigrid_cli.inverters.controls.droop import DroopParams  # noqa: E402
 from zigrid_cli.inverters.current_limit import CurrentLimitParams  # noqa: E402
-from zigrid_cli.solver.events import FaultEvent  # noqa: E402
+from zigrid_cli.events import FaultEvent  # noqa: E402
 from zigrid_cli.solver.study import run_study  # noqa: E402
 
 T_F, DUR = 0.5, 0.15

@@ -12,8 +12,8 @@ import sys
 from pathlib import Path
 
 from zigrid_cli.inverters.controls import CONTROLS
-from zigrid_cli.machines.ieeet1 import Ieeet1Params
-from zigrid_cli.machines.unit import EXCITER_MODELS, STABILIZER_MODELS
+from zigrid_cli.machines.exciters.ieeet1 import Ieeet1Params
+from zigrid_cli.machines import EXCITERS, STABILIZERS
 from zigrid_cli.schema import params as P
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -94,8 +94,8 @@ def page() -> str:
     # the other exciters and the stabiliser: a unit's data choose the model (the PSS/E
     # grids: kundur EXDC2, ieee14 ESST3A, EXST1, IEEEST); the defaults shown are the
     # model's or those grids' data
-    for block, classes in (("exciter", [c for c in EXCITER_MODELS if c is not Ieeet1Params]),
-                           ("stabilizer", list(STABILIZER_MODELS))):
+    for block, classes in (("exciter", [c for c in EXCITERS.classes() if c is not Ieeet1Params]),
+                           ("stabilizer", list(STABILIZERS.classes()))):
         for cls in classes:
             model = cls.model_fields["model"].default
             grid = {"exdc2": "kundur", "esst3a": "ieee14", "exst1": "ieee14", "ieeest": "ieee14"}.get(model)
@@ -123,7 +123,8 @@ def main() -> int:
     text = page()
     if args.check:
         if not PAGE.exists() or PAGE.read_text() != text:
-            print(f"{PAGE.relative_to(ROOT)} is out of date: python scripts/params_doc.py", file=sys.stderr)
+            print(f"{PAGE.relative_to(ROOT)} is not what scripts/params_doc.py makes from the code: "
+                  "rerun python scripts/params_doc.py (and commit the page)", file=sys.stderr)
             return 1
         return 0
     PAGE.write_text(text)

@@ -49,7 +49,7 @@ def ninebus_limit_event(alpha_min: float | None = None):
     from zigrid_cli.grid import load_grid
     from zigrid_cli.grid.units import load_unit_params
     from zigrid_cli.inverters import layout as L
-    from zigrid_cli.solver.events import LoadStepEvent
+    from zigrid_cli.events import LoadStepEvent
     from zigrid_cli.solver.study import run_study
 
     g = load_grid("ieee9")

@@ -107,6 +107,29 @@ def test_same_input_same_output(run_dir, tmp_path):
     assert a.schema.metadata == b.schema.metadata
 
 
+def test_figures_after_the_run_and_later(tmp_path):
+    """``zigrid run`` draws a figure per unit (SG units first, then inverters, as the
+    frequency figure lists them), the frequencies and the bus voltages; ``--no-plots``
+    none; ``zigrid plot RUN`` then draws the same bytes as the run did."""
+    doc = copy.deepcopy(LOADSTEP)
+    doc["units"]["G1"] = {"kind": "ibr"}  # an inverter first in the grid, last in the figures
+    doc["simulation"]["t_end"] = 0.7
+    p = write(tmp_path, doc)
+    r = zigrid("run", p, "--out", tmp_path / "with", "-q")
+    assert r.returncode == 0, r.stderr
+    names = ["bus_voltages.png", "frequencies.png", "unit_G1.png", "unit_G2.png", "unit_G3.png"]
+    assert sorted(f.name for f in (tmp_path / "with" / "plots").iterdir()) == names
+    r = zigrid("run", p, "--out", tmp_path / "later", "-q", "--no-plots")
+    assert r.returncode == 0, r.stderr
+    assert not (tmp_path / "later" / "plots").exists()
+    r = zigrid("plot", tmp_path / "later")
+    assert r.returncode == 0, r.stderr
+    order = ["frequencies.png", "unit_G2.png", "unit_G3.png", "unit_G1.png", "bus_voltages.png"]
+    assert r.stdout.split() == [str(tmp_path / "later" / "plots" / n) for n in order]
+    for n in names:
+        assert (tmp_path / "later" / "plots" / n).read_bytes() == (tmp_path / "with" / "plots" / n).read_bytes(), n
+
+
 def test_t_end_shorter_than_events_warns(tmp_path):
     p = write(tmp_path, LOADSTEP)
     r = zigrid("run", p, "--out", tmp_path / "short", "--t-end", "0.3", "-q", "--no-plots")

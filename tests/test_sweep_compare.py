@@ -241,21 +241,43 @@ def test_resume_redoes_results_of_other_code_and_summary_reads(tmp_path):
     assert abs(nadir - summary(out / "summary.parquet")[0]["system_freq_nadir_hz"]) < 5e-4
 
 
+FIGURES = ["frequencies.png", "unit_G1.png", "unit_G2.png", "unit_G3.png", "bus_voltages.png"]
+
+
 @pytest.mark.parametrize("workers", ["1", "2"])
-def test_a_sweep_without_case_figures(tmp_path, workers):
-    """``--no-plots``: the cases get their data files and no figures; the summary's
-    figures are drawn; ``zigrid plot`` draws a case's afterwards."""
-    sw = sweep_files(tmp_path, t_end=2.0, with_bad=False)
+def test_case_figures_only_with_plots(tmp_path, workers):
+    """By default the cases get their data files and no figures (the summary's are
+    drawn); ``--plots`` draws each case's; on a resumed sweep ``--plots`` draws the
+    figures of the cases done before without them, and those only; ``zigrid plot
+    SWEEP`` draws the same bytes."""
+    sw = sweep_files(tmp_path, t_end=1.0, with_bad=False)
     out = tmp_path / "out"
-    r = zigrid("sweep", sw, "--out", out, "--workers", workers, "--no-plots")
-    assert r.returncode in (0, 1), r.stderr
-    case = out / "sw-3sg-h24"
-    assert (case / "metrics.json").exists() and (case / "timeseries.parquet").exists()
-    assert not (case / "plots").exists()
-    assert (out / "plots" / "system_freq_nadir_hz.png").exists()
-    r = zigrid("plot", case)
+    r = zigrid("sweep", sw, "--out", out, "--workers", workers)
     assert r.returncode == 0, r.stderr
-    assert (case / "plots" / "frequencies.png").exists()
+    cases = ["sw-3sg-h24", "sw-3sg-h10"]
+    for case in cases:
+        assert (out / case / "metrics.json").exists() and (out / case / "timeseries.parquet").exists()
+        assert not (out / case / "plots").exists()
+    assert (out / "plots" / "system_freq_nadir_hz.png").exists()
+    r = zigrid("sweep", sw, "--out", out / "with", "--workers", workers, "--plots")
+    assert r.returncode == 0, r.stderr
+    drawn = {c: {n: (out / "with" / c / "plots" / n).read_bytes() for n in FIGURES} for c in cases}
+    assert sorted(p.name for p in (out / "with" / cases[0] / "plots").iterdir()) == sorted(FIGURES)
+    # resumed with --plots: the first folder's cases are done, without figures
+    (out / cases[1] / "metrics.json").unlink()  # and this one is run again
+    r = zigrid("sweep", sw, "--out", out, "--workers", workers, "--plots")
+    assert r.returncode == 0, r.stderr
+    assert f"{cases[0]}: skipped (done)" in r.stderr and f"{cases[0]}: figures drawn" in r.stderr, r.stderr
+    assert f"{cases[1]}: completed (" in r.stderr and f"{cases[1]}: figures" not in r.stderr, r.stderr
+    for c in cases:  # drawn from the files or by the run: the same bytes as a sweep with --plots
+        assert {n: (out / c / "plots" / n).read_bytes() for n in FIGURES} == drawn[c], c
+    r = zigrid("sweep", sw, "--out", out, "--workers", workers, "--plots")
+    assert r.returncode == 0 and "figures" not in r.stderr, r.stderr  # nothing left to draw
+    r = zigrid("plot", out / "with")
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split() == [str(out / "with" / c / "plots" / n) for c in cases for n in FIGURES]
+    for c in cases:
+        assert {n: (out / "with" / c / "plots" / n).read_bytes() for n in FIGURES} == drawn[c], c
 
 
 def test_a_pool_takes_the_longest_cases_first():

@@ -17,8 +17,8 @@ import os as _os
 
 # One BLAS thread, unless the user says otherwise: zigrid's Python-side linear
 # algebra (power flow, factorisations at each topology) is on small matrices, where
-# threads only cost (a 280x280 solve took 117 ms with two threads on a loaded 2-core
-# machine, 4 ms with one), and sweeps already run a process per core. Effective only
+# threads only cost (docs/benchmarks.md has a measurement), and sweeps already run a
+# process per core. Effective only
 # when numpy is not yet imported (always so for the zigrid command).
 for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     _os.environ.setdefault(_var, "1")

@@ -15,10 +15,8 @@ Stages (``@jit_inline``: the per-step pieces the time loop calls) are compiled a
 functions of their own, once per argument types, and inlined by LLVM
 (``forceinline``: the ``alwaysinline`` attribute), not by numba
 (``inline="always"``), which copied and re-typed the IR of every stage at each of
-its call sites into one function of every model's code: a first run of a paper
-scenario compiled for 53-66 s (CPU), now for 10-17 s (2 shared cores; the whole
-``zigrid run`` of paper/3ibr-fault300ms, 0.2 s, from an empty cache: 16-21 s
-wall). The numbers are the same bit for bit: inlining changes no floating-point
+its call sites into one function of every model's code and made a first compile
+several times longer (docs/benchmarks.md). The numbers are the same bit for bit: inlining changes no floating-point
 operation (no fastmath, no contraction into FMA), and LLVM still sees the whole
 step at once (the averaged loop's machine code is the same size). Being
 functions of their own, the stages are cached on their own too, so the loop's
@@ -26,7 +24,7 @@ variants (with or without machines or
 inverters, cascaded, switching: arguments that are None select them, see
 solver/kernel.py) share them, and a run compiles only the stages it uses. The
 stages have no Python entry point (``no_cpython_wrapper``, ``no_cfunc_wrapper``:
-making and compiling those wrappers took a fifth of the compile time) and refuse
+making and compiling those wrappers is a good part of the compile time) and refuse
 a call from Python; the few that Python calls are ``@jit_inline_py``.
 
 What LLVM inlining changed: each stage is optimised (O3) on its own before it is
@@ -34,20 +32,19 @@ inlined, and a small stage's ``if`` with a cheap side becomes a select, both
 sides computed. In the cascaded current limit (``k = 1``, or ``I_max / |i*_u|``
 when over the limit) that put sqrt, divide and select on the path of every
 current reference, four times per unit and step, where the branch (predicted: the
-limit rarely acts) lets ``k = 1`` through at once: the cascaded loop ran about 25 %
-slower than with numba's inlining, which had left the branch. ``unlikely(cond)``
+limit rarely acts) lets ``k = 1`` through at once (docs/benchmarks.md for the
+cost). ``unlikely(cond)``
 (``llvm.expect``) keeps it a branch: the same operations, only the hint. No call
 to a stage remains in the loop (``inspect_asm`` of ``solver.kernel.advance``).
 
-Optimisation: numba's default (``NUMBA_OPT`` 3). LLVM takes about a third of a
-cold compile (4-5 s of 12); ``NUMBA_OPT=0`` saves most of it, but numba then
-refuses to cache the stages ("dynamic globals").
+Optimisation: numba's default (``NUMBA_OPT`` 3); with ``NUMBA_OPT=0`` numba refuses
+to cache the stages ("dynamic globals").
 
 Reference counts: every array a compiled function binds (an argument of an
 inlined stage called in a branch, an array taken out of a tuple) gets an atomic
 incref and decref, which numba's pruning pass removes only where it can prove
 them paired in simple control flow: in the time loop, with its per-unit branches,
-a third of a switching run's time went to them. The kernels allocate nothing and
+they were a large part of a switching run's time. The kernels allocate nothing and
 return only numbers, so they are compiled without numba's reference counting
 (``_nrt=False``): the arrays they get are borrowed from the caller, who owns them
 for the whole call.
@@ -57,7 +54,6 @@ from __future__ import annotations
 
 import hashlib
 import os
-import sys
 from pathlib import Path
 from typing import Any, Callable
 
@@ -100,34 +96,8 @@ else:
 
     _OPTIONS = dict(cache=True, fastmath=False, error_model="numpy", _nrt=False)
 
-    from numba.core.caching import FunctionCache as _FunctionCache
-
-    class _Cache(_FunctionCache):
-        """numba's on-disk cache, loading a kernel without first "refreshing" the
-        compiler. numba refreshes before every load (``Cache.load_overload``): it
-        imports and registers the lowering of every function it supports (0.35-0.45 s
-        of CPU, a sixth of a cached short ``zigrid run``'s main process), which a
-        compilation needs but a load does not: loading links the stored machine code
-        and makes its Python wrapper, and a compilation, should one follow, refreshes
-        itself (numba's ``CompilerBase``). The loaded code is the stored code: the
-        same results bit for bit."""
-
-        def load_overload(self, sig: Any, target_context: Any) -> Any:
-            with self._guard_against_spurious_io_errors():
-                return self._load_overload(sig, target_context)
-
-    # only where numba's load is the one this was written against (numba 0.59-0.68: a
-    # refresh, then the guarded load); any other, as numba has it
-    _LOAD_AS_KNOWN = getattr(getattr(_FunctionCache.load_overload, "__code__", None), "co_names", None) == (
-        "refresh", "_guard_against_spurious_io_errors", "_load_overload")
-
-    def _fast_load(d: Any) -> Any:
-        if _LOAD_AS_KNOWN and type(getattr(d, "_cache", None)) is _FunctionCache:
-            d._cache.__class__ = _Cache
-        return d
-
     def jit(fn: Callable[..., Any]) -> Callable[..., Any]:
-        return _fast_load(numba.njit(**_OPTIONS)(fn))
+        return numba.njit(**_OPTIONS)(fn)
 
     class _KernelOnly(numba.core.registry.CPUDispatcher):
         """A stage compiled without a Python entry point: called from Python it would
@@ -140,10 +110,10 @@ else:
     def jit_inline(fn: Callable[..., Any]) -> Callable[..., Any]:
         d = numba.njit(forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, **_OPTIONS)(fn)
         d.__class__ = _KernelOnly
-        return _fast_load(d)
+        return d
 
     def jit_inline_py(fn: Callable[..., Any]) -> Callable[..., Any]:
-        return _fast_load(numba.njit(forceinline=True, **_OPTIONS)(fn))
+        return numba.njit(forceinline=True, **_OPTIONS)(fn)
 
     from llvmlite import ir as _ir
     from numba.core import types as _types
@@ -165,51 +135,9 @@ else:
         return sig, codegen
 
 
-def prepare() -> None:
-    """Compile without scipy.linalg: call before the first kernel is compiled or
-    loaded (``Simulation`` does).
-
-    At its first compilation numba "refreshes" its compiler: it imports and registers
-    the lowering of every Python and numpy function it supports, among them its
-    array-math module, which checks that a BLAS exists by importing
-    ``scipy.linalg.cython_blas``, and with it the whole of ``scipy.linalg`` (0.4-0.6 s),
-    a package no kernel of the time loop uses. The result of that check only chooses
-    how ``np.correlate``/``np.convolve`` are compiled (BLAS, or numba's own loop): no
-    zigrid kernel calls either, and numba's ``np.linalg`` functions check for LAPACK
-    again when they are compiled, with the import allowed by then. So the first refresh
-    runs with the import blocked (a ``None`` in ``sys.modules``, Python's way to make
-    an import fail) while that module loads, and allowed again at once. Where
-    scipy.linalg is already imported, nothing is blocked.
-
-    A kernel loaded from the cache needs no refresh at all (see ``_Cache``)."""
-    if NO_JIT or "numba.np.arraymath" in sys.modules:
-        return
-    from numba.core.registry import cpu_target
-
-    ctx = cpu_target.target_context
-    if "refresh" in vars(ctx):  # already wrapped
-        return
-    refresh = ctx.refresh
-
-    def first_refresh() -> None:
-        del ctx.refresh  # the class's method again from now on
-        name = "scipy.linalg.cython_blas"
-        block = "scipy.linalg" not in sys.modules and name not in sys.modules
-        if block:
-            sys.modules[name] = None  # type: ignore[assignment]
-        try:
-            import numba.np.arraymath  # noqa: F401
-        finally:
-            if block and sys.modules.get(name, 0) is None:
-                del sys.modules[name]
-        refresh()
-
-    ctx.refresh = first_refresh
-
-
 def kernels_cached() -> bool:
     """Whether the time loop has been compiled into this version's cache (a first
-    run compiles it, which takes 10-20 s)."""
+    run compiles it: docs/benchmarks.md, "Compiling", for how long)."""
     if NO_JIT:
         return True
     return any(Path(os.environ["NUMBA_CACHE_DIR"]).glob("solver_*/kernel.advance-*.nbi"))

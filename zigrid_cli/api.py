@@ -92,12 +92,10 @@ def _duration(s: float) -> str:
     return f"{int(s // 3600)} h {int(s % 3600 // 60):02d} min"
 
 
-def run_scenario(rs: ResolvedScenario, out_dir: Path, *, quiet: bool = True, plot: bool = True,
-                 plot_jobs: int = 1, plotter=None) -> RunOutcome:
-    """Run a resolved scenario and write its folder; ``plot_jobs`` = 2 draws the figures in
-    two processes (a sweep runs its cases in parallel already); ``plotter``, a
-    :class:`~zigrid_cli.report.plot_worker.PlotWorker` forked before the run (``zigrid
-    run``), draws them instead, the figures drawn here if it fails."""
+def run_scenario(rs: ResolvedScenario, out_dir: Path, *, quiet: bool = True, plot: bool = True) -> RunOutcome:
+    """Run a resolved scenario and write its folder: the data files, ``metrics.json``
+    (written last of them: it marks a finished run), then, with ``plot``, the figures
+    (``plots/``, drawn here after the time loop; :func:`redraw` draws them later)."""
     sc = rs.scenario
     sim_cfg = sc.simulation
     dt = sim_cfg.dt
@@ -109,8 +107,6 @@ def run_scenario(rs: ResolvedScenario, out_dir: Path, *, quiet: bool = True, plo
     if sim_cfg.waveforms:
         channels = TS.select_waveform_channels(TS.waveform_channels(rs.grid), sim_cfg.waveform_channels)[0]
     unit_branches = [f"{u.name}.{p}" for u in rs.grid.units for p in "abc" if f"{u.name}_i{p}_ka" in channels]
-    if plot and plotter is not None and plotter.ok:
-        plotter.layout(*_layout(rs))  # built by the worker while this computes
     t0 = time.perf_counter()
     res = run_study(rs.grid, rs.params, rs.kinds, rs.events, t_end=sim_cfg.t_end, dt=dt, record_every=every_out,
                     record_branches=unit_branches, waveform_every=waveform_every(sim_cfg) if sim_cfg.waveforms else 0,
@@ -122,14 +118,6 @@ def run_scenario(rs: ResolvedScenario, out_dir: Path, *, quiet: bool = True, plo
     cols = TS.build(res)
     unit_names = [u.name for u in sim.units] + [u.name for u in sim.inverters]
     buses = [b.id for b in rs.grid.buses]
-    figures = None
-    if plot:
-        figures = (_plotted(cols), unit_names, {u.name: u.bus for u in rs.grid.units}, buses, sc.name, out_dir / "plots")
-        if plotter is not None and plotter.ok:
-            # the worker draws while the metrics and files are made here (each figure
-            # is renamed into place when whole; metrics.json, written last, marks the
-            # run done as before)
-            plotter.submit(*figures)
     t_first = min((a[0] for a in res.applied), default=0.0)
     v = res.verdict
     metrics = M.compute(cols, unit_names, buses, t_first, status, v.outcome == "survived", v.reason, v.outcome)
@@ -180,34 +168,11 @@ def run_scenario(rs: ResolvedScenario, out_dir: Path, *, quiet: bool = True, plo
     metrics["events_applied"] = [{"t_s": t, "action": a} for t, a in res.applied]
     R.write_text(out_dir / "scenario.resolved.yaml", resolved_text)
     R.write_json(out_dir / "metrics.json", _clean(metrics))
-    if figures is not None:
-        drawn = plotter is not None and plotter.ok and plotter.wait()
-        if not drawn:
-            from zigrid_cli.report import plots
+    if plot:
+        from zigrid_cli.report import plots
 
-            plots.draw(*figures, jobs=plot_jobs)
-    elif plotter is not None:
-        plotter.close()
+        plots.draw(cols, unit_names, {u.name: u.bus for u in rs.grid.units}, buses, sc.name, out_dir / "plots")
     return RunOutcome(out_dir, metrics, wall)
-
-
-def _layout(rs: ResolvedScenario) -> tuple:
-    """The arguments of ``plots.prebuild`` for the figures this run will draw: SG
-    units, then inverters, each in the grid's order, as the simulation lists them;
-    their buses; the grid's buses; the title."""
-    kinds = {u.name: rs.kinds.get(u.name, "sg") for u in rs.grid.units}
-    order = [u.name for u in rs.grid.units if kinds[u.name] == "sg"] + \
-            [u.name for u in rs.grid.units if kinds[u.name] == "ibr"]
-    return order, {u.name: u.bus for u in rs.grid.units}, [b.id for b in rs.grid.buses], rs.scenario.name
-
-
-#: the columns the run's figures draw (report/plots.py), by their name's end
-_PLOTTED = ("_freq_hz", "_v_kv", "_v_pu", "_p_mw", "_q_mvar")
-
-
-def _plotted(cols: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """The columns the figures need: what the plot worker is sent."""
-    return {c: v for c, v in cols.items() if c == "time_s" or c.endswith(_PLOTTED)}
 
 
 def _ratings(rs: ResolvedScenario, sim) -> dict[str, dict[str, float]]:
@@ -238,11 +203,27 @@ def _clean(obj):
 
 
 def redraw(out_dir: Path) -> list[Path]:
+    """``zigrid plot RUN``: a finished run's figures into ``RUN/plots/``, from its
+    ``timeseries.parquet`` and the resolved scenario in its metadata; the same files
+    as the run draws (units and buses in the order of their columns, which is the
+    run's)."""
     cols, meta = R.read_parquet(out_dir / "timeseries.parquet")
     sc = yaml.safe_load(meta["zigrid.scenario"])
-    units = [c[: -len("_freq_hz")] for c in cols if c.endswith("_freq_hz") and not c.startswith(("bus", "system"))]
-    buses = sorted(int(c[3:-5]) for c in cols if c.startswith("bus") and c.endswith("_v_pu"))
     ub = {u["name"]: u["bus"] for u in sc["grid_data"]["units"]}
+    units = [c[: -len("_freq_hz")] for c in cols if c.endswith("_freq_hz") and c[: -len("_freq_hz")] in ub]
+    buses = [int(c[3:-5]) for c in cols if c.startswith("bus") and c.endswith("_v_pu")]
     from zigrid_cli.report import plots
 
     return plots.draw(cols, units, ub, buses, sc["name"], out_dir / "plots")
+
+
+def redraw_sweep(sweep_dir: Path, warn: Callable[[str], None] = lambda msg: None) -> list[Path]:
+    """``zigrid plot SWEEP``: every case's figures into its own ``plots/``, the cases
+    in the order of ``summary.parquet``; a case without a ``timeseries.parquet`` (it
+    failed, or has not run yet) is named in one warning and left out."""
+    cols, _ = R.read_parquet(sweep_dir / "summary.parquet")
+    cases = [str(c) for c in cols["case"]]
+    missing = [c for c in cases if not (sweep_dir / c / "timeseries.parquet").is_file()]
+    if missing:
+        warn(f"left out (no results): {', '.join(missing)}")
+    return [p for c in cases if c not in missing for p in redraw(sweep_dir / c)]

@@ -30,8 +30,15 @@ def _warn(msg: str) -> None:
 
 
 def _model_option(value: str | None) -> str | None:
-    if value is not None and value not in ("averaged", "switching"):
-        raise InputError(f"unknown inverter model {value!r} (averaged or switching)", field="--inverter-model")
+    """``--inverter-model``: one of the converter registry's models (imported only when
+    the option is given: the registry brings the compiled code with it)."""
+    if value is None:
+        return None
+    from zigrid_cli.inverters import CONVERTERS
+
+    if value not in CONVERTERS.names:
+        raise InputError(f"unknown inverter model {value!r} (one of {', '.join(CONVERTERS.names)})",
+                         field="--inverter-model")
     return value
 
 
@@ -41,43 +48,28 @@ def run(
     out: Optional[Path] = typer.Option(None, "--out", help="output folder (default results/<scenario name>/)"),
     t_end: Optional[float] = typer.Option(None, "--t-end", help="simulated time, s (overrides the file)"),
     dt: Optional[float] = typer.Option(None, "--dt", help="network step, s (overrides the file)"),
-    inverter_model: Optional[str] = typer.Option(None, "--inverter-model", help="averaged | switching"),
+    inverter_model: Optional[str] = typer.Option(None, "--inverter-model", help="converter model of every inverter, e.g. switching (the models: docs/models.md)"),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bar"),
-    no_plots: bool = typer.Option(False, "--no-plots", help="skip the PNG figures"),
+    no_plots: bool = typer.Option(False, "--no-plots", help="skip the PNG figures (zigrid plot DIR draws them later)"),
 ) -> None:
     """Run one scenario and write its results.
 
     Example: zigrid run scenarios/paper/sg3-loadstep.yaml --out results/loadstep
     """
-    from zigrid_cli.report import plot_worker
+    from zigrid_cli.configs import scenario_path
+    from zigrid_cli.schema.load import load_scenario
 
-    plotter = plot_worker.take_early()  # forked by the console script (console.py)
-    if no_plots and plotter is not None:
-        plotter.close()
-        plotter = None
-    elif not no_plots and plotter is None and (os.cpu_count() or 1) > 1:
-        # forked first, before numba and the scenario are imported and read: matplotlib
-        # loads in the child while this process imports the rest, reads and runs
-        plotter = plot_worker.PlotWorker([str(scenario)])
-    try:
-        from zigrid_cli.configs import scenario_path
-        from zigrid_cli.schema.load import load_scenario
+    scenario = scenario_path(scenario)
+    rs = load_scenario(scenario, t_end=t_end, dt=dt, inverter_model=_model_option(inverter_model))
+    for w in rs.warnings:
+        _warn(w)
+    out_dir = out or Path("results") / rs.name
+    if out_dir.exists() and not out_dir.is_dir():
+        raise InputError("exists and is not a folder", file=out_dir, field="--out")
+    from zigrid_cli.api import run_scenario
 
-        scenario = scenario_path(scenario)
-        rs = load_scenario(scenario, t_end=t_end, dt=dt, inverter_model=_model_option(inverter_model))
-        for w in rs.warnings:
-            _warn(w)
-        out_dir = out or Path("results") / rs.name
-        if out_dir.exists() and not out_dir.is_dir():
-            raise InputError("exists and is not a folder", file=out_dir, field="--out")
-        from zigrid_cli.api import run_scenario
-
-        _compile_notice(quiet)
-        outcome = run_scenario(rs, out_dir, quiet=quiet, plot=not no_plots, plot_jobs=min(2, os.cpu_count() or 1),
-                               plotter=plotter)
-    finally:
-        if plotter is not None:
-            plotter.close()
+    _compile_notice(quiet)
+    outcome = run_scenario(rs, out_dir, quiet=quiet, plot=not no_plots)
     typer.echo(run_line(rs.name, outcome.metrics, outcome.wall_s, out_dir))
     raise typer.Exit(outcome.exit_code)
 
@@ -148,9 +140,9 @@ def sweep_cmd(
     scheduler: Optional[str] = typer.Option(None, "--scheduler", help="address of a Dask distributed scheduler (tcp://host:8786)"),
     scheduler_timeout: float = typer.Option(10.0, "--scheduler-timeout", min=0.1, help="seconds to wait for the scheduler"),
     force: bool = typer.Option(False, "--force", help="re-run finished cases"),
-    inverter_model: Optional[str] = typer.Option(None, "--inverter-model", help="averaged | switching (every case)"),
-    no_plots: bool = typer.Option(False, "--no-plots", help="no figures per case (the summary's are drawn; "
-                                  "zigrid plot <case folder> draws a case's later)"),
+    inverter_model: Optional[str] = typer.Option(None, "--inverter-model", help="converter model of every inverter of every case, e.g. switching"),
+    plots: bool = typer.Option(False, "--plots/--no-plots", help="each case's figures too (the summary's are always "
+                               "drawn; zigrid plot DIR draws the cases' later)"),
     quiet: bool = typer.Option(False, "--quiet", "-q"),
 ) -> None:
     """Run every combination of a sweep's variations; write summary.parquet.
@@ -173,7 +165,7 @@ def sweep_cmd(
     if not scheduler:  # on a cluster the workers compile, not this process
         _compile_notice(quiet)
     rows = run_sweep(sweep, out_dir, workers, force, scheduler, log, inverter_model=_model_option(inverter_model),
-                     scheduler_timeout=scheduler_timeout, loaded=loaded, plots=not no_plots)
+                     scheduler_timeout=scheduler_timeout, loaded=loaded, plots=plots)
     ok = sum(r["status"] == "completed" for r in rows)
     verdicts = [r.get("verdict", "") for r in rows if r["status"] == "completed"]
     typer.echo(f"{sw.name}: {len(rows)} cases: {verdicts.count('survived')} survived, {verdicts.count('lost')} lost, "
@@ -247,29 +239,27 @@ def summary_cmd(
 
 @app.command("plot")
 def plot_cmd(
-    run_dir: Path = typer.Argument(..., help="a finished run's folder (a sweep's folder with --overlay)"),
+    run_dir: Path = typer.Argument(..., help="a finished run's folder, or a sweep's (every case's figures)"),
     overlay: Optional[str] = typer.Option(None, "--overlay", help="COLUMN: that timeseries column of every case of a sweep, in one figure"),
 ) -> None:
-    """Redraw the plots of a finished run, or overlay one column across a sweep's cases.
+    """Draw the figures of a finished run or of every case of a sweep, or overlay one column across a sweep's cases.
 
-    Example: zigrid plot results/sg3-loadstep; zigrid plot results/ci --overlay system_freq_hz
+    Example: zigrid plot results/sg3-loadstep; zigrid plot results/ci; zigrid plot results/ci --overlay system_freq_hz
     """
-    from zigrid_cli.api import redraw
+    from zigrid_cli.api import redraw, redraw_sweep
 
     if overlay is not None:
         from zigrid_cli.report.plots import overlay_sweep
 
         typer.echo(str(overlay_sweep(run_dir, overlay, warn=_warn)))
         return
-    if (run_dir / "summary.parquet").exists() and not (run_dir / "timeseries.parquet").exists():
-        raise InputError("a sweep folder: plot one case's folder, or one column of every case with --overlay COLUMN",
-                         file=run_dir)
-    if not (run_dir / "timeseries.parquet").exists():
-        raise InputError("no timeseries.parquet here (not a run folder)", file=run_dir)
+    sweep = (run_dir / "summary.parquet").is_file() and not (run_dir / "timeseries.parquet").exists()
+    if not sweep and not (run_dir / "timeseries.parquet").exists():
+        raise InputError("no timeseries.parquet or summary.parquet here (not a run or a sweep folder)", file=run_dir)
     try:
-        paths = redraw(run_dir)
+        paths = redraw_sweep(run_dir, warn=_warn) if sweep else redraw(run_dir)
     except (OSError, ValueError, KeyError) as exc:  # pyarrow's errors derive from these
-        raise InputError(f"cannot read this run's timeseries.parquet: {exc}", file=run_dir / "timeseries.parquet") from None
+        raise InputError(f"cannot read the results: {exc}", file=run_dir) from None
     for p in paths:
         typer.echo(str(p))
 
@@ -336,7 +326,7 @@ def schema_cmd(sweep: bool = typer.Option(False, "--sweep", help="the sweep file
 def params_cmd(
     kind: Optional[str] = typer.Argument(None, help="unit kind: sg or ibr (none: list the kinds)"),
     variant: Optional[str] = typer.Argument(None, metavar="[CONTROL_OR_MODEL]",
-                                            help="ibr: the control (dynamic_vsg, vsm, droop); sg: the machine model (genrou, two_axis)"),
+                                            help="ibr: the control, sg: the machine model (zigrid params KIND lists them)"),
     fmt: str = typer.Option("table", "--format", help="table | markdown | json"),
     grid: str = typer.Option("ieee9", "--grid", help="the unit data whose values are the defaults (configs/units/GRID.yaml)"),
 ) -> None:
@@ -490,8 +480,8 @@ def main() -> None:
 
 
 #: commands whose process holds nothing to release when it returns (no worker
-#: processes, no cluster, every file written and closed): the console script ends
-#: them without the interpreter's teardown
+#: processes, no cluster, every file written and closed): :func:`entry` ends them
+#: without the interpreter's teardown
 _FAST_EXIT = ("run",)
 
 
@@ -508,9 +498,6 @@ def entry() -> None:
         code = 0
     except SystemExit as exc:
         code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
-    from zigrid_cli.report.plot_worker import discard_early
-
-    discard_early()  # forked by console.py for a run that never started (a usage error)
     sys.stdout.flush()
     sys.stderr.flush()
     os._exit(code)

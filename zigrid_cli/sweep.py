@@ -7,7 +7,9 @@ interrupted sweep leaves what it finished and a second run skips those cases
 (their ``metrics.json`` carries the same scenario hash) unless ``--force``.
 Every case is loaded before any runs (``load_sweep``): a bad patch stops the
 sweep there, at its line in the sweep file. A case that fails while it runs
-(divergence, an exception) is recorded and the others go on.
+(divergence, an exception) is recorded and the others go on. The summary's figures
+are always drawn; each case's only with ``--plots`` (``zigrid plot SWEEP`` draws
+them later from the cases' files).
 """
 
 from __future__ import annotations
@@ -103,9 +105,9 @@ def _done_row(name: str, labels: dict[str, str], metrics_json: bytes | None, sce
     return None
 
 
-def run_case(name: str, labels: dict[str, str], rs, out_dir: str, force: bool, plot: bool = True) -> dict[str, Any]:
+def run_case(name: str, labels: dict[str, str], rs, out_dir: str, force: bool, plot: bool = False) -> dict[str, Any]:
     """One resolved case, in a local worker process that writes into ``out_dir``
-    (its figures unless ``plot`` is False): never raises, returns its summary row."""
+    (with ``plot``, its figures too): never raises, returns its summary row."""
     from zigrid_cli.api import run_scenario
 
     t0 = time.perf_counter()
@@ -126,12 +128,12 @@ def run_case(name: str, labels: dict[str, str], rs, out_dir: str, force: bool, p
         return {**_row(name, labels, "failed", time.perf_counter() - t0, None, tb), "skipped": False}
 
 
-def run_resolved(name: str, labels: dict[str, str], rs, plot: bool = True) -> tuple[dict[str, Any], dict[str, bytes]]:
+def run_resolved(name: str, labels: dict[str, str], rs, plot: bool = False) -> tuple[dict[str, Any], dict[str, bytes]]:
     """One case on a worker that shares nothing with the client but the installed
     zigrid: the scenario comes fully resolved (grid and unit data inside, no paths),
-    the run goes into a private temporary folder, and its files come back as bytes
-    with the row. Never raises. The row carries the worker's code hash, which the
-    client checks against its own."""
+    the run goes into a private temporary folder, and its files (with ``plot``, its
+    figures among them) come back as bytes with the row. Never raises. The row
+    carries the worker's code hash, which the client checks against its own."""
     import tempfile
 
     from zigrid_cli.api import run_scenario
@@ -191,7 +193,7 @@ def _publish(store, rows: list[dict], axes: list[str] | None, f_n: float = 60.0)
 
 def run_sweep(path: Path, out: Path | str, workers: int | None, force: bool, scheduler: str | None, log,
               inverter_model: str | None = None, scheduler_timeout: float = 10.0,
-              loaded: LoadedSweep | None = None, plots: bool = True) -> list[dict]:
+              loaded: LoadedSweep | None = None, plots: bool = False) -> list[dict]:
     """Every case of the sweep file, into ``out`` (a folder, or an fsspec URL).
 
     Local pool into a local folder: each worker process loads its case and writes
@@ -200,7 +202,8 @@ def run_sweep(path: Path, out: Path | str, workers: int | None, force: bool, sch
     their files back, and the client writes them. Returns one row per case, in the
     sweep's order; a case whose result did not arrive is a ``failed`` row.
     ``loaded``: the sweep as :func:`load_sweep` gave it (with the same ``inverter_model``);
-    ``plots`` False: no figures per case (the summary's are drawn)."""
+    ``plots``: each case's figures too (``zigrid sweep --plots``); the summary's are
+    always drawn."""
     loaded = loaded or load_sweep(path, inverter_model=inverter_model)
     sw, all_cases = loaded.sweep, loaded.cases
     store = open_store(out)
@@ -239,6 +242,8 @@ def run_sweep(path: Path, out: Path | str, workers: int | None, force: bool, sch
     for n, lab, _ in all_cases:
         if n not in rows:  # never lose a case silently: it fails the sweep
             record({**_row(n, lab, "failed", 0.0, None, "no result arrived"), "skipped": False})
+    if plots:
+        _draw_skipped(store, [rows[n] for n in order], workers, log)
     f_n = max((rs.grid.frequency_hz for rs in loaded.resolved.values()), default=60.0)
     _publish(store, [rows[n] for n in order], list(sw.axes), f_n)
     return [rows[n] for n in order]
@@ -256,6 +261,38 @@ def _resolved_cases(all_cases, resolved: dict[str, Any], store, force: bool, rec
         else:
             todo.append((name, labels, rs))
     return todo
+
+
+def draw_case(case_dir: str) -> dict[str, Any]:
+    """A finished case's figures from its files (``zigrid plot CASE``), in a local
+    worker process: never raises, returns its name, ``status`` (``drawn`` or
+    ``failed``) and ``error``."""
+    from zigrid_cli.api import redraw
+
+    try:
+        redraw(Path(case_dir))
+        return {"case": Path(case_dir).name, "status": "drawn", "error": ""}
+    except Exception as exc:  # one unreadable case must not stop the others
+        tb = traceback.format_exception_only(type(exc), exc)[-1].strip()
+        return {"case": Path(case_dir).name, "status": "failed", "error": tb}
+
+
+def _draw_skipped(store, rows: list[dict], workers: int | None, log) -> None:
+    """``--plots`` on a resumed sweep: the figures of the cases found done but drawn
+    without figures (or interrupted while drawing: the bus voltages are drawn last),
+    drawn from their files on the local pool; into a URL they are only named."""
+    done = [r["case"] for r in rows if r.get("skipped") and r["status"] in ("completed", "diverged")]
+    if store.local_root is None:
+        if done:
+            log(f"{len(done)} cases done before: their figures are not drawn into a URL "
+                "(zigrid plot draws them in a local copy)")
+        return
+    todo = [n for n in done if not (store.local_root / n / "plots" / "bus_voltages.png").is_file()]
+
+    def logged(r: dict) -> None:
+        log(f"{r['case']}: figures {r['status']}" + (f" - {r['error']}" if r["error"] else ""))
+
+    _dispatch_pool([(draw_case, (str(store.local_root / n),)) for n in todo], workers, logged)
 
 
 def _longest_first(todo: list[tuple], workers: int | None) -> list[tuple]:
@@ -300,7 +337,7 @@ def _worker_signals() -> None:
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
-def _dispatch_dask(client, todo: list[tuple], store, record, plots: bool = True) -> None:
+def _dispatch_dask(client, todo: list[tuple], store, record, plots: bool = False) -> None:
     """The resolved cases on the cluster. A worker lost mid-case has its task
     rerun elsewhere by the scheduler (Dask's allowed-failures); a task that still
     fails is a failed row. Ctrl-C cancels every future before it propagates."""
@@ -401,8 +438,7 @@ def plot_summary(out_dir: Path, rows: list[dict], axes: list[str], f_n: float = 
     order, each labelled with its whole case name (names of any length stay
     readable: the figure grows 0.25 in per case; red: did not survive). The
     nadir axis ends 0.5 Hz above the grid's nominal frequency ``f_n``."""
-    from zigrid_cli.report.plots import DPI, subplots
-    from zigrid_cli.report.png import save_figure
+    from zigrid_cli.report.plots import save, subplots
 
     if not rows:
         return
@@ -425,6 +461,4 @@ def plot_summary(out_dir: Path, rows: list[dict], axes: list[str], f_n: float = 
             if finite:
                 ax.set_xlim(min(finite) - 0.5, f_n + 0.5)
         fig.tight_layout()
-        tmp = out_dir / "plots" / f".{metric}.png"
-        save_figure(fig, tmp, DPI)
-        tmp.replace(out_dir / "plots" / f"{metric}.png")
+        save(fig, out_dir / "plots" / f"{metric}.png")

@@ -126,13 +126,14 @@ def test_blind_workers_return_every_result_to_the_client(blind):
     out = client_dir / "out"
     local = _zigrid("sweep", str(sweep), "--out", str(client_dir / "local"), "--workers", "1", "--quiet", cwd=client_dir)
     assert local.returncode == 0, local.stderr
-    r = _zigrid("sweep", str(sweep), "--out", str(out), "--scheduler", blind.address, cwd=client_dir)
+    r = _zigrid("sweep", str(sweep), "--out", str(out), "--scheduler", blind.address, "--plots", cwd=client_dir)
     assert r.returncode == 0, r.stdout + r.stderr
     assert "4 cases: 4 survived" in r.stdout
     assert _cases(out) == _cases(client_dir / "local") and len(_cases(out)) == 4
     for case in _cases(out):
         for f in ("timeseries.parquet", "metrics.json", "scenario.resolved.yaml", "events.log", "plots/frequencies.png"):
             assert (out / case / f).is_file(), (case, f)
+        assert not (client_dir / "local" / case / "plots").exists()  # without --plots: no case figures
         # the same code on the same input: the bytes the local pool wrote
         assert (out / case / "timeseries.parquet").read_bytes() == (client_dir / "local" / case / "timeseries.parquet").read_bytes()
     assert (out / "summary.parquet").is_file() and (out / "plots" / "system_freq_nadir_hz.png").is_file()

@@ -33,7 +33,7 @@ from tests.machines.test_against_andes import phasor_stator
 from zigrid_cli.grid import load_grid
 from zigrid_cli.grid.units import load_unit_params
 from zigrid_cli.powerflow import solve_power_flow
-from zigrid_cli.solver.events import LoadStepEvent, UnitTripEvent
+from zigrid_cli.events import LoadStepEvent, UnitTripEvent
 from zigrid_cli.solver.study import run_study
 from zigrid_cli.solver.verdict import coi
 

@@ -72,7 +72,7 @@ from zigrid_cli.grid import load_grid
 from zigrid_cli.grid.units import load_unit_params
 from zigrid_cli.machines import layout as ML
 from zigrid_cli.powerflow import solve_power_flow
-from zigrid_cli.solver.events import LoadStepEvent, UnitTripEvent
+from zigrid_cli.events import LoadStepEvent, UnitTripEvent
 from zigrid_cli.solver.study import run_study
 from zigrid_cli.solver.verdict import coi, unit_series
 

@@ -37,7 +37,7 @@ from zigrid_cli.inverters import layout as L
 from zigrid_cli.inverters.controls.dynamic_vsg import DynamicVsgParams
 from zigrid_cli.inverters.inner.cascaded import CascadedParams
 from zigrid_cli.inverters.unit import IbrParams
-from zigrid_cli.solver.events import FaultEvent, LoadStepEvent
+from zigrid_cli.events import FaultEvent, LoadStepEvent
 from zigrid_cli.solver.study import run_study
 
 UNSTABLE = dict(kp_v=0.1, ki_v=10.0, k_ff=1.0)

@@ -35,7 +35,7 @@ from zigrid_cli import cli
 from zigrid_cli.inverters import layout as L
 from zigrid_cli.inverters.controls.droop import DroopParams
 from zigrid_cli.inverters.current_limit import CurrentLimitParams
-from zigrid_cli.solver.events import FaultEvent
+from zigrid_cli.events import FaultEvent
 from zigrid_cli.solver.study import run_study
 from zigrid_cli.solver.verdict import coi, unit_series
 

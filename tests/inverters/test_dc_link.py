@@ -23,7 +23,7 @@ import pytest
 from tests.inverters.converter import circuit as C
 from zigrid_cli.inverters import layout as L
 from zigrid_cli.inverters.dc_link import DcLinkParams
-from zigrid_cli.solver.events import LineOpenEvent, LoadStepEvent
+from zigrid_cli.events import LineOpenEvent, LoadStepEvent
 
 DT = 5e-6
 

@@ -24,7 +24,7 @@ import pytest
 
 from zigrid_cli.inverters import layout as L
 from zigrid_cli.inverters.controls.dynamic_vsg import DynamicVsgParams
-from zigrid_cli.solver.events import LoadStepEvent
+from zigrid_cli.events import LoadStepEvent
 from zigrid_cli.solver.study import run_study
 
 

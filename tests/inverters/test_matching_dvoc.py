@@ -32,7 +32,7 @@ from zigrid_cli.inverters import layout as IL
 from zigrid_cli.inverters.controls import CONTROLS
 from zigrid_cli.inverters.dc_link import DcLinkParams
 from zigrid_cli.machines import layout as ML
-from zigrid_cli.solver.events import LoadStepEvent
+from zigrid_cli.events import LoadStepEvent
 from zigrid_cli.solver.measure import positive_sequence
 from zigrid_cli.solver.study import run_study
 

@@ -30,9 +30,9 @@ from zigrid_cli.inverters import layout as L
 from zigrid_cli.inverters.controls.dynamic_vsg import DynamicVsgParams
 from zigrid_cli.inverters.unit import IbrParams
 from zigrid_cli.machines import layout as M
-from zigrid_cli.machines.genrou import GenrouParams
+from zigrid_cli.machines.models.genrou import GenrouParams
 from zigrid_cli.machines.unit import SgParams
-from zigrid_cli.solver.events import LineOpenEvent, LoadStepEvent
+from zigrid_cli.events import LineOpenEvent, LoadStepEvent
 from zigrid_cli.solver.study import run_study
 
 K = 1000.0 / 247.5  # the 9-bus G1 machine scaled to 1000 MVA (data on the 100 MVA base)

@@ -18,7 +18,7 @@ from tests.inverters.test_smib_small_signal import GRID, XINF
 from zigrid_cli.grid.units import SourceParams, UnitParams
 from zigrid_cli.inverters import layout as L
 from zigrid_cli.inverters.unit import IbrParams
-from zigrid_cli.solver.events import LoadStepEvent
+from zigrid_cli.events import LoadStepEvent
 from zigrid_cli.solver.study import run_study
 
 

@@ -31,7 +31,7 @@ from zigrid_cli.inverters import layout as L
 from zigrid_cli.inverters.controls.dynamic_vsg import DynamicVsgParams
 from zigrid_cli.inverters.unit import IbrParams
 from zigrid_cli.powerflow import solve_power_flow
-from zigrid_cli.solver.events import LoadStepEvent
+from zigrid_cli.events import LoadStepEvent
 from zigrid_cli.solver.study import run_study
 
 GRID = Grid.model_validate({

@@ -21,7 +21,7 @@ import pytest
 from zigrid_cli.grid.units import load_unit_params
 from zigrid_cli.inverters import layout as L
 from zigrid_cli.machines import layout as ML
-from zigrid_cli.solver.events import FaultEvent, LoadStepEvent
+from zigrid_cli.events import FaultEvent, LoadStepEvent
 from zigrid_cli.solver.study import run_study
 from zigrid_cli.solver.verdict import coi
 

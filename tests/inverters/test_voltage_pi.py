@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from zigrid_cli.inverters import layout as L
-from zigrid_cli.solver.events import LoadStepEvent
+from zigrid_cli.events import LoadStepEvent
 from zigrid_cli.solver.study import run_study
 
 

@@ -15,7 +15,7 @@ import copy
 
 
 from zigrid_cli.inverters.controls.vsm import VsmParams
-from zigrid_cli.solver.events import LoadStepEvent
+from zigrid_cli.events import LoadStepEvent
 from zigrid_cli.solver.study import run_study
 from zigrid_cli.solver.verdict import coi
 

@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from zigrid_cli.solver.events import LoadStepEvent, UnitTripEvent
+from zigrid_cli.events import LoadStepEvent, UnitTripEvent
 from zigrid_cli.solver.study import run_study
 from zigrid_cli.solver.verdict import coi
 

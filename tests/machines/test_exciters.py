@@ -35,14 +35,14 @@ from zigrid_cli._numba import jit
 from zigrid_cli.errors import InputError
 from zigrid_cli.grid.psse import dyr_params, raw_grid
 from zigrid_cli.machines import layout as L
-from zigrid_cli.machines.esst3a import Esst3aParams, fex
-from zigrid_cli.machines.exst1 import Exst1Params
-from zigrid_cli.machines.ieeest import IeeestParams
-from zigrid_cli.machines.kernel import _clamp_exciter, _exciter, _pss
+from zigrid_cli.machines.exciters.esst3a import Esst3aParams, fex
+from zigrid_cli.machines.exciters.exst1 import Exst1Params
+from zigrid_cli.machines.stabilizers.ieeest import IeeestParams
+from zigrid_cli.machines import EXCITERS, STABILIZERS
+from zigrid_cli.machines.kernel import _exciter, _exciter_clamp, _stabilizer
 from zigrid_cli.machines.limits import QuadSaturation
-from zigrid_cli.machines.sexs import SexsParams
-from zigrid_cli.machines.unit import derive
-from zigrid_cli.solver.events import LoadStepEvent
+from zigrid_cli.machines.exciters.sexs import SexsParams
+from zigrid_cli.events import LoadStepEvent
 from zigrid_cli.solver.study import run_study
 from zigrid_cli.solver.verdict import coi
 
@@ -63,23 +63,24 @@ def drive(P, x, F, h, vt, w, xadifd, vref_step, t_step, out_efd, out_vs):
     for k in range(vt.size):
         if k == t_step:
             P[0, L.VREF] += vref_step
-        vs = _pss(P, 0, x, w[k], 0.0, vt[k], F) if P[0, L.PSS] > 0.0 else 0.0
-        efd = _exciter(P, 0, x, vt[k], vt[k], 0.0, 0.0, 0.0, w[k], xadifd, vs, 0.0, F) if P[0, L.EXC] > 0.0 else 0.0
+        vs = _stabilizer(P[0, L.PSS], P, 0, x, w[k], 0.0, vt[k], F)
+        efd = _exciter(P[0, L.EXC], P, 0, x, vt[k], vt[k], 0.0, 0.0, 0.0, w[k], xadifd, vs, 0.0, F)
         out_efd[k] = efd
         out_vs[k] = vs
         for s in range(x.shape[1]):
             x[0, s] += h * F[0, s]
-        _clamp_exciter(P, 0, x, vt[k])
+        _exciter_clamp(P[0, L.EXC], P, 0, x, vt[k])
 
 
 def packed(exc, efd0=2.0, vt0=1.0, pss=None):
     P = np.zeros((1, L.N_PAR))
     x = np.zeros((1, L.N_STATE))
-    exc.pack(P[0])
-    if pss is not None:
-        pss.pack(P[0])
-    with np.errstate(all="ignore"):  # no machine in this row
-        derive(P[0])
+    for reg, block, col in ((EXCITERS, exc, L.EXC), (STABILIZERS, pss, L.PSS)):
+        if block is not None:  # as unit.pack_row, without a machine
+            P[0, col] = reg.of(block).code
+            block.pack(P[0])
+            if hasattr(reg.of(block).module, "derive"):
+                reg.of(block).module.derive(P[0])
     exc.init_states(efd0, vt0, x[0], P[0], v_dq=vt0 + 0j, i_dq=0j)  # drive's inputs: V = V_t, I = 0
     if pss is not None:
         pss.init_states(0.0, x[0])

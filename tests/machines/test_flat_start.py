@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from zigrid_cli.machines import layout as L
-from zigrid_cli.machines.two_axis import TwoAxisParams
+from zigrid_cli.machines.models.two_axis import TwoAxisParams
 from zigrid_cli.solver.measure import positive_sequence
 from zigrid_cli.solver.study import run_study
 

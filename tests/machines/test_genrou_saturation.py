@@ -1,4 +1,4 @@
-"""GENROU saturation (machines/genrou.py): the curve through PSS/E's two data, and a
+"""GENROU saturation (machines/models/genrou.py): the curve through PSS/E's two data, and a
 saturated grid that stays on its power flow. Its dynamics and its equilibrium field
 voltage against ANDES: tests/grid/test_psse_dynamics.py (ieee14)."""
 
@@ -11,7 +11,7 @@ import pytest
 from pydantic import ValidationError
 
 from zigrid_cli.machines import layout as L
-from zigrid_cli.machines.genrou import GenrouSaturation
+from zigrid_cli.machines.models.genrou import GenrouSaturation
 from zigrid_cli.solver.study import run_study
 
 

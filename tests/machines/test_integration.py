@@ -89,7 +89,7 @@ def test_a_stiff_unit_gets_the_final_evaluation(ieee9, ieee9_pf, ieee9_params):
 def test_the_rotor_frame_stays_on_the_exact_angle(ieee9, ieee9_pf, ieee9_params):
     # a load step moves the rotors; cos and sin are carried by turns between exact
     # evaluations (every 256 steps): after 2 s the frame matches cos(w t + delta - pi/2)
-    from zigrid_cli.solver.events import LoadStepEvent
+    from zigrid_cli.events import LoadStepEvent
     from zigrid_cli.solver.study import run_study
 
     r = run_study(ieee9, ieee9_params, {}, [LoadStepEvent(0.2, 5, 0.3, 0.0001, "ls5")], t_end=2.0, dt=DT)

@@ -23,11 +23,11 @@ from scipy.integrate import solve_ivp
 from zigrid_cli.grid.model import Grid
 from zigrid_cli.grid.units import SourceParams, UnitParams
 from zigrid_cli.machines import layout as L
-from zigrid_cli.machines.genrou import GenrouParams
-from zigrid_cli.machines.two_axis import TwoAxisParams
+from zigrid_cli.machines.models.genrou import GenrouParams
+from zigrid_cli.machines.models.two_axis import TwoAxisParams
 from zigrid_cli.machines.unit import SgParams
 from zigrid_cli.powerflow import solve_power_flow
-from zigrid_cli.solver.events import LoadStepEvent
+from zigrid_cli.events import LoadStepEvent
 from zigrid_cli.solver.study import run_study
 
 GRID = Grid.model_validate({

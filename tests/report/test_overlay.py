@@ -1,4 +1,5 @@
-"""``zigrid plot SWEEP --overlay COLUMN`` and the sweep's bar charts.
+"""``zigrid plot SWEEP`` (every case's figures, or with ``--overlay COLUMN`` one
+column of every case in one figure) and the sweep's bar charts.
 
 A tiny real sweep (three cases of a load step that differ in G1's inertia, one of
 them then stripped of its results, as a failed case) is overlaid; the figure's lines are compared
@@ -53,7 +54,7 @@ def test_overlay_writes_one_figure_with_every_case(sweep_dir, monkeypatch):
     from zigrid_cli.report import plots
 
     figs = []
-    monkeypatch.setattr(plots, "_save", lambda fig, path: figs.append(fig))
+    monkeypatch.setattr(plots, "save", lambda fig, path: figs.append(fig))
     plots.overlay_sweep(sweep_dir, "G1_p_mw")
     ax = figs[0].axes[0]
     assert [t.get_text() for t in ax.get_legend().get_texts()] == CASES  # whole names, summary order
@@ -78,8 +79,23 @@ def test_overlay_needs_a_sweep_and_plot_of_a_run_still_works(sweep_dir):
     r = zigrid("plot", case)
     assert r.returncode == 0, r.stderr
     assert str(case / "plots" / "frequencies.png") in r.stdout.split()
-    r = zigrid("plot", sweep_dir)  # a sweep without --overlay: says what to do
-    assert r.returncode == 2 and "a sweep folder" in r.stderr and "--overlay COLUMN" in r.stderr
+
+
+def test_plot_of_a_sweep_draws_every_case(sweep_dir):
+    """``zigrid plot SWEEP``: the figures of every case with results (a sweep draws
+    none per case without --plots), each the bytes ``zigrid plot CASE`` draws; the
+    case without results named in a warning."""
+    assert not (sweep_dir / CASES[1] / "plots").exists()
+    r = zigrid("plot", sweep_dir)
+    assert r.returncode == 0, r.stderr
+    names = ["frequencies.png", "unit_G1.png", "unit_G2.png", "unit_G3.png", "bus_voltages.png"]
+    assert r.stdout.split() == [str(sweep_dir / c / "plots" / n) for c in CASES for n in names]
+    assert "left out (no results): ov-3sg-h5" in r.stderr
+    assert not (sweep_dir / "ov-3sg-h5" / "plots").exists()
+    drawn = {n: (sweep_dir / CASES[1] / "plots" / n).read_bytes() for n in names}
+    r = zigrid("plot", sweep_dir / CASES[1])
+    assert r.returncode == 0, r.stderr
+    assert {n: (sweep_dir / CASES[1] / "plots" / n).read_bytes() for n in names} == drawn
 
 
 def test_bar_charts_keep_whole_case_names(tmp_path, monkeypatch):
@@ -89,17 +105,17 @@ def test_bar_charts_keep_whole_case_names(tmp_path, monkeypatch):
     rows = [{"case": n, "survived": k % 2 == 0, "system_freq_nadir_hz": 59.0 + 0.1 * k,
              "system_rocof_max_hz_s": 0.5 + 0.1 * k} for k, n in enumerate(names)]
     labels, sizes = [], []
-    from zigrid_cli.report import png
+    from zigrid_cli.report import plots
 
-    real_save = png.save_figure
+    real_save = plots.save
 
-    def catch(fig, path, dpi):
+    def catch(fig, path):
         ax = fig.axes[0]
         labels.append([t.get_text() for t in ax.get_yticklabels()])
         sizes.append(tuple(fig.get_size_inches()))
-        return real_save(fig, path, dpi)
+        return real_save(fig, path)
 
-    monkeypatch.setattr(png, "save_figure", catch)
+    monkeypatch.setattr(plots, "save", catch)
     plot_summary(tmp_path, rows, ["mix", "event"])
     assert labels == [names, names]
     assert (tmp_path / "plots" / "system_freq_nadir_hz.png").exists()

@@ -1,14 +1,26 @@
-"""report/plots.py: a figure drawn again with new data (a figure of the same layout
-is reused) is the same PNG, byte for byte, as the figure drawn new; the M4 envelope
-of a long series draws the same figure as every sample of it."""
+"""report/plots.py: the run's figures are PNG files that an independent decoder
+(Pillow) reads as the pixels matplotlib's Agg canvas renders, at the figure's size
+and dots per inch, with no date in them; the same data give the same bytes, drawn
+new, on a figure kept from other data, and in a fresh process; the data reach the
+figure; the M4 envelope of a long
+series draws the same figure as every sample of it."""
 
 from __future__ import annotations
 
+import io
+import subprocess
+import sys
+import zlib
+from pathlib import Path
+
 import numpy as np
 import pytest
+from PIL import Image
 
 from zigrid_cli.report import plots
-from zigrid_cli.report.png import encode
+
+ROOT = Path(__file__).resolve().parents[2]
+UNITS, UNIT_BUSES, BUSES = ["G1", "G2"], {"G1": 1, "G2": 2}, [1, 2]
 
 
 def _cols(scale: float, n: int = 2001):
@@ -26,27 +38,110 @@ def _pixels(fig) -> np.ndarray:
     return np.asarray(fig.canvas.buffer_rgba()).copy()
 
 
-def _png(fig) -> bytes:
-    return encode(_pixels(fig), plots.DPI)
+def _chunks(data: bytes) -> list[bytes]:
+    """The chunk types of a PNG file, each chunk's CRC checked (ISO/IEC 15948)."""
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    kinds, k = [], 8
+    while k < len(data):
+        n = int.from_bytes(data[k:k + 4], "big")
+        kind, body, crc = data[k + 4:k + 8], data[k + 8:k + 8 + n], data[k + 8 + n:k + 12 + n]
+        assert zlib.crc32(kind + body) == int.from_bytes(crc, "big"), kind
+        kinds.append(kind)
+        k += 12 + n
+    return kinds
+
+
+#: each figure's maker, and its size in inches (report/plots.py)
+FIGURES = {
+    "frequencies.png": (lambda t, c: plots._frequencies(t, c, UNITS, "case"), (8, 4.5)),
+    "unit_G1.png": (lambda t, c: plots._unit(t, c, "G1", 1, "case"), (8, 7)),
+    "unit_G2.png": (lambda t, c: plots._unit(t, c, "G2", 2, "case"), (8, 7)),
+    "bus_voltages.png": (lambda t, c: plots._bus_voltages(t, c, BUSES, "case"), (9.4, 4.5)),
+}
 
 
 @pytest.mark.parametrize("n", [2001, 20001])  # 20001: drawn through the envelope
-def test_reused_figure_is_the_new_figure(n):
-    a, b = _cols(1.0, n), _cols(3.0, n)
-    t = a["time_s"]
-    makers = [
-        lambda c, title: plots._frequencies(t, c, ["G1", "G2"], title),
-        lambda c, title: plots._unit(t, c, "G2", 2, title),
-        lambda c, title: plots._bus_voltages(t, c, [1, 2], title),
-    ]
-    for make in makers:
+def test_the_files_are_the_canvas_pixels(tmp_path, n):
+    c = _cols(1.0, n)
+    paths = plots.draw(c, UNITS, UNIT_BUSES, BUSES, "case", tmp_path)
+    assert [p.name for p in paths] == list(FIGURES)
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(FIGURES)  # no temporary file left
+    for p in paths:
+        make, (w, h) = FIGURES[p.name]
+        data = p.read_bytes()
+        kinds = _chunks(data)
+        assert kinds[0] == b"IHDR" and kinds[-1] == b"IEND" and b"IDAT" in kinds
+        assert b"tIME" not in kinds  # no date: nothing in the file but the picture changes with the day
+        im = Image.open(io.BytesIO(data))
+        im.load()
+        assert im.size == (round(w * plots.DPI), round(h * plots.DPI)), p.name
+        assert im.info["dpi"] == pytest.approx((plots.DPI, plots.DPI), abs=0.01)
+        assert set(im.info) <= {"dpi", "Software"}, im.info
+        # the figure built again, new, on its canvas: the pixels Pillow decodes
         plots._FIGURES.clear()
-        new = _png(make(a, "case a"))
-        make(b, "case b")  # the same layout with other data and texts
-        again = _png(make(a, "case a"))
-        assert again == new
+        px = _pixels(make(c["time_s"], c))
+        assert np.array_equal(np.asarray(im.convert("RGBA")), px), p.name
+
+
+@pytest.mark.parametrize("n", [2001, 20001])
+def test_same_data_same_bytes(tmp_path, n):
+    """The figures drawn new, drawn again on the figures kept from other data and
+    titles (``_FIGURES``), and drawn in a fresh process: the same bytes."""
+    c = _cols(1.0, n)
     plots._FIGURES.clear()
-    assert _png(makers[2](b, "case a")) != new  # the data do reach the figure
+    a = plots.draw(c, UNITS, UNIT_BUSES, BUSES, "case", tmp_path / "a")
+    kept = dict(plots._FIGURES)
+    assert len(kept) == 3  # frequencies, one unit layout for both units, bus voltages
+    plots.draw(_cols(3.0, n), UNITS, UNIT_BUSES, BUSES, "other", tmp_path / "between")
+    b = plots.draw(c, UNITS, UNIT_BUSES, BUSES, "case", tmp_path / "b")
+    assert plots._FIGURES == kept  # drawn on the same figures
+    assert (tmp_path / "between" / "unit_G2.png").read_bytes() != b[2].read_bytes()
+    code = ("import sys; from pathlib import Path; sys.path.insert(0, sys.argv[1]); "
+            "from tests.report.test_plots import _cols, UNITS, UNIT_BUSES, BUSES; from zigrid_cli.report import plots; "
+            "plots.draw(_cols(1.0, int(sys.argv[3])), UNITS, UNIT_BUSES, BUSES, 'case', Path(sys.argv[2]))")
+    r = subprocess.run([sys.executable, "-c", code, str(ROOT), str(tmp_path / "c"), str(n)], capture_output=True,
+                       text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    for pa, pb in zip(a, b):
+        assert pa.read_bytes() == pb.read_bytes() == (tmp_path / "c" / pa.name).read_bytes(), pa.name
+
+
+def test_the_data_reach_the_figure(tmp_path):
+    """Each line of each figure is its column (short series are drawn whole), the
+    titles name the scenario; other data, other bytes."""
+    c = _cols(1.0)
+    t = c["time_s"]
+    lines = lambda fig: [(list(ax.get_lines()), ax.get_title()) for ax in fig.axes]  # noqa: E731
+    (freq, title), = lines(FIGURES["frequencies.png"][0](t, c))
+    assert title == "case: unit frequencies"
+    for line, col in zip(freq, ["G1_freq_hz", "G2_freq_hz", "system_freq_hz"], strict=True):
+        assert np.array_equal(line.get_xdata(), t) and np.array_equal(line.get_ydata(), c[col]), col
+    panels = lines(FIGURES["unit_G2.png"][0](t, c))
+    assert panels[0][1] == "case: unit G2"
+    for (ls, _), col in zip(panels, ["bus2_v_kv", "G2_p_mw", "G2_q_mvar"], strict=True):
+        assert len(ls) == 1 and np.array_equal(ls[0].get_ydata(), c[col]), col
+    (volts, _), = lines(FIGURES["bus_voltages.png"][0](t, c))
+    assert [ln.get_label() for ln in volts] == ["bus 1", "bus 2"]
+    assert all(np.array_equal(ln.get_ydata(), c[f"bus{b}_v_pu"]) for ln, b in zip(volts, BUSES))
+    a = plots.draw(c, UNITS, UNIT_BUSES, BUSES, "case", tmp_path / "a")
+    other = _cols(1.0)
+    other["G2_q_mvar"] = other["G2_q_mvar"] + 5.0  # one column of one unit
+    b = plots.draw(other, UNITS, UNIT_BUSES, BUSES, "case", tmp_path / "b")
+    changed = [pa.name for pa, pb in zip(a, b) if pa.read_bytes() != pb.read_bytes()]
+    assert changed == ["unit_G2.png"]
+
+
+def test_a_figure_that_fails_leaves_no_file(tmp_path, monkeypatch):
+    fig, ax = plots.subplots(figsize=(2, 1.5))
+    ax.plot([0, 1], [0, 1])
+
+    def broken(*a, **kw):
+        raise RuntimeError("no room")
+
+    monkeypatch.setattr(fig, "savefig", broken)
+    with pytest.raises(RuntimeError):
+        plots.save(fig, tmp_path / "f.png")
+    assert list(tmp_path.iterdir()) == []
 
 
 def _brute_m4(t, y, bins):
@@ -97,53 +192,6 @@ def test_envelope_draws_the_full_series(name):
     diff = np.abs(images[0] - images[1]).max(axis=2)
     assert (diff > 8).mean() < 1e-3  # of 380 000 pixels, fewer than 380 visibly different
     assert diff.max() <= 64  # and none by more than a quarter of the range
-
-
-def test_prebuilt_figures_are_the_figures_drawn_new(tmp_path):
-    """plots.prebuild (the plot worker's, while a run computes) changes no byte of
-    the figures drawn afterwards."""
-    c = _cols(1.0)
-    args = (c, ["G1", "G2"], {"G1": 1, "G2": 2}, [1, 2], "case")
-    plots._FIGURES.clear()
-    plots.draw(*args, tmp_path / "new")
-    plots._FIGURES.clear()
-    plots.prebuild(["G1", "G2"], {"G1": 1, "G2": 2}, [1, 2], "case")
-    assert len(plots._FIGURES) == 3  # frequencies, one unit layout, bus voltages
-    plots.draw(*args, tmp_path / "pre")
-    plots._FIGURES.clear()
-    names = sorted(p.name for p in (tmp_path / "new").iterdir())
-    assert len(names) == 4
-    for n in names:
-        assert (tmp_path / "pre" / n).read_bytes() == (tmp_path / "new" / n).read_bytes(), n
-
-
-def test_parts_share_the_figures():
-    """Two processes drawing a part each (the plot worker after a layout): every
-    unit's figure in exactly one part, the two parts' figure counts within one, and
-    the two parts drawn apart write the files drawing all at once writes."""
-    for n in range(0, 13):
-        names = [f"G{k}" for k in range(n)]
-        p0, p1 = plots.parts(names)
-        assert sorted(p0 + p1) == sorted(names) and not set(p0) & set(p1)
-        assert abs((2 + len(p0)) - len(p1)) <= 1 or n == 0
-
-
-def test_parts_drawn_apart_are_the_whole(tmp_path):
-    c = _cols(1.0)
-    for k in (3, 4, 5):
-        c |= {f"G{k}_freq_hz": c["G1_freq_hz"], f"G{k}_p_mw": c["G1_p_mw"] + k, f"G{k}_q_mvar": c["G1_q_mvar"]}
-    names = ["G1", "G2", "G3", "G4", "G5"]
-    buses = {"G1": 1, "G2": 2, "G3": 1, "G4": 2, "G5": 1}
-    plots._FIGURES.clear()
-    whole = plots.draw(c, names, buses, [1, 2], "case", tmp_path / "whole")
-    for part in (0, 1):
-        plots._FIGURES.clear()
-        plots.prebuild(names, buses, [1, 2], "case", part=part)
-        plots.draw(c, names, buses, [1, 2], "case", tmp_path / "parts", part=part)
-    plots._FIGURES.clear()
-    assert sorted(p.name for p in (tmp_path / "parts").iterdir()) == sorted(p.name for p in whole)
-    for p in whole:
-        assert (tmp_path / "parts" / p.name).read_bytes() == p.read_bytes(), p.name
 
 
 def _many(n_bus: int, n_unit: int, seed: int = 3):

@@ -21,7 +21,7 @@ from zigrid_cli.errors import InputError
 from zigrid_cli.grid.units import UnitParams
 from zigrid_cli.inverters.controls import CONTROLS, NEEDS_DC_CAPACITOR
 from zigrid_cli.io.yaml_loader import LineMap
-from zigrid_cli.machines.unit import MACHINE_MODELS
+from zigrid_cli.machines import MACHINES
 from zigrid_cli.schema.load import load_scenario
 
 UNITS = {"pu", "s", "1/s", "Hz", "MW", "Mvar", "MVA", "rad", "-", "pu/pu", "rad/pu", "1/pu", "s^2", "deg"}
@@ -70,7 +70,7 @@ def _models() -> list[type[BaseModel]]:
         for arg in getattr(tp, "__args__", ()) or ():
             visit(arg)
 
-    for root in (UnitParams, *CONTROLS.values(), *MACHINE_MODELS):
+    for root in (UnitParams, *CONTROLS.values(), *MACHINES.classes()):
         visit(root)
     return seen
 
@@ -100,7 +100,7 @@ def test_params_lists_kinds_and_variants(capsys, monkeypatch):
     kinds = cli_json(capsys, monkeypatch, "params")
     assert set(kinds) == {"sg", "ibr"}
     assert kinds["ibr"]["variants"] == list(CONTROLS)
-    assert kinds["sg"]["variants"] == [m.model_fields["model"].default for m in MACHINE_MODELS]
+    assert kinds["sg"]["variants"] == [m.model_fields["model"].default for m in MACHINES.classes()]
     code, out, _ = run_cli(capsys, monkeypatch, "params", "ibr")
     assert code == 0 and all(c in out for c in CONTROLS), out
 

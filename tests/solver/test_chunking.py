@@ -19,7 +19,7 @@ import itertools
 import numpy as np
 import pytest
 
-from zigrid_cli.solver import events as E
+from zigrid_cli import events as E
 from zigrid_cli.solver import simulation as SIM
 from zigrid_cli.solver import study as ST
 from zigrid_cli.solver.grid_network import build_grid_network

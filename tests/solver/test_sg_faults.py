@@ -18,7 +18,7 @@ import pytest
 from tests.solver.eeac import critical_clearing_time
 from zigrid_cli.machines import layout as L
 from zigrid_cli.powerflow import solve_power_flow
-from zigrid_cli.solver.events import FaultEvent
+from zigrid_cli.events import FaultEvent
 from zigrid_cli.solver.measure import positive_sequence
 from zigrid_cli.solver.study import run_study
 from zigrid_cli.solver.verdict import coi
@@ -88,7 +88,7 @@ def test_300ms_fault_loses_synchronism(ieee9, ieee9_params, eeac_cct):
 
 def test_step_convergence_of_the_load_step_nadir(ieee9, ieee9_params):
     """Halving the step (50 -> 25 us) moves the nadir by < 0.1% of its deviation."""
-    from zigrid_cli.solver.events import LoadStepEvent
+    from zigrid_cli.events import LoadStepEvent
 
     evs = [LoadStepEvent(1.0, b, 0.3, 0.0001, f"ls{b}") for b in (5, 6, 8)]
     nadir = []

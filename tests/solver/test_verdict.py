@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from zigrid_cli.machines import layout as L
-from zigrid_cli.solver.events import LineOpenEvent
+from zigrid_cli.events import LineOpenEvent
 from zigrid_cli.solver.study import run_study
 from zigrid_cli.analysis import ringdown
 from zigrid_cli.solver.verdict import OSC_MIN_S, coi, damping, islands

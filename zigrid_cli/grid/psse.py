@@ -26,29 +26,39 @@ from zigrid_cli.errors import InputError
 from zigrid_cli.grid.model import Bus, Grid, Line, Load, Transformer, UnitSetpoint
 from zigrid_cli.io.psse import DyrRecord, RawCase, Record, read_dyr, read_raw
 
-#: PSS/E models zigrid reads as they are (docs/grids.md: the conversion of each)
-NATIVE = {"GENROU": "machine", "GENCLS": "machine", "IEEET1": "exciter", "EXDC2": "exciter", "IEEEX1": "exciter",
-          "SEXS": "exciter", "EXST1": "exciter", "ESST3A": "exciter", "IEEEST": "stabilizer", "TGOV1": "governor"}
-#: models that may be replaced by an opt-in ``dyr_substitute`` entry, and what they may
-#: become; the ones not in NATIVE need one
-SUBSTITUTABLE = {
-    "EXDC2": ("exciter", ("ieeet1", "none")), "IEEEX1": ("exciter", ("ieeet1", "none")),
-    "ESST3A": ("exciter", ("ieeet1", "none")), "EXST1": ("exciter", ("ieeet1", "none")),
-    "SEXS": ("exciter", ("ieeet1", "none")), "IEEEG1": ("governor", ("tgov1", "none")),
-    "IEEEST": ("stabilizer", ("none",)), "ST2CUT": ("stabilizer", ("none",)),
-    "IEEET1": ("exciter", ("none",)), "TGOV1": ("governor", ("none",)),
-}
-#: number of values (ICONs and CONs) each record must carry
-N_VALUES = {"GENROU": 14, "GENCLS": 2, "IEEET1": 14, "TGOV1": 7, "EXDC2": 16, "IEEEX1": 16, "ESST3A": 21,
-            "EXST1": 12, "SEXS": 6, "IEEEG1": 22, "IEEEST": 19, "ST2CUT": 20}
-#: the fast exciter stage of a static exciter mapped to ieeet1 (ke = 1, te small: Efd follows V_R)
-STATIC_TE_S = 0.01
-#: the smallest regulator time constant of a mapped exciter (ieeet1 needs T_A > 0)
-MIN_TA_S = 0.01
-#: IEEEST input codes (ICS) zigrid has
-IEEEST_ICS = {1: "rotor speed deviation", 3: "electrical power", 5: "bus voltage"}
-IEEEST_ICS_ALL = {0: "none", 1: "rotor speed deviation", 2: "bus frequency deviation", 3: "electrical power",
-                  4: "accelerating power", 5: "bus voltage", 6: "derivative of the bus voltage"}
+def _tables() -> tuple[dict[str, tuple[str, Any]], dict[str, tuple[str, tuple[str, ...]]], dict[str, int]]:
+    """The DYR tables, from the model registries (each model module's ``DYR`` and
+    ``SUBSTITUTES``): the records read as they are (record -> axis, module), the
+    records that an opt-in ``dyr_substitute`` entry may replace and by what, and the
+    number of values each record must carry."""
+    from zigrid_cli.machines import EXCITERS, GOVERNORS, MACHINES, STABILIZERS
+
+    native: dict[str, tuple[str, Any]] = {}
+    subst: dict[str, tuple[str, tuple[str, ...]]] = {}
+    n_values: dict[str, int] = dict(DROPPABLE_VALUES)
+    for reg in (MACHINES, EXCITERS, GOVERNORS, STABILIZERS):
+        for mod in reg.modules:
+            for rec, n in getattr(mod, "DYR", {}).items():
+                native[rec] = (reg.axis, mod)
+                n_values[rec] = n
+    for reg in (EXCITERS, GOVERNORS, STABILIZERS):  # a machine is never replaced
+        for mod in reg.modules:
+            name = mod.PARAMS[0].model_fields["model"].default
+            for rec, n in getattr(mod, "SUBSTITUTES", {}).items():
+                subst[rec] = (reg.axis, subst.get(rec, (reg.axis, ()))[1] + (name,))
+                n_values.setdefault(rec, n)
+        for rec, (axis, _) in native.items():
+            if axis == reg.axis:
+                subst[rec] = (axis, subst.get(rec, (axis, ()))[1])
+    for rec, (axis, _) in DROPPABLE.items():
+        subst[rec] = (axis, ())
+    subst = {rec: (axis, opts + ("none",)) for rec, (axis, opts) in subst.items()}
+    return native, subst, n_values
+
+
+#: records of models zigrid does not have that a grid may drop (``dyr_substitute: {REC: none}``)
+DROPPABLE = {"ST2CUT": ("stabilizer", None)}
+DROPPABLE_VALUES = {"ST2CUT": 20}
 
 
 @dataclass
@@ -315,98 +325,6 @@ def _with_shunts(grid: Grid, shunts: dict[int, complex], tol: float = 1e-13, max
 # ---------------------------------------------------------------------------- DYR
 
 
-def _saturation(e1: float, se1: float, e2: float, se2: float) -> dict | None:
-    """S_E = A exp(B Efd) through (E1, SE1) and (E2, SE2) when both are positive."""
-    if e1 > 0 and e2 > 0 and se1 > 0 and se2 > 0 and e1 != e2:
-        b = math.log(se2 / se1) / (e2 - e1)
-        if b >= 0:
-            return {"a": se1 / math.exp(b * e1), "b": b}
-    return None
-
-
-def _quad_saturation(e1: float, se1: float, e2: float, se2: float) -> dict | None:
-    """The DC exciters' quadratic saturation through (E1, SE1), (E2, SE2), when both
-    points are given (as ANDES: none when E1 SE1 = 0 or SE2 = 0)."""
-    if e1 > 0 and e2 > 0 and se1 > 0 and se2 > 0 and e1 != e2 and se1 * e1 != se2 * e2:
-        return {"e1_pu": e1, "se1": se1, "e2_pu": e2, "se2": se2}
-    return None
-
-
-def _native_exciter(model: str, c: list[float]) -> dict:
-    """The zigrid exciter block of a DYR exciter record (CONs in PSS/E's order)."""
-    if model in ("EXDC2", "IEEEX1"):  # TR KA TA TB TC VRMAX VRMIN KE TE KF TF1 SWITCH E1 SE1 E2 SE2
-        tr, ka, ta, tb, tc, vrmax, vrmin, ke, te, kf, tf = c[:11]
-        out = {"model": model.lower(), "tr_s": tr, "ka": ka, "ta_s": ta, "tb_s": tb, "tc_s": tc,
-               "vr_max_pu": vrmax, "vr_min_pu": vrmin, "ke": ke, "te_s": te, "kf": kf, "tf_s": tf}
-        sat = _quad_saturation(*c[12:16])
-        if sat is not None:
-            out["saturation"] = sat
-        return out
-    if model == "SEXS":  # TA/TB TB K TE EMIN EMAX
-        return dict(zip(("ta_tb", "tb_s", "k", "te_s", "e_min_pu", "e_max_pu"), c[:6]), model="sexs")
-    if model == "EXST1":  # TR VIMAX VIMIN TC TB KA TA VRMAX VRMIN KC KF TF
-        keys = ("tr_s", "vi_max_pu", "vi_min_pu", "tc_s", "tb_s", "ka", "ta_s", "vr_max_pu", "vr_min_pu", "kc", "kf", "tf_s")
-        return dict(zip(keys, c[:12]), model="exst1")
-    if model == "ESST3A":  # TR VIMAX VIMIN KM TC TB KA TA VRMAX VRMIN KG KP KI VBMAX KC XL VGMAX THETAP TM VMMAX VMMIN
-        keys = ("tr_s", "vi_max_pu", "vi_min_pu", "km", "tc_s", "tb_s", "ka", "ta_s", "vr_max_pu", "vr_min_pu", "kg",
-                "kp", "ki", "vb_max_pu", "kc", "xl_pu", "vg_max_pu", "theta_p_deg", "tm_s", "vm_max_pu", "vm_min_pu")
-        return dict(zip(keys, c[:21]), model="esst3a")
-    return _exciter(model, c)  # IEEET1
-
-
-def _stabilizer(c: list[float], fail) -> dict:
-    """IEEEST: ICS IB A1 .. A6 T1 .. T6 KS LSMAX LSMIN VCU VCL."""
-    ics, ib = c[0], c[1]
-    if ics not in IEEEST_ICS:
-        what = IEEEST_ICS_ALL.get(int(ics), "unknown") if float(ics).is_integer() else "unknown"
-        fail(f"input signal code ICS = {ics:g} ({what}) is not supported (zigrid has "
-             + ", ".join(f"{k}: {v}" for k, v in IEEEST_ICS.items()) + ")", field="ICS")
-    if ib != 0:
-        fail(f"a remote bus for the input (IB = {ib:g}) is not supported", field="IB")
-    keys = ("a1_s", "a2_s2", "a3_s", "a4_s2", "a5_s", "a6_s2", "t1_s", "t2_s", "t3_s", "t4_s", "t5_s", "t6_s", "ks",
-            "ls_max_pu", "ls_min_pu", "vcu_pu", "vcl_pu")
-    return {"model": "ieeest", "input_code": int(ics), **dict(zip(keys, c[2:19]))}
-
-
-def _exciter(model: str, c: list[float]) -> dict:
-    """An ieeet1 parameter block from an exciter record's CONs: IEEET1 itself, or the
-    opt-in substitution of another exciter (docs/grids.md)."""
-    if model == "IEEET1":
-        tr, ka, ta, vrmax, vrmin, ke, te, kf, tf = c[:9]
-        sat = _saturation(*c[10:14])
-    elif model in ("EXDC2", "IEEEX1"):  # TR KA TA TB TC VRMAX VRMIN KE TE KF TF1 SWITCH E1 SE1 E2 SE2
-        tr, ka, ta, _tb, _tc, vrmax, vrmin, ke, te, kf, tf = c[:11]
-        sat = _saturation(*c[12:16])
-    elif model == "ESST3A":  # TR VIMAX VIMIN KM TC TB KA TA VRMAX VRMIN KG KP KI VBMAX ...
-        tr, ka, ta, vbmax = c[0], c[6], c[7], c[13]
-        ke, te, kf, tf, vrmax, vrmin, sat = 1.0, STATIC_TE_S, 0.0, 1.0, vbmax, -vbmax, None
-    elif model == "EXST1":  # TR VIMAX VIMIN TC TB KA TA VRMAX VRMIN KC KF TF
-        tr, ka, ta, vrmax, vrmin, kf, tf = c[0], c[5], c[6], c[7], c[8], c[10], c[11]
-        ke, te, sat = 1.0, STATIC_TE_S, None
-    elif model == "SEXS":  # TA/TB TB K TE EMIN EMAX
-        tr, ka, ta, vrmin, vrmax = 0.0, c[2], c[3], c[4], c[5]
-        ke, te, kf, tf, sat = 1.0, STATIC_TE_S, 0.0, 1.0, None
-    else:  # pragma: no cover - guarded by SUBSTITUTABLE
-        raise KeyError(model)
-    out = {"model": "ieeet1", "ka": ka, "ta_s": max(ta, MIN_TA_S), "ke": ke, "te_s": te, "kf": kf,
-           "tf_s": tf if tf > 0 else 1.0, "tr_s": tr, "vr_max_pu": vrmax, "vr_min_pu": vrmin}
-    if sat is not None:
-        out["saturation"] = sat
-    return out
-
-
-def _governor(model: str, c: list[float]) -> dict:
-    if model == "TGOV1":  # R T1 VMAX VMIN T2 T3 Dt
-        r, t1, vmax, vmin, t2, t3, dt = c[:7]
-    elif model == "IEEEG1":  # IBUS2 IMACH2 | K T1 T2 T3 UO UC PMAX PMIN T4 ...
-        k, _t1, _t2, t3, _uo, _uc, pmax, pmin, t4 = c[2:11]
-        r, t1, t2, t3, vmax, vmin, dt = 1.0 / k if k > 0 else 0.0, t3, 0.0, t4, pmax, pmin, 0.0
-    else:  # pragma: no cover
-        raise KeyError(model)
-    return {"model": "tgov1", "r_pu": r, "t1_s": t1, "t2_s": t2, "t3_s": t3, "dt_pu": dt,
-            "v_max_pu": vmax, "v_min_pu": vmin}
-
-
 def dyr_params(pg: PsseGrid, dyr_path: str | Path, substitute: dict[str, str] | None = None,
                where: tuple[str | Path, int | None] | None = None) -> dict[str, Any]:
     """Unit parameter sets (``UnitParams``) from a DYR file. A record zigrid does not
@@ -414,6 +332,7 @@ def dyr_params(pg: PsseGrid, dyr_path: str | Path, substitute: dict[str, str] | 
     from zigrid_cli.grid.units import UnitParams
     from zigrid_cli.machines.unit import MODEL_TAGS
 
+    NATIVE, SUBSTITUTABLE, N_VALUES = _tables()
     dyr_path = Path(dyr_path)
     substitute = {k.upper(): v for k, v in (substitute or {}).items()}
     for k, v in substitute.items():
@@ -432,7 +351,7 @@ def dyr_params(pg: PsseGrid, dyr_path: str | Path, substitute: dict[str, str] | 
         if rec.model in substitute:
             kind, target = SUBSTITUTABLE[rec.model][0], substitute[rec.model]
         elif rec.model in NATIVE:
-            kind, target = NATIVE[rec.model], "native"
+            kind, target = NATIVE[rec.model][0], "native"
         elif rec.model in SUBSTITUTABLE:
             kind, opts = SUBSTITUTABLE[rec.model]
             fail(f"model {rec.model} ({kind}) is not in zigrid; opt in to a substitution with "
@@ -452,36 +371,12 @@ def dyr_params(pg: PsseGrid, dyr_path: str | Path, substitute: dict[str, str] | 
         if kind in blocks[gen.unit] and blocks[gen.unit][kind][0] is not None:
             fail(f"a second {kind} record for this generator (first at line {blocks[gen.unit][kind][1].line})")
         c = rec.values
-        k = sb / gen.mbase  # impedance: machine base -> system base
-        if rec.model == "GENROU":
-            td10, td20, tq10, tq20, h, d, xd, xq, xd1, xq1, xd2, xl = c[:12]
-            data = {"model": "genrou", "h_s": h / k, "d_pu": d / k, "ra_pu": gen.zr * k,
-                    "xd_pu": xd * k, "xq_pu": xq * k, "xd1_pu": xd1 * k, "xq1_pu": xq1 * k,
-                    "xd2_pu": xd2 * k, "xq2_pu": xd2 * k, "xl_pu": xl * k,
-                    "td10_s": td10, "tq10_s": tq10, "td20_s": td20, "tq20_s": tq20}
-            s10, s12 = c[12], c[13]
-            if s10 < 0 or s12 < 0:
-                fail(f"GENROU S(1.0) = {s10:g}, S(1.2) = {s12:g}: saturation factors must be >= 0")
-            if s10 > 0:  # S(1.0) = 0: no saturation (as PSS/E and ANDES)
-                if not s12 > 1.2 * s10:
-                    fail(f"GENROU S(1.0) = {s10:g}, S(1.2) = {s12:g}: the saturation curve through both would "
-                         "start at or below zero flux (needs S(1.2) > 1.2 S(1.0))")
-                data["saturation"] = {"s10": s10, "s12": s12}
-        elif rec.model == "GENCLS":
-            h, d = c[:2]
-            if gen.zx <= 0:
-                fail("GENCLS needs the generator's ZSORCE X (its X'd) > 0 in the RAW")
-            x = gen.zx * k
-            # the classical model: constant EMF behind X'd (two-axis, Xd = Xq = X'd = X'q,
-            # no exciter: E' never moves; the time constants do not matter)
-            data = {"model": "two_axis", "h_s": h / k, "d_pu": d / k, "ra_pu": gen.zr * k,
-                    "xd_pu": x, "xq_pu": x, "xd1_pu": x, "xq1_pu": x, "td10_s": 1.0, "tq10_s": 1.0}
-        elif kind == "exciter":
-            data = _exciter(rec.model, c) if target == "ieeet1" else _native_exciter(rec.model, c)
-        elif kind == "stabilizer":
-            data = _stabilizer(c, fail)
+        if target == "native":
+            module = NATIVE[rec.model][1]
         else:
-            data = _governor(rec.model, c)
+            module = next(e.module for e in _registry(kind).entries() if e.name == target)
+        # k: impedance, machine base -> system base; the RAW's ZSORCE on the machine base
+        data = module.from_dyr(rec.model, c, fail, k=sb / gen.mbase, r_pu=gen.zr, x_pu=gen.zx)
         blocks[gen.unit][kind] = (data, rec)
 
     out: dict[str, Any] = {}
@@ -505,6 +400,12 @@ def dyr_params(pg: PsseGrid, dyr_path: str | Path, substitute: dict[str, str] | 
             raise InputError(f"unit {gen.unit}: {err['msg']} (after conversion to the system base)", file=dyr_path,
                              line=rec.line, field=rec.model) from None
     return out
+
+
+def _registry(axis: str):
+    from zigrid_cli.machines import EXCITERS, GOVERNORS, MACHINES, STABILIZERS
+
+    return {"machine": MACHINES, "exciter": EXCITERS, "governor": GOVERNORS, "stabilizer": STABILIZERS}[axis]
 
 
 # ---------------------------------------------------------------------------- entry

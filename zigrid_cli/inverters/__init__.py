@@ -1,10 +1,44 @@
-"""Grid-forming inverter units: the averaged converter and its controls.
+"""Grid-forming inverter units: outer control laws, inner controls, current limits,
+converter models, DC links.
 
-- ``unit.py``      parameters, network branch (bridge EMF behind the RL filter,
-                   shunt C filter), initialisation from the steady state
-- ``kernel.py``    the compiled per-step stages (predict the bridge voltage,
-                   correct the control states)
-- ``controls/``    one module per outer control law: dynamic_vsg (the paper's),
-                   vsm, droop
-- ``layout.py``    named columns of the packed arrays
+Each model is a module, listed once in the registry of its axis (imported here,
+with their codes as ``layout`` names after :func:`layout.finish`):
+
+- ``controls/``      the outer control laws, ``CONTROLS``: dynamic_vsg (the paper's),
+                     vsm, droop, matching (the angle follows the DC voltage), dvoc
+                     (dispatchable virtual oscillator); each holds its parameter
+                     block, columns, equations and initialisation (controls/base.py)
+- ``inner/``         the inner controls, ``INNER``: direct (code 0), cascaded (dq
+                     voltage and current loops)
+- ``current_limit.py`` the current-limit modes, ``CURRENT_LIMITS`` (none, circular,
+                     per_axis, magnitude_feedback, virtual_impedance)
+- ``converter/``     the converter models, ``CONVERTERS``: averaged, switching; the
+                     modulator and the PWM
+- ``dc_link.py``     the DC links, ``DC_LINKS``: ideal (code 0), capacitor
+- ``unit.py``        the unit's parameters, network branch (bridge EMF behind the
+                     RL filter, shunt C filter), packing and initialisation from the
+                     steady state
+- ``kernel.py``      the compiled per-step stages (predict the bridge voltage,
+                     correct the control states), which dispatch to the registered
+                     models
+- ``layout.py``      the arrays' named columns, taken by the models
+
+Adding a control: its module in ``controls/`` (a ``ControlLaw`` parameter block with
+``control: Literal["name"]``, ``derivs`` and the hooks where it differs from the
+default: controls/base.py) and one line in ``CONTROLS``. Adding a converter model:
+its module in ``converter/`` (``NAME``, ``AUTO_SAMPLING``, ``emfs``, ``dc_current``:
+converter/__init__.py) and one line in ``CONVERTERS``. The scenario schema, the CLI's
+choices, ``zigrid params``, ``docs/parameters.md`` and the kernel's dispatch follow
+from the registries (docs/method.md, "How to add a model").
 """
+
+from zigrid_cli.inverters import layout
+from zigrid_cli.inverters.controls import CONTROLS
+from zigrid_cli.inverters.converter import CONVERTERS
+from zigrid_cli.inverters.current_limit import CURRENT_LIMITS
+from zigrid_cli.inverters.dc_link import DC_LINKS
+from zigrid_cli.inverters.inner import INNER
+
+layout.finish(CONTROL=CONTROLS, MODEL=CONVERTERS, INNER=INNER, LIMIT=CURRENT_LIMITS, DCLINK=DC_LINKS)
+
+__all__ = ["CONTROLS", "CONVERTERS", "CURRENT_LIMITS", "DC_LINKS", "INNER"]

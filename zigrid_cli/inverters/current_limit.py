@@ -66,21 +66,38 @@ phase currents to 1.09 I_max.
 Checked (``tests/inverters/test_current_limit.py``): every mode with both inner
 controls, bolted ag, bc, bcg, abcg faults at the unit's terminal: phase currents
 within 1.05 I_max from 5 ms after the fault on (except the 5 ms after clearing).
+
+The modes share one parameter block and build on each other (the K-factor and the
+feedback on the circular limit, the virtual impedance with it as a backstop), so
+their equations stay together here; ``CURRENT_LIMITS`` names them and gives their
+codes (``none`` is 0), from which the block's ``mode`` and the kernel's codes derive.
 """
 
 from __future__ import annotations
 
 import math
-from typing import Literal, Optional
+from typing import Optional
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from zigrid_cli._numba import jit_inline, unlikely
 from zigrid_cli.inverters import layout as L
+from zigrid_cli.registry import Registry
 
-MODES = {"none": L.LIMIT_NONE, "circular": L.LIMIT_CIRCULAR, "per_axis": L.LIMIT_PER_AXIS,
-         "magnitude_feedback": L.LIMIT_MAGNITUDE_FB, "virtual_impedance": L.LIMIT_VIRTUAL_IMPEDANCE}
+#: the current-limit modes (``current_limit: {mode: ...}``; none is code 0), all in this module
+CURRENT_LIMITS = Registry("current_limit", ["circular", "per_axis", "magnitude_feedback", "virtual_impedance"],
+                          key="mode", none="none")
+NONE, PER_AXIS, MAGNITUDE_FEEDBACK, VIRTUAL_IMPEDANCE = (
+    CURRENT_LIMITS.code(n) for n in ("none", "per_axis", "magnitude_feedback", "virtual_impedance"))
+
+K = L.PAR.take("current_limit", "IMAX", "K_FACTOR", "V_K", "K_FB", "RV_MAX", "XV_MAX", "I_TH", "TAU_V", "THOLD")
+# magnitude_feedback: the clipped excess's P and Q added to the outer loop's measurement (rating pu);
+# virtual_impedance: the filtered bridge-current magnitude (rating pu) and how far it is engaged,
+# (|i|_f − I_th)/(I_max − I_th) (0: not); direct, limited: the terminal voltage (dq) through a 2 ms filter
+A = L.ALG.take("current_limit", "P_FB", "Q_FB", "IMAG_F", "VI_S", "VDF", "VQF")
+# the cascaded block's proportional current gain (inner/cascaded.py packs it), for a limited direct unit
+KPI, = L.PAR.take("inner", "KPI")
 #: the modes that shape a current reference (of the voltage loop with ``cascaded``, of the
 #: filter with ``direct``)
 NEEDS_REFERENCE = ("circular", "per_axis", "magnitude_feedback")
@@ -90,7 +107,7 @@ class CurrentLimitParams(BaseModel):
     """How the unit limits its current, per unit on its rating (docs/models.md)."""
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-    mode: Optional[Literal["none", "circular", "per_axis", "magnitude_feedback", "virtual_impedance"]] = Field(
+    mode: Optional[CURRENT_LIMITS.literal()] = Field(  # type: ignore[valid-type]
         default=None, description="none, circular, per_axis, magnitude_feedback or virtual_impedance; default "
         "circular with inner: cascaded, none with inner: direct",
         json_schema_extra={"unit": "-"})
@@ -133,11 +150,11 @@ class CurrentLimitParams(BaseModel):
         return self.mode if self.mode is not None else ("circular" if inner == "cascaded" else "none")
 
     def pack(self, row: np.ndarray, inner: str) -> None:
-        row[L.LIM_MODE] = MODES[self.resolved_mode(inner)]
-        row[L.IMAX] = self.i_max_pu
-        row[L.K_FACTOR], row[L.V_K], row[L.K_FB] = self.k_factor, self.v_k_pu, self.k_fb
-        row[L.THOLD] = self.hold_s
-        row[L.RV_MAX], row[L.XV_MAX], row[L.I_TH], row[L.TAU_V] = self.r_v_pu, self.x_v_pu, self.i_th_pu, self.tau_v_s
+        row[L.LIM_MODE] = CURRENT_LIMITS.code(self.resolved_mode(inner))
+        row[K.IMAX] = self.i_max_pu
+        row[K.K_FACTOR], row[K.V_K], row[K.K_FB] = self.k_factor, self.v_k_pu, self.k_fb
+        row[K.THOLD] = self.hold_s
+        row[K.RV_MAX], row[K.XV_MAX], row[K.I_TH], row[K.TAU_V] = self.r_v_pu, self.x_v_pu, self.i_th_pu, self.tau_v_s
 
 
 #: direct, clipped: the damping conductance on the terminal voltage's fast part (pu) and
@@ -159,16 +176,16 @@ def _clip(x, lim):
 def limit(Q, m, Y, ud, uq):
     """The limited current reference (i*_d, i*_q) from the unlimited one."""
     mode = Q[m, L.LIM_MODE]
-    if mode == L.LIMIT_NONE:
+    if mode == NONE:
         return ud, uq
-    imax = Q[m, L.IMAX]
-    if unlikely(Q[m, L.K_FACTOR] > 0.0):
-        dv = Q[m, L.V_K] - Y[m, L.VF]
+    imax = Q[m, K.IMAX]
+    if unlikely(Q[m, K.K_FACTOR] > 0.0):
+        dv = Q[m, K.V_K] - Y[m, L.VF]
         if dv > 0.0:
-            uq = min(uq, -Q[m, L.K_FACTOR] * dv)
+            uq = min(uq, -Q[m, K.K_FACTOR] * dv)
         iq = _clip(uq, imax)
         return _clip(ud, math.sqrt(max(imax * imax - iq * iq, 0.0))), iq
-    if unlikely(mode == L.LIMIT_PER_AXIS):
+    if unlikely(mode == PER_AXIS):
         idd = _clip(ud, imax)
         return idd, _clip(uq, math.sqrt(max(imax * imax - idd * idd, 0.0)))
     mag = math.sqrt(ud * ud + uq * uq)
@@ -187,18 +204,18 @@ def limit(Q, m, Y, ud, uq):
 def feedback(Q, m, B, ud, uq, idd, iq):
     """magnitude_feedback: while the limit clips, k_fb of the outer loop's power errors is
     added to what it measures (P + k_fb (P_ref − P), Q likewise)."""
-    if unlikely(Q[m, L.LIM_MODE] == L.LIMIT_MAGNITUDE_FB):
-        c = Q[m, L.K_FB] if idd != ud or iq != uq else 0.0
-        B[m, L.P_FB] = c * (Q[m, L.PREF] - B[m, L.P])
-        B[m, L.Q_FB] = c * (Q[m, L.QREF] - B[m, L.Q])
+    if unlikely(Q[m, L.LIM_MODE] == MAGNITUDE_FEEDBACK):
+        c = Q[m, K.K_FB] if idd != ud or iq != uq else 0.0
+        B[m, A.P_FB] = c * (Q[m, L.PREF] - B[m, L.P])
+        B[m, A.Q_FB] = c * (Q[m, L.QREF] - B[m, L.Q])
 
 
 @jit_inline
 def virtual_impedance(Q, m, B):
     """(R_v, X_v) at the filtered current magnitude, pu on the rating; records s."""
-    s = min(max(0.0, (B[m, L.IMAG_F] - Q[m, L.I_TH]) / (Q[m, L.IMAX] - Q[m, L.I_TH])), S_MAX)
-    B[m, L.VI_S] = s
-    return s * Q[m, L.RV_MAX], s * Q[m, L.XV_MAX]
+    s = min(max(0.0, (B[m, A.IMAG_F] - Q[m, K.I_TH]) / (Q[m, K.IMAX] - Q[m, K.I_TH])), S_MAX)
+    B[m, A.VI_S] = s
+    return s * Q[m, K.RV_MAX], s * Q[m, K.XV_MAX]
 
 
 @jit_inline
@@ -213,10 +230,10 @@ def track_magnitude(Q, m, B, h):
     """Advance the filters over a step h (backward Euler, stable at any h): the terminal
     voltage's v_f (direct, limited) and, with the virtual impedance, |i|_f."""
     a = h / (TAU_VF + h)
-    B[m, L.VDF] += a * (B[m, L.VD] - B[m, L.VDF])
-    B[m, L.VQF] += a * (B[m, L.VQ] - B[m, L.VQF])
-    if unlikely(Q[m, L.LIM_MODE] == L.LIMIT_VIRTUAL_IMPEDANCE):
-        B[m, L.IMAG_F] += h / (Q[m, L.TAU_V] + h) * (B[m, L.I_PU] - B[m, L.IMAG_F])
+    B[m, A.VDF] += a * (B[m, L.VD] - B[m, A.VDF])
+    B[m, A.VQF] += a * (B[m, L.VQ] - B[m, A.VQF])
+    if unlikely(Q[m, L.LIM_MODE] == VIRTUAL_IMPEDANCE):
+        B[m, A.IMAG_F] += h / (Q[m, K.TAU_V] + h) * (B[m, L.I_PU] - B[m, A.IMAG_F])
 
 
 @jit_inline
@@ -228,7 +245,7 @@ def direct_emf(Q, m, Y, B, vset):
     bridge follows i* (from the filtered v_f, plus the damping conductance, clipped
     again): e = v + (R_f + jX_f) i* + k_pi (i* − i) (module docstring)."""
     ed, eq = vset, 0.0
-    if Q[m, L.LIM_MODE] == L.LIMIT_VIRTUAL_IMPEDANCE:
+    if Q[m, L.LIM_MODE] == VIRTUAL_IMPEDANCE:
         dd, dq = vi_drop(Q, m, B, B[m, L.ID], B[m, L.IQ])
         ed, eq = vset - dd, -dq
     r, x = Q[m, L.RF], Q[m, L.XF]
@@ -240,20 +257,20 @@ def direct_emf(Q, m, Y, B, vset):
         # clipped: the reference from the filtered terminal voltage, plus a damping
         # conductance on the voltage's fast part (the filter capacitor's ringing with the
         # transformer, which a current source leaves undamped)
-        ad, aq = ed - B[m, L.VDF], eq - B[m, L.VQF]
+        ad, aq = ed - B[m, A.VDF], eq - B[m, A.VQF]
         ud, uq = (ad * r + aq * x) / z2, (aq * r - ad * x) / z2
         idd, iq = limit(Q, m, Y, ud, uq)
-        idd, iq = limit(Q, m, Y, idd + G_DAMP * (B[m, L.VDF] - B[m, L.VD]), iq + G_DAMP * (B[m, L.VQF] - B[m, L.VQ]))
+        idd, iq = limit(Q, m, Y, idd + G_DAMP * (B[m, A.VDF] - B[m, L.VD]), iq + G_DAMP * (B[m, A.VQF] - B[m, L.VQ]))
     B[m, L.IRD], B[m, L.IRQ] = idd, iq
     B[m, L.IUD], B[m, L.IUQ] = ud, uq
     clipped = idd != ud or iq != uq
-    B[m, L.LIMITED] = 1.0 if clipped or B[m, L.VI_S] > 0.0 else 0.0
+    B[m, L.LIMITED] = 1.0 if clipped or B[m, A.VI_S] > 0.0 else 0.0
     feedback(Q, m, B, ud, uq, idd, iq)
     if not clipped:
         return ed, eq
     # clipped: the current follows i* through a proportional current loop (the cascaded
     # block's k_pi) on top of the filter's steady-state drop, which alone leaves the
     # filter's transients (its DC offsets, the negative sequence) uncontrolled
-    kp = Q[m, L.KPI]
+    kp = Q[m, KPI]
     return (B[m, L.VD] + r * idd - x * iq + kp * (idd - B[m, L.ID]),
             B[m, L.VQ] + r * iq + x * idd + kp * (iq - B[m, L.IQ]))

@@ -29,19 +29,29 @@ theirs; ``k_dc = 1`` gives ζ ≈ 0.7 with ``k_ff = 0``.
 
 Integration: explicit (forward Euler) at the network step, with the step's
 average bridge current: every time constant here is thousands of steps long.
+
+``DC_LINKS`` names the kinds (``ideal`` is code 0: no DC dynamics); both are in
+this module, with their one parameter block.
 """
 
 from __future__ import annotations
-
-from typing import Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from zigrid_cli._numba import jit_inline
 from zigrid_cli.inverters import layout as L
+from zigrid_cli.registry import Registry
 
-DC_LINKS = {"ideal": L.DCLINK_IDEAL, "capacitor": L.DCLINK_CAPACITOR}
+#: the DC links (``dc_link: {kind: ...}``)
+DC_LINKS = Registry("dc_link", ["capacitor"], key="kind", none="ideal")
+IDEAL = DC_LINKS.code("ideal")
+
+K = L.PAR.take("dc_link", "CDC", "TAU_DC", "IDC_MAX", "IDC_MIN", "KDC", "KFF_DC", "PDC")
+
+#: a DC voltage below this (pu) is taken as this, so that a collapsed DC link
+#: over-modulates instead of dividing by zero
+V_DC_FLOOR = 1e-3
 
 
 class DcLinkParams(BaseModel):
@@ -49,7 +59,7 @@ class DcLinkParams(BaseModel):
     (currents pu of S_r / V_dc,n); the capacitor's data apply to ``kind: capacitor``."""
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-    kind: Literal["ideal", "capacitor"] = Field(
+    kind: DC_LINKS.literal() = Field(  # type: ignore[valid-type]
         default="ideal", description="'ideal': a stiff DC voltage (the paper's converter); "
                                      "'capacitor': a DC-link capacitor fed by a first-order, current-limited source",
         json_schema_extra={"unit": "-"})
@@ -67,23 +77,23 @@ class DcLinkParams(BaseModel):
                         json_schema_extra={"unit": "-"})
 
     def pack(self, row: np.ndarray) -> None:
-        row[L.DCLINK] = DC_LINKS[self.kind]
-        row[L.CDC], row[L.TAU_DC] = self.c_dc_s, self.tau_dc_s
-        row[L.IDC_MAX], row[L.IDC_MIN] = self.i_max_pu, self.i_min_pu
-        row[L.KDC], row[L.KFF_DC] = self.k_dc, self.k_ff
+        row[L.DCLINK] = DC_LINKS.code(self.kind)
+        row[K.CDC], row[K.TAU_DC] = self.c_dc_s, self.tau_dc_s
+        row[K.IDC_MAX], row[K.IDC_MIN] = self.i_max_pu, self.i_min_pu
+        row[K.KDC], row[K.KFF_DC] = self.k_dc, self.k_ff
 
 
 @jit_inline
 def step(Q, m, B, h, i_dc):
     """Advance the DC side over a step of ``h`` in which the bridge drew ``i_dc``."""
     B[m, L.IDC] = i_dc
-    if Q[m, L.DCLINK] == L.DCLINK_IDEAL:
+    if Q[m, L.DCLINK] == IDEAL:
         B[m, L.ISRC] = i_dc
         return
     v = B[m, L.VDC]
     i_s = B[m, L.ISRC]
-    kff = Q[m, L.KFF_DC]
-    ref = (1.0 - kff) * Q[m, L.PDC] + kff * i_dc + Q[m, L.KDC] * (1.0 - v)
-    B[m, L.VDC] = v + h * (i_s - i_dc) / Q[m, L.CDC]
-    i_s += h * (ref - i_s) / Q[m, L.TAU_DC]
-    B[m, L.ISRC] = min(max(i_s, Q[m, L.IDC_MIN]), Q[m, L.IDC_MAX])
+    kff = Q[m, K.KFF_DC]
+    ref = (1.0 - kff) * Q[m, K.PDC] + kff * i_dc + Q[m, K.KDC] * (1.0 - v)
+    B[m, L.VDC] = v + h * (i_s - i_dc) / Q[m, K.CDC]
+    i_s += h * (ref - i_s) / Q[m, K.TAU_DC]
+    B[m, L.ISRC] = min(max(i_s, Q[m, K.IDC_MIN]), Q[m, K.IDC_MAX])

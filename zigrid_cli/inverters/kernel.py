@@ -34,7 +34,8 @@ space vectors), filtered with τ_m::
 Voltage control (PI): V_set = c_P (V_ref,eff − V_f) + ξ,  dξ/dt = c_I (V_ref,eff − V_f),
 with the optional Q-V droop V_ref,eff = V_ref − k_q (Q_f − Q_ref) (k_q = 0: none); ξ
 holds while the modulator clips and the error would push it further (anti-windup).
-dVOC sets its own magnitude (``controls/dvoc.py``): ``_vset`` returns its state, no PI.
+A control law may set its own magnitude (dVOC, ``controls/dvoc.py``: its state, no PI; the
+law's ``vset`` hook).
 
 Inner control ``cascaded`` (``inner/cascaded.py``): V_set ∠ θ_set is the reference of
 the filter voltage, and dq voltage and current loops with a current limit give the
@@ -54,9 +55,12 @@ Control timing (``control_sampling``):
   middle of the hold interval, which compensates the hold's half-interval lag;
   the computation itself is taken as instantaneous.
 
-States are integrated like the synchronous units' (AB2 predict, trapezoidal
-correct, evaluate; see machines/kernel.py); the outer law's derivatives come from
-its module in ``controls/``.
+States are integrated like the synchronous units', with the same predictor-corrector
+(solver/integrate.py over each unit's row: AB2 predict, trapezoidal correct,
+evaluate; see machines/kernel.py). The outer law's equations and hooks come from its
+module in ``controls/`` and the converter's from ``converter/``, dispatched on the
+unit's codes through their registries (``CONTROLS``, ``CONVERTERS``: registry.py); a
+module without a hook gets the default below.
 
 Compilation: two arguments may be None, and numba then compiles the stages
 without the code they guard (a separate specialisation: with the cascaded code
@@ -80,31 +84,73 @@ from collections import namedtuple
 import numpy as np
 
 from zigrid_cli._numba import jit, jit_inline
-from zigrid_cli.inverters import current_limit, dc_link
+from zigrid_cli.inverters import CONTROLS, CONVERTERS, current_limit, dc_link
 from zigrid_cli.inverters import layout as L
-from zigrid_cli.inverters.controls import droop, dvoc, dynamic_vsg, matching, vsm
-from zigrid_cli.inverters.converter import averaged, modulator, switching
+from zigrid_cli.inverters.converter import averaged, modulator
+from zigrid_cli.inverters.dc_link import V_DC_FLOOR
 from zigrid_cli.inverters.inner import cascaded
-from zigrid_cli.network.columns import E, G, I
-from zigrid_cli.network.frames import alpha_beta, set_emf_abc, set_emf_step_average, turned_frame
+from zigrid_cli.network.columns import E, I
+from zigrid_cli.network.frames import alpha_beta, set_emf_step_average, turned_frame
+from zigrid_cli.solver.integrate import ab2_predict, shift, trapezoid
 
 #: Q parameters, Y states, F/FP derivatives now/before, YP predicted, W scratch,
 #: B algebraic values, br the bridge branch of each phase, node the bus nodes,
 #: hp[0] the previous step.
 Inverters = namedtuple("Inverters", "Q Y F FP YP W B br node hp")
 
-#: a DC voltage below this (pu) is taken as this, so that a collapsed DC link
-#: over-modulates instead of dividing by zero
-V_DC_FLOOR = 1e-3
+
+@jit_inline
+def _voltage_pi(Q, m, Y):
+    """(V_set, err): the voltage PI on the filtered terminal voltage, with the Q-V droop."""
+    err = Q[m, L.VREF] - Q[m, L.KQ] * (Y[m, L.QF] - Q[m, L.QREF]) - Y[m, L.VF]
+    return Q[m, L.CP] * err + Y[m, L.XI], err
+
+
+@jit_inline
+def _fixed_angle(Q, m, Y, wb, out, B):
+    return Y[m, L.THETA]
+
+
+@jit_inline
+def _theta_rate(Q, m, F):
+    return F[m, L.THETA]
+
+
+@jit_inline
+def _unscaled(Q, m, B, er, ei):
+    return er, ei
+
+
+@jit_inline
+def _held_at_middle(*args):
+    return False
+
+
+@jit_inline
+def _no_emfs(Q, m, B, va, vb, vc, vdc, t_a, t_b):
+    return 0.0, 0.0, 0.0, False  # never taken: every unit has a converter model (code >= 1)
+
+
+@jit_inline
+def _no_dc_current(Q, m, B, d, ibr, sr, vdc, ia, ib, ic):
+    return 0.0
+
+
+# the registered models' hooks, by the unit's codes (registry.py; controls/base.py,
+# converter/__init__.py); a default that no registered model takes is cheap, so
+# that no model's code is inlined twice
+_control = CONTROLS.dispatch("derivs", _fixed_angle)
+_control_vset = CONTROLS.dispatch("vset", _voltage_pi)
+_control_dtheta = CONTROLS.dispatch("dtheta_set", _theta_rate)
+_control_bridge = CONTROLS.dispatch("bridge_reference", _unscaled)
+_converter_emfs = CONVERTERS.dispatch("emfs", _no_emfs)
+_converter_endpoint = CONVERTERS.dispatch("endpoint_emfs", _held_at_middle)
+_converter_dc = CONVERTERS.dispatch("dc_current", _no_dc_current)
 
 
 @jit_inline
 def _vset(Q, m, Y):
-    if Q[m, L.CONTROL] == L.CONTROL_DVOC:
-        # dVOC sets its own magnitude (a state, in the ξ column): no voltage PI on top
-        return Y[m, L.XI], 0.0
-    err = Q[m, L.VREF] - Q[m, L.KQ] * (Y[m, L.QF] - Q[m, L.QREF]) - Y[m, L.VF]
-    return Q[m, L.CP] * err + Y[m, L.XI], err
+    return _control_vset(Q[m, L.CONTROL], Q, m, Y)
 
 
 @jit_inline
@@ -129,23 +175,14 @@ def _derivs(Q, m, Y, wb, out, B, casc):
             # conditional integration: the outer PI holds while the current is limited and for
             # T_hold after, while the voltage loop's integrator unwinds (else ξ winds up then)
             out[m, L.XI] = 0.0
-    c = Q[m, L.CONTROL]
-    if c == L.CONTROL_DYNAMIC_VSG:
-        return dynamic_vsg.derivs(Q, m, Y, wb, out, B)
-    if c == L.CONTROL_VSM:
-        return vsm.derivs(Q, m, Y, wb, out, B)
-    if c == L.CONTROL_MATCHING:
-        return matching.derivs(Q, m, Y, wb, out, B)
-    if c == L.CONTROL_DVOC:
-        return dvoc.derivs(Q, m, Y, wb, out, B)  # also dξ/dt: the oscillator's magnitude
-    return droop.derivs(Q, m, Y, wb, out, B)
+    return _control(Q[m, L.CONTROL], Q, m, Y, wb, out, B)  # the law's states (dVOC: also dξ/dt)
 
 
 @jit_inline
 def _bridge_reference(Q, m, Y, B, vset, c, s_, casc):
     """The bridge voltage the control asks for, a space vector in the stationary
-    frame, with the control frame at angle (cos, sin) = (c, s_); that of a matching
-    unit scaled by its DC voltage."""
+    frame, with the control frame at angle (cos, sin) = (c, s_); the law may scale it
+    (matching: by the DC voltage)."""
     er, ei = vset * c, vset * s_
     if casc is not None:
         if Q[m, L.INNER] == L.INNER_CASCADED:
@@ -154,32 +191,21 @@ def _bridge_reference(Q, m, Y, B, vset, c, s_, casc):
         elif Q[m, L.LIM_MODE] != L.LIMIT_NONE:
             ed, eq = current_limit.direct_emf(Q, m, Y, B, vset)  # direct, limited
             er, ei = ed * c - eq * s_, ed * s_ + eq * c
-    if Q[m, L.CONTROL] == L.CONTROL_MATCHING:
-        # matching control: the modulation is not compensated for the DC voltage, so the
-        # bridge voltage follows v_dc (Arghir et al.; the benchmark model's gain 2/V_dc,n);
-        # with a compensated bridge the DC-voltage/angle mode grows (controls/matching.py)
-        vdc = max(B[m, L.VDC], V_DC_FLOOR)
-        er, ei = er * vdc, ei * vdc
-    return er, ei
+    return _control_bridge(Q[m, L.CONTROL], Q, m, B, er, ei)
 
 
 @jit_inline
 def _predict_states(Q, m, Y, F, FP, YP, h, h_prev):
-    r = h / (2.0 * h_prev)
-    for s in range(Y.shape[1]):
-        YP[m, s] = Y[m, s] + h * ((1.0 + r) * F[m, s] - r * FP[m, s])
+    ab2_predict(Y[m], F[m], FP[m], YP[m], h, h_prev)
 
 
 @jit_inline
 def _correct_states(Q, m, Y, F, FP, YP, W, B, wb, h, casc):
     """Trapezoidal correction with the measurements in B; returns θ_set at the new states."""
     _derivs(Q, m, YP, wb, W, B, casc)
-    for s in range(Y.shape[1]):
-        Y[m, s] += 0.5 * h * (F[m, s] + W[m, s])
+    trapezoid(Y[m], F[m], W[m], h)
     th_set = _derivs(Q, m, Y, wb, W, B, casc)
-    for s in range(Y.shape[1]):
-        FP[m, s] = F[m, s]
-        F[m, s] = W[m, s]
+    shift(F[m], FP[m], W[m])
     return th_set
 
 
@@ -225,7 +251,7 @@ def _sample(t, h, wb, Q, m, Y, F, FP, YP, W, B, casc):
     vset, _ = _vset(Q, m, Y)
     B[m, L.VSET] = vset
     B[m, L.THSET] = th_set
-    B[m, L.FTH] = F[m, L.THETA] - Q[m, L.C_THETA] * F[m, L.GAMMA] if Q[m, L.CONTROL] == L.CONTROL_DYNAMIC_VSG else F[m, L.THETA]
+    B[m, L.FTH] = _control_dtheta(Q[m, L.CONTROL], Q, m, F)
     # the next instant on the carrier's grid (after this one)
     t_next = (math.floor(t / ts + 1e-6) + 1.0) * ts
     th_mid = wb * 0.5 * (t + t_next) + th_set + B[m, L.FTH] * 0.5 * (t_next - t)
@@ -242,9 +268,10 @@ def _sample(t, h, wb, Q, m, Y, F, FP, YP, W, B, casc):
 
 
 @jit_inline
-def inverters_predict(t_a, t_b, h, bh, wb, Q, Y, F, FP, YP, W, B, ibr, hp, d, f, rhs, casc, conv):
-    """Write the bridge EMFs of the step [t_a, t_b] and their injections (controls
-    at every step: predict their states at t_b first)."""
+def inverters_predict(t_a, t_b, h, bh, wb, iv, d, f, rhs, casc, conv):
+    """Write the bridge EMFs of the step [t_a, t_b] of the inverters ``iv`` and their
+    injections (controls at every step: predict their states at t_b first)."""
+    Q, Y, F, FP, YP, W, B, ibr, hp = iv.Q, iv.Y, iv.F, iv.FP, iv.YP, iv.W, iv.B, iv.br, iv.hp
     for m in range(Q.shape[0]):
         if B[m, L.ON] == 0.0:
             continue
@@ -262,23 +289,15 @@ def inverters_predict(t_a, t_b, h, bh, wb, Q, Y, F, FP, YP, W, B, ibr, hp, d, f,
             # the control frame θ = ω_b t + θ_set (network/frames.py: turned, not taken afresh)
             c, s_ = turned_frame(t_b, h, wb, th_set, 0.0, B, m, L.COS_T, L.SIN_T, L.TH_A, L.TH_T, L.TH_N)
             er, ei = _bridge_reference(Q, m, YP, B, vset, c, s_, casc)
-            if conv is None or Q[m, L.MODEL] == L.MODEL_AVERAGED:
-                # endpoint EMFs, which the trapezoidal rule averages over the step
-                va, vb, vc = modulator.references(Q, m, er, ei)
-                ea, eb, ec, over = averaged.emfs(Q, m, va, vb, vc, vdc)
-                B[m, L.SAT] = 1.0 if over else 0.0
-                if over:
-                    B[m, L.OVERMOD] += 1.0
-                if over or Q[m, L.THIRD] > 0.0:
-                    d[k0, E], d[k1, E], d[k2, E] = ea + B[m, L.V0], eb + B[m, L.V0], ec + B[m, L.V0]
-                    rhs[f[k0]] += d[k0, G] * d[k0, E]
-                    rhs[f[k1]] += d[k1, G] * d[k1, E]
-                    rhs[f[k2]] += d[k2, G] * d[k2, E]
-                else:
-                    set_emf_abc(er, ei, k0, k1, k2, d, f, rhs, B[m, L.V0])
+            if conv is None:
+                # the fast path (every unit averaged): endpoint EMFs, which the trapezoidal
+                # rule averages over the step
+                averaged.endpoint_emfs(Q, m, B, er, ei, vdc, k0, k1, k2, d, f, rhs)
                 continue
-            # a switching bridge controlled at every step: its reference held over the
-            # step, at the step's middle
+            if _converter_endpoint(Q[m, L.MODEL], Q, m, B, er, ei, vdc, k0, k1, k2, d, f, rhs):
+                continue
+            # a bridge without endpoint EMFs (switching) controlled at every step: its
+            # reference held over the step, at the step's middle
             tm = 0.5 * (t_a + t_b)
             thm = wb * tm + th_set
             er, ei = _bridge_reference(Q, m, YP, B, vset, np.cos(thm), np.sin(thm), casc)
@@ -287,10 +306,7 @@ def inverters_predict(t_a, t_b, h, bh, wb, Q, Y, F, FP, YP, W, B, ibr, hp, d, f,
         # the general converter stage: the held modulating voltages over the step
         if conv is not None:
             va, vb, vc = B[m, L.REF_A], B[m, L.REF_B], B[m, L.REF_C]
-            if Q[m, L.MODEL] == L.MODEL_SWITCHING:
-                ea, eb, ec, over = switching.emfs(Q, m, B, va, vb, vc, vdc, t_a, t_b)
-            else:
-                ea, eb, ec, over = averaged.emfs(Q, m, va, vb, vc, vdc)
+            ea, eb, ec, over = _converter_emfs(Q[m, L.MODEL], Q, m, B, va, vb, vc, vdc, t_a, t_b)
             B[m, L.SAT] = 1.0 if over else 0.0
             if over:
                 B[m, L.OVERMOD] += 1.0
@@ -365,22 +381,17 @@ def _dc_side(Q, m, B, ibr, d, h):
     ma, mb, mc = 0.5 * (B[m, L.IL_A] + ia), 0.5 * (B[m, L.IL_B] + ib_), 0.5 * (B[m, L.IL_C] + ic)
     B[m, L.IL_A], B[m, L.IL_B], B[m, L.IL_C] = ia, ib_, ic
     vdc = max(B[m, L.VDC], V_DC_FLOOR)
-    if Q[m, L.MODEL] == L.MODEL_SWITCHING:
-        i_dc = switching.dc_current(Q, m, B, sr, ma, mb, mc)
-    else:
-        ea, eb, ec = d[ibr[m, 0], E], d[ibr[m, 1], E], d[ibr[m, 2], E]
-        if Q[m, L.SAMPLING] == L.SAMPLING_STEP:  # endpoint EMFs: the step saw their mean
-            ea, eb, ec = 0.5 * (ea + B[m, L.EP_A]), 0.5 * (eb + B[m, L.EP_B]), 0.5 * (ec + B[m, L.EP_C])
-        p_bridge = (2.0 / 3.0) * (ea * ma + eb * mb + ec * mc) / sr
-        i_dc = averaged.dc_current(Q, m, B, vdc, p_bridge)
+    i_dc = _converter_dc(Q[m, L.MODEL], Q, m, B, d, ibr, sr, vdc, ma, mb, mc)
     B[m, L.E_DC] += h * vdc * i_dc
     dc_link.step(Q, m, B, h, i_dc)
 
 
 @jit_inline
-def inverters_correct(t_b, h, wb, Q, Y, F, FP, YP, W, B, ibr, inode, hp, d, v, casc, conv):
+def inverters_correct(t_b, h, wb, iv, d, v, casc, conv):
     """Measure P, Q, V with the solved network, advance the DC side and correct the
-    control states (every step, or at the control's sampling instants)."""
+    control states of the inverters ``iv`` (every step, or at the control's sampling
+    instants)."""
+    Q, Y, F, FP, YP, W, B, ibr, inode, hp = iv.Q, iv.Y, iv.F, iv.FP, iv.YP, iv.W, iv.B, iv.br, iv.node, iv.hp
     for m in range(Q.shape[0]):
         if B[m, L.ON] == 0.0:
             continue

@@ -23,29 +23,24 @@ from __future__ import annotations
 import cmath
 import math
 from dataclasses import dataclass
-from typing import Annotated, Literal, Union
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from zigrid_cli.errors import InputError, SimulationError
+from zigrid_cli.inverters import CONTROLS, CONVERTERS, DC_LINKS, INNER
 from zigrid_cli.inverters import layout as L
-from zigrid_cli.inverters.controls import NEEDS_DC_CAPACITOR
-from zigrid_cli.inverters.controls.droop import DroopParams
-from zigrid_cli.inverters.converter import ConverterParams
-from zigrid_cli.inverters.current_limit import CurrentLimitParams
-from zigrid_cli.inverters.converter.modulator import references
-from zigrid_cli.inverters.dc_link import DcLinkParams
-from zigrid_cli.inverters.controls.dvoc import DvocParams
 from zigrid_cli.inverters.controls.dynamic_vsg import DynamicVsgParams
-from zigrid_cli.inverters.controls.matching import MatchingParams
-from zigrid_cli.inverters.controls.vsm import VsmParams
-from zigrid_cli.inverters.inner import INNER
+from zigrid_cli.inverters.converter import ConverterParams
+from zigrid_cli.inverters.converter.modulator import references
+from zigrid_cli.inverters.current_limit import CurrentLimitParams
+from zigrid_cli.inverters.dc_link import DcLinkParams
 from zigrid_cli.inverters.inner.cascaded import CascadedParams, neutral_resistance
 from zigrid_cli.inverters.kernel import Inverters
 from zigrid_cli.network.builder import PHASES, NetworkBuilder
 
-ControlParams = Annotated[Union[DynamicVsgParams, VsmParams, DroopParams, MatchingParams, DvocParams], Field(discriminator="control")]
+#: the outer control law's block, told apart by its ``control:`` (the registry's)
+ControlParams = CONTROLS.params_union()
 
 
 class FilterParams(BaseModel):
@@ -76,7 +71,7 @@ class IbrParams(BaseModel):
     c_i: float = Field(default=20.0, ge=0, description="voltage PI: integral gain", json_schema_extra={"unit": "1/s"})
     k_q: float = Field(default=0.0, ge=0, description="Q-V droop, pu voltage per pu reactive power (0: none)",
                        json_schema_extra={"unit": "pu/pu"})
-    inner: Literal["direct", "cascaded"] = Field(
+    inner: INNER.literal() = Field(  # type: ignore[valid-type]
         default="direct", description="inner control: 'direct' (the paper's: V_set and θ_set to the modulator) "
                                       "or 'cascaded' (dq voltage and current loops, current limit)",
         json_schema_extra={"unit": "-"})
@@ -103,7 +98,8 @@ class IbrParams(BaseModel):
         """True unless averaged, controlled at every step and on an ideal DC source
         (the kernel's fast path)."""
         c = self.converter
-        return self.model == "switching" or c.sampling(self.model) != "step" or self.dc_link.kind != "ideal"
+        fast = getattr(CONVERTERS.entry(self.model).module, "FAST_PATH", False)
+        return not fast or c.sampling(self.model) != "step" or self.dc_link.kind != DC_LINKS.none
 
 
 @dataclass(frozen=True)
@@ -144,21 +140,20 @@ def pack_inverters(units: list[IbrUnit], comp_of: np.ndarray, s_base_mva: float,
     Q = np.zeros((n, L.N_PAR))
     for m, u in enumerate(units):
         p = u.params
-        if p.model == "switching" and p.filter.b_pu <= 0:
-            raise SimulationError(f"unit {u.name}: the switching model needs the filter capacitor (filter.b_pu > 0)")
-        if p.control.control in NEEDS_DC_CAPACITOR and p.dc_link.kind != "capacitor":
+        if getattr(CONVERTERS.entry(p.model).module, "NEEDS_FILTER_CAPACITOR", None) and p.filter.b_pu <= 0:
+            raise SimulationError(f"unit {u.name}: the {p.model} model needs the filter capacitor (filter.b_pu > 0)")
+        if p.control.NEEDS_DC_CAPACITOR and p.dc_link.kind != "capacitor":
             raise InputError(f"unit {u.name}: control {p.control.control} needs dc_link: capacitor, not {p.dc_link.kind}",
                              field="dc_link.kind")
+        Q[m, L.CONTROL] = CONTROLS.of(p.control).code
         p.control.pack(Q[m])
         Q[m, L.SR] = u.sr
         Q[m, L.PMAX] = 1.0
         Q[m, L.PMIN] = p.p_min_mw / p.p_max_mw
         Q[m, L.CP], Q[m, L.CI], Q[m, L.TAU_M] = p.c_p, p.c_i, p.tau_m_s
         Q[m, L.KQ] = p.k_q
-        Q[m, L.INNER] = INNER[p.inner]
-        cp = p.cascaded
-        Q[m, L.KPV], Q[m, L.KIV], Q[m, L.KPI], Q[m, L.KII] = cp.kp_v, cp.ki_v, cp.kp_i, cp.ki_i
-        Q[m, L.KAW], Q[m, L.KFF] = cp.k_aw, cp.k_ff
+        Q[m, L.INNER] = INNER.code(p.inner)
+        p.cascaded.pack(Q[m])
         p.current_limit.pack(Q[m], p.inner)
         Q[m, L.XF], Q[m, L.BF], Q[m, L.RF] = p.filter.x_pu, p.filter.b_pu, p.filter.r_pu
         p.converter.pack(Q[m], p.model)
@@ -188,11 +183,13 @@ def _init_converter(m: int, u: IbrUnit, iv: Inverters, i_out: complex, wb: float
     if Q[m, L.DCLINK] == L.DCLINK_CAPACITOR and not Q[m, L.IDC_MIN] <= p_bridge <= Q[m, L.IDC_MAX]:
         raise SimulationError(f"unit {u.name}: the power flow asks {p_bridge:.2f} pu of DC current, outside the "
                               f"DC source's limits [{Q[m, L.IDC_MIN]:g}, {Q[m, L.IDC_MAX]:g}] pu")
-    if Q[m, L.CONTROL] == L.CONTROL_MATCHING and Q[m, L.MODEL] == L.MODEL_AVERAGED and Q[m, L.TS] <= 0.0:
-        # the DC current the kernel computes in this steady state: the product of the step means of
-        # the EMF and the current (kernel._dc_side), cos²(ω_b h / 2) of the phasors' power; matching
-        # control turns a DC mismatch into a frequency error (k_θ ε / k_dc), so it starts from this one
-        p_bridge *= math.cos(0.5 * wb * float(iv.hp[0])) ** 2
+    steady = getattr(CONVERTERS.entry(u.params.model).module, "steady_dc_power", None)
+    if u.params.control.NEEDS_DC_CAPACITOR and steady is not None:
+        # the DC current the kernel computes in this steady state (averaged, endpoint EMFs: the
+        # product of the step means of the EMF and the current, kernel._dc_side); a control whose
+        # frequency follows the DC voltage turns a DC mismatch into a frequency error (matching:
+        # k_θ ε / k_dc), so it starts from this one
+        p_bridge = steady(p_bridge, Q[m], wb, float(iv.hp[0]))
     Q[m, L.PDC] = p_bridge
     B[m, L.IDC] = B[m, L.ISRC] = p_bridge  # at v_dc = 1
     ts = Q[m, L.TS]
@@ -230,11 +227,9 @@ def _init_control(m: int, u: IbrUnit, iv: Inverters, i_out: complex, v: complex,
     Y[m, L.VF] = abs(v)
     Y[m, L.PF] = s.real
     Y[m, L.QF] = s.imag
-    Y[m, L.GAMMA] = s.real if Q[m, L.CONTROL] == L.CONTROL_DROOP else 0.0
     Q[m, L.VREF] = abs(v)
     Q[m, L.PREF] = s.real
     Q[m, L.QREF] = s.imag
-    Q[m, L.VSTAR] = abs(ref)  # dVOC's v*: the oscillator's magnitude at the operating point
     B[m, L.P], B[m, L.Q], B[m, L.V] = s.real, s.imag, abs(v)
     B[m, L.P_INST], B[m, L.Q_INST] = s.real, s.imag
     B[m, L.VSET], B[m, L.THSET] = abs(ref), cmath.phase(ref)
@@ -260,5 +255,5 @@ def _init_control(m: int, u: IbrUnit, iv: Inverters, i_out: complex, v: complex,
         Y[m, L.ZID], Y[m, L.ZIQ] = zi.real, zi.imag
         Y[m, L.ZVD], Y[m, L.ZVQ] = zv.real, zv.imag
     B[m, L.FREQ_PU] = 1.0
-    B[m, L.ALPHA] = Q[m, L.ALPHA_MIN] if Q[m, L.CONTROL] == L.CONTROL_DYNAMIC_VSG else 0.0
+    u.params.control.init_states(Q[m], Y[m], B[m], s, ref)
     B[m, L.I_PU] = abs(i_out) / u.sr

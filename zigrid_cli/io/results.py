@@ -34,7 +34,7 @@ def write_json(path: Path, obj: Any) -> None:
 
 #: libyaml's emitter where PyYAML has it: the same text as the pure-Python one for
 #: ASCII (the resolved scenario of every shipped scenario, tests/io/test_results.py),
-#: a third of its time (27 ms of a sweep case's 0.33 s outside its figures). A string
+#: in less time, which every run and sweep case pays (docs/benchmarks.md). A string
 #: with other characters goes to the Python emitter: the two fold long escaped
 #: strings differently, and a file must not depend on which one PyYAML has.
 _DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
@@ -68,8 +68,8 @@ def _write(table: pa.Table, where) -> None:
     # encoding only for the columns that are not floats (text, flags): pyarrow tries
     # it on every column by default, and on a float signal (nearly every sample
     # distinct) it builds the dictionary only to fall back to plain pages; without
-    # that the time series of a 10 s run (10 001 rows, 41 columns) is written in a
-    # third of the time (13 ms against 39) and is a fifth smaller (2.6 MB against 3.3).
+    # that attempt the time series is written faster and the file is smaller
+    # (docs/benchmarks.md, "Start-up of a short run").
     coded = [f.name for f in table.schema if not pa.types.is_floating(f.type)]
     pq.write_table(table, where, compression="zstd", write_statistics=True, use_dictionary=coded)
 

@@ -36,9 +36,9 @@ class LineMap:
 _SCALARS = yaml.SafeLoader("")
 #: libyaml's parser where PyYAML was built with it (its wheels are): the same nodes,
 #: tags and line marks as the pure-Python parser (every YAML file of the repository
-#: gives the same data and line map either way), 6-7x faster. The scenario, grid and
+#: gives the same data and line map either way), and faster. The scenario, grid and
 #: unit files of every run and of every case of a sweep are parsed before anything
-#: runs: a sweep of 25 cases spent 0.5 s of its start parsing them in Python. A text
+#: runs, so the parser's speed is part of a sweep's start (docs/benchmarks.md). A text
 #: with a tab goes to the Python parser: libyaml accepts tabs where it refuses them
 #: (``a:<tab>1``, a tab before a comment), and a file must not load or fail by
 #: which parser PyYAML has.

@@ -1,18 +1,41 @@
-"""Synchronous generating units: machine models, exciters, governors.
+"""Synchronous generating units: machine models, exciters, governors, stabilisers.
 
-- ``genrou.py``   sixth-order machine (default)       ``two_axis.py``  two-axis machine
-- ``ieeet1.py``   IEEE Type 1 exciter                 ``tgov1.py``     TGOV1 governor
-- ``exdc2.py``    EXDC2, IEEEX1 exciters              ``sexs.py``      SEXS exciter
-- ``exst1.py``    EXST1 exciter                       ``esst3a.py``    ESST3A exciter
-- ``ieeest.py``   IEEEST stabiliser                   ``limits.py``    their shared checks
-- ``unit.py``     a unit = machine + exciter + governor, its network branch, its initialisation
-- ``kernel.py``   the compiled per-step stages (predict EMF, correct states)
-- ``layout.py``   named columns of the packed arrays
+The tree is the registry: each model is one module in the folder of its axis,
+listed once below. A module holds the model's parameter block(s) (``PARAMS``:
+pydantic, with units, ranges and defaults; ``pack``, ``init_states``), the columns
+it takes (``K`` parameters, ``S`` states; layout.py), its compiled equations and
+its limits:
 
-Adding a machine model: a module with its parameter block (``pack``,
-``init_states``), its derivatives in ``kernel.py`` under a new ``MODEL_*`` code,
-and a line in ``unit.MACHINE_MODELS``. An exciter likewise: its module (``pack``
-filling the P columns its kernel branch reads, ``init_states``), a branch in
-``kernel._exciter`` under a new ``EXC_*`` code (and its clamps in
-``_clamp_exciter``), a line in ``unit.EXCITER_MODELS`` and ``ExciterParams``.
+- ``models/``       machine models (``derivs``, ``flux``): genrou, two_axis
+- ``exciters/``     exciters (``derivs``, optional ``clamp``, ``step_constant``);
+                    ``common.py`` the blocks they share
+- ``governors/``    governors (``derivs``, ``clamp``)
+- ``stabilizers/``  power-system stabilisers (``derivs``)
+- ``unit.py``       a unit = machine + exciter + governor + stabiliser: packing,
+                    its network branch, its initialisation
+- ``kernel.py``     the family's compiled stages (predict the EMF, correct the
+                    states), which dispatch to the registered models
+- ``layout.py``     the arrays' named columns, taken by the models
+
+Adding an exciter: its module in ``exciters/`` and one line in ``EXCITERS``; the
+scenario schema, the PSS/E reader's tables, ``zigrid params`` and the kernel's
+dispatch follow from the registry (docs/method.md, "How to add a model").
 """
+
+from zigrid_cli.machines import layout
+from zigrid_cli.machines.exciters import esst3a, exdc2, exst1, ieeet1, sexs
+from zigrid_cli.machines.governors import tgov1
+from zigrid_cli.machines.models import genrou, two_axis
+from zigrid_cli.machines.stabilizers import ieeest
+from zigrid_cli.registry import Registry
+
+#: machine models (``machine: {model: ...}``); a unit always has one
+MACHINES = Registry("machine", [genrou, two_axis])
+#: governors (``governor:``; none: constant mechanical torque)
+GOVERNORS = Registry("governor", [tgov1])
+#: exciters (``exciter:``; none: constant field voltage)
+EXCITERS = Registry("exciter", [ieeet1, exdc2, sexs, exst1, esst3a])
+#: power-system stabilisers (``stabilizer:``)
+STABILIZERS = Registry("stabilizer", [ieeest])
+
+layout.finish()

@@ -55,3 +55,11 @@ class QuadSaturation(BaseModel):
     def se_times_e(self, e: float) -> float:
         A, B = self.ab()
         return B * (e - A) ** 2 if e > A else 0.0
+
+
+def quad_saturation_points(e1: float, se1: float, e2: float, se2: float) -> dict | None:
+    """A DYR record's two saturation points as a :class:`QuadSaturation` block, when both
+    are given (as ANDES: none when E1 SE1 = 0 or SE2 = 0)."""
+    if e1 > 0 and e2 > 0 and se1 > 0 and se2 > 0 and e1 != e2 and se1 * e1 != se2 * e2:
+        return {"e1_pu": e1, "se1": se1, "e2_pu": e2, "se2": se2}
+    return None

@@ -26,33 +26,19 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from zigrid_cli.errors import InputError, SimulationError
+from zigrid_cli.machines import EXCITERS, GOVERNORS, MACHINES, STABILIZERS
 from zigrid_cli.machines import layout as L
-from zigrid_cli.machines.esst3a import Esst3aParams
-from zigrid_cli.machines.exdc2 import Exdc2Params, Ieeex1Params
-from zigrid_cli.machines.exst1 import Exst1Params
-from zigrid_cli.machines.genrou import GenrouParams
-from zigrid_cli.machines.ieeest import IeeestParams
-from zigrid_cli.machines.ieeet1 import Ieeet1Params
 from zigrid_cli.machines.kernel import Units
 from zigrid_cli.machines.limits import InitLimitError
-from zigrid_cli.machines.sexs import SexsParams
-from zigrid_cli.machines.tgov1 import Tgov1Params
-from zigrid_cli.machines.two_axis import TwoAxisParams
 from zigrid_cli.network.builder import PHASES, NetworkBuilder
 
-#: Machine models, by the ``model:`` key of their parameter block.
-MACHINE_MODELS = (GenrouParams, TwoAxisParams)
-MachineParams = Annotated[Union[GenrouParams, TwoAxisParams], Field(discriminator="model")]
-#: Exciter models, by the ``model:`` key of their parameter block (kernel code: layout.EXC_*)
-EXCITER_MODELS = (Ieeet1Params, Exdc2Params, Ieeex1Params, SexsParams, Exst1Params, Esst3aParams)
-ExciterParams = Annotated[Union[Ieeet1Params, Exdc2Params, Ieeex1Params, SexsParams, Exst1Params, Esst3aParams],
-                          Field(discriminator="model")]
-#: Stabiliser models (kernel code: layout.PSS_*)
-STABILIZER_MODELS = (IeeestParams,)
-StabilizerParams = IeeestParams
+#: the parameter blocks, from the registries (machines/__init__.py)
+MachineParams = MACHINES.params_union()
+ExciterParams = EXCITERS.params_union()
+GovernorParams = GOVERNORS.params_union()
+StabilizerParams = STABILIZERS.params_union()
 #: the ``model:`` tags of every block (pydantic puts them in an error's location)
-MODEL_TAGS = tuple(c.model_fields["model"].default for c in (GenrouParams, TwoAxisParams, *EXCITER_MODELS, IeeestParams,
-                                                                Tgov1Params))
+MODEL_TAGS = MACHINES.names + EXCITERS.names + STABILIZERS.names + GOVERNORS.names
 
 
 class SgParams(BaseModel):
@@ -62,7 +48,7 @@ class SgParams(BaseModel):
     model_config = ConfigDict(extra="forbid")
     machine: MachineParams = Field(description="the machine model and its data")
     exciter: ExciterParams | None = Field(default=None, description="the exciter (none: constant field voltage)")
-    governor: Tgov1Params | None = Field(default=None, description="the governor (none: constant mechanical torque or power)")
+    governor: GovernorParams | None = Field(default=None, description="the governor (none: constant mechanical torque or power)")
     stabilizer: StabilizerParams | None = Field(default=None, description="the power-system stabiliser, its output "
                                                 "into the exciter's summing junction (none: no stabiliser)")
 
@@ -105,42 +91,37 @@ class SgUnit:
         return SgUnit(name, bus, rating_mva, params, tuple(ks), nodes, emf)  # type: ignore[arg-type]
 
 
-def derive(row: np.ndarray) -> None:
-    """Reciprocals and ratios of a packed parameter row, so the step divides nothing."""
-    inv = lambda x: 1.0 / x if x != 0.0 else 0.0  # noqa: E731
-    row[L.ITD10], row[L.ITQ10] = inv(row[L.TD10]), inv(row[L.TQ10])
-    row[L.ITD20], row[L.ITQ20] = inv(row[L.TD20]), inv(row[L.TQ20])
-    row[L.I2H] = inv(2.0 * row[L.H])
-    xd1l, xq1l = row[L.XD1] - row[L.XL], row[L.XQ1] - row[L.XL]
-    if row[L.MODEL] == L.MODEL_GENROU:
-        row[L.KD1], row[L.KD2] = (row[L.XD2] - row[L.XL]) / xd1l, (row[L.XD1] - row[L.XD2]) / xd1l
-        row[L.KQ1], row[L.KQ2] = (row[L.XQ2] - row[L.XL]) / xq1l, (row[L.XQ1] - row[L.XQ2]) / xq1l
-        row[L.CD], row[L.CQ] = (row[L.XD1] - row[L.XD2]) / xd1l**2, (row[L.XQ1] - row[L.XQ2]) / xq1l**2
-    row[L.ITA], row[L.ITE], row[L.ITF], row[L.ITR] = inv(row[L.TA]), inv(row[L.TE]), inv(row[L.TF]), inv(row[L.TR])
-    row[L.KFTF] = row[L.KF] * inv(row[L.TF])
-    row[L.ITB], row[L.ITM] = inv(row[L.TB]), inv(row[L.TMI])
-    row[L.LLR] = row[L.TC] * row[L.ITB] if row[L.TB] > 0.0 else 1.0  # lead-lag: T_B = 0 is a unit gain
-    row[L.IGR], row[L.IGT1], row[L.IGT3] = inv(row[L.GR]), inv(row[L.GT1]), inv(row[L.GT3])
-    row[L.GT23] = row[L.GT2] * inv(row[L.GT3])
+def _models(p: SgParams):
+    """The unit's parameter blocks with their registries and the column of their
+    model code (the machine first)."""
+    blocks = ((MACHINES, p.machine, L.MODEL), (GOVERNORS, p.governor, L.GOV), (EXCITERS, p.exciter, L.EXC),
+              (STABILIZERS, p.stabilizer, L.PSS))
+    return [(reg, blk, col) for reg, blk, col in blocks if blk is not None]
+
+
+def pack_row(row: np.ndarray, p: SgParams, rating_mva: float, s_base_mva: float) -> None:
+    """One unit's parameter row: each model's code, data and derived columns
+    (reciprocals and ratios: the step divides nothing), and the unit's state count
+    (the columns up to its models' last)."""
+    k_base = s_base_mva / rating_mva  # system base -> machine rating (stator current, power)
+    nx = max(L.EQ1, L.PSI1D, L.ED1, L.PSI2Q, L.DELTA, L.OMEGA)
+    for reg, blk, code_col in _models(p):
+        e = reg.of(blk)
+        row[code_col] = e.code
+        blk.pack(row, k_base=k_base, rating_mva=rating_mva, s_base_mva=s_base_mva)
+        if hasattr(e.module, "derive"):
+            e.module.derive(row)
+        nx = max((nx, *getattr(e.module, "S", ())))
+    row[L.ITD10] = 1.0 / row[L.TD10]
+    row[L.I2H] = 1.0 / (2.0 * row[L.H])
+    row[L.NX] = nx + 1
 
 
 def pack_units(units: list[SgUnit], comp_of: np.ndarray, s_base_mva: float, dt: float) -> Units:
     n = len(units)
     P = np.zeros((n, L.N_PAR))
     for m, u in enumerate(units):
-        k_base = s_base_mva / u.rating_mva  # system base -> machine rating (stator current, power)
-        P[m, L.NX] = L.NX_BASE
-        u.params.machine.pack(P[m])
-        if u.params.exciter is not None:
-            if isinstance(u.params.exciter, (Exst1Params, Esst3aParams)):
-                u.params.exciter.pack(P[m], k_base)
-            else:
-                u.params.exciter.pack(P[m])
-        if u.params.stabilizer is not None:
-            u.params.stabilizer.pack(P[m], k_base)
-        if u.params.governor is not None:
-            u.params.governor.pack(P[m], u.rating_mva, s_base_mva)
-        derive(P[m])
+        pack_row(P[m], u.params, u.rating_mva, s_base_mva)
     br = np.array([[comp_of[k] for k in u.branches] for u in units], dtype=np.int64).reshape(n, 3)
     node = np.array([list(u.nodes) for u in units], dtype=np.int64).reshape(n, 3)
     A = np.zeros((n, L.N_ALG))
@@ -180,7 +161,7 @@ def init_units(units: list[SgUnit], un: Units, i_gen: list[complex], v: list[com
         un.A[m, L.VF] = efd
         if u.params.governor is not None:
             g = u.params.governor
-            lo, hi = row[L.GVMIN], row[L.GVMAX]
+            lo, hi = g.limits(row)
             if not lo <= tm <= hi:
                 raise SimulationError(f"unit {u.name}: initial mechanical power {tm:.3f} pu is outside the governor limits [{lo:.3f}, {hi:.3f}]")
             g.init_states(tm, x, row)

@@ -9,8 +9,8 @@ computational branch, ``solver.kernel.Branches.d``).
 - ``I, U``: current and element voltage at the last step; ``H``: history
 - ``WF, WT``: terminal weights (``u = w_f v_f + w_t v_t - e``)
 
-One row per branch keeps each branch's numbers together in memory: the update
-runs about a quarter faster than with one array per quantity. The rule in use
+One row per branch keeps each branch's numbers together in memory, which the
+update's loop reads in order (docs/benchmarks.md for what it gained). The rule in use
 sits in fixed columns (``A, B``) so that the step's loops index constant columns.
 """
 

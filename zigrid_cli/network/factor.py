@@ -4,29 +4,19 @@
 ``G[f,t] += w_f w_t g``, ...). Without mutual coupling the matrix falls apart into
 independent blocks (one per phase for a transposed network, more where switches
 are open); each block is inverted densely once per topology and every step is a
-small matrix-vector product per block. For the 9-bus system that is three 9x9
-products instead of one 27x27 solve.
+small matrix-vector product per block. For the 9-bus system, its machines folded
+(network/merge.py), that is three 6x6 products instead of one 27x27 solve.
 
 A block of ``SPARSE_MIN_SIZE`` nodes or more is factorised sparsely instead
 (``scipy.sparse.linalg.splu``, minimum-degree ordering of A + A^T, no pivoting
 away from the diagonal: the nodal matrix is symmetric and diagonally dominant),
 its L and U stored row-wise (CSR) for a forward and a back substitution per step.
 The dense product costs m^2 multiply-adds per phase, the substitutions about
-nnz(L + U) (NPCC's 140-node block: 19 600 against 926). Measured by the kernel's
-own solve (benchmarks/sparse_threshold.py -> sparse_threshold.json; three phases
-sharing a block, one shared core, 20 000 solves, best of 5). Since the dense
-product runs column by column (four rows per vector operation, solver/kernel.py)
-and the substitutions take the three phases together (each entry of L and U loaded
-once for three independent sums), on synthetic grid-like blocks dense is faster up
-to 96 nodes (40: 1.4 against 4.1 us; 96: 8.4/9.8), the two are about even at 112-128
-(12.2/11.7, 13.5/13.7), and sparse wins from 144 (21/10 us; 256: 72/29; 384:
-113/38). NPCC's 140-node block: dense 15.5, sparse 8.1 us; IEEE 39's 39-node block
-dense 1.3, sparse 2.0 us. Hence 128: NPCC sparse, every smaller block dense. (With
-the phases substituted one after the other, chains of dependent multiply-subtracts,
-sparse won only from 176-256 synthetic nodes and lost to dense in NPCC's step,
-1.04-1.09 paired; taken together, NPCC's step 0.80 of that.) Before the column
-sweep (row tiles, scalar) dense lost from 80
-nodes and the threshold was 64.
+nnz(L + U) (NPCC's 140-node block: 19 600 against 926); which is faster depends on
+the block's size, measured with the kernel's own solve by
+benchmarks/sparse_threshold.py (sparse_threshold.json; the figures and their
+history in docs/benchmarks.md): dense up to about 128 nodes, sparse from there.
+So NPCC's blocks are sparse and every smaller grid's dense.
 """
 
 from __future__ import annotations
@@ -39,8 +29,9 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from scipy.sparse import csr_matrix
 
-# scipy.sparse is imported where a block is large enough for the sparse LU: it costs
-# a quarter of a second of every run's start, and grids up to 39 buses never use it.
+# scipy.sparse is imported where a block is large enough for the sparse LU: its import
+# is a noticeable part of a short run's start (docs/benchmarks.md), and grids up to
+# 39 buses never use it.
 
 from zigrid_cli.errors import SimulationError
 from zigrid_cli.network.builder import Network

@@ -1,20 +1,25 @@
 """Figures in the style of the paper's: frequencies; per unit V, P, Q; bus voltages.
 
-Drawn with matplotlib's object interface and its Agg canvas, not ``pyplot``: no
-figure manager, no backend selection, and about 0.4 s less to import on the path of
-every ``zigrid run``.
+Drawn with matplotlib's object interface (``Figure`` on an Agg canvas), not
+``pyplot``: no figure manager and no backend selection, so drawing works the same in
+a sweep's worker processes, on a Dask worker and in a program that uses pyplot
+itself. Each file is written under a temporary name and renamed
+(:func:`zigrid_cli.io.results._atomic`): a figure is whole or absent. The same data
+give the same PNG bytes.
 """
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
 
-from zigrid_cli.report.forking import fork_is_safe
-from zigrid_cli.report.mpl import Figure, FigureCanvasAgg
-from zigrid_cli.report.png import save_figure
+from zigrid_cli.io.results import _atomic
+
+#: dots per inch of the PNG files
+DPI = 110
 
 
 def subplots(nrows: int = 1, ncols: int = 1, **kw):
@@ -25,115 +30,23 @@ def subplots(nrows: int = 1, ncols: int = 1, **kw):
     return fig, fig.subplots(nrows, ncols, **kw)
 
 
-def warm_up() -> None:
-    """Render a small figure with text to nowhere: loads the font and the glyph
-    caches, which the first real figure would otherwise pay for."""
-    fig, ax = subplots(figsize=(2, 1.5))
-    ax.plot([0.0, 1.0], [0.0, 1.0], label="x")
-    ax.set(xlabel="time (s)", ylabel="frequency (Hz)", title="warm-up")
-    ax.legend(loc="upper right")
-    fig.canvas.draw()
-
-
-#: dots per inch of the PNG files
-DPI = 110
-
-
-def _save(fig, path: Path) -> None:
-    tmp = path.with_name(path.stem + f".tmp{os.getpid()}.png")
-    # rendered on the Agg canvas and encoded by png.py (Pillow's adaptive row
-    # filters were a fifth of a figure's cost), written under a temporary name
-    save_figure(fig, tmp, DPI)
-    tmp.replace(path)
-
-
-def parts(unit_names: list[str]) -> tuple[list[str], list[str]]:
-    """The units whose figures each of two drawing processes makes, when they split
-    the work by layout (the plot worker): part 0 draws the frequencies and the bus
-    voltages and the units of the second list's tail, part 1 the first units, as many
-    as make about half the figures. So each process builds the layouts of its own
-    figures only (part 1 only the unit layout) while the run computes."""
-    half = -(-(len(unit_names) + 2) // 2)
-    k = min(len(unit_names), half)
-    return unit_names[k:], unit_names[:k]
+def save(fig: Figure, path: Path) -> None:
+    """``fig`` as a PNG file at :data:`DPI`, written atomically."""
+    _atomic(path, lambda tmp: fig.savefig(tmp, format="png", dpi=DPI))
 
 
 def draw(cols: dict[str, np.ndarray], unit_names: list[str], unit_buses: dict[str, int], buses: list[int],
-         title: str, out: Path, jobs: int = 1, part: int | None = None) -> list[Path]:
+         title: str, out: Path) -> list[Path]:
     """The run's figures into ``out``: frequencies, one per unit (its bus voltage, P,
-    Q), bus voltages. ``jobs`` = 2 draws half of them in a forked child process (the
-    figures are independent; each file is written under a temporary name and renamed),
-    which on two cores takes about half the wall time; where ``os.fork`` is missing
-    or fails, or another Python thread runs (forking.py), all are drawn here.
-    ``part`` (0 or 1): only that part's figures (:func:`parts`), here. Returns the
-    paths of every figure of the run."""
+    Q), bus voltages. Returns their paths."""
     out.mkdir(parents=True, exist_ok=True)
     t = cols["time_s"]
     figures = [(out / "frequencies.png", lambda: _frequencies(t, cols, unit_names, title))]
     figures += [(out / f"unit_{u}.png", lambda u=u: _unit(t, cols, u, unit_buses[u], title)) for u in unit_names]
     figures.append((out / "bus_voltages.png", lambda: _bus_voltages(t, cols, buses, title)))
-    paths = [p for p, _ in figures]
-    if part is not None:
-        units = set(parts(unit_names)[part])
-        for path, make in figures:
-            unit = path.stem[5:] if path.stem.startswith("unit_") else None
-            if (unit in units) if unit is not None else part == 0:
-                _save(make(), path)
-        return paths
-    mine = figures
-    pid = 0
-    if jobs > 1 and len(figures) > 1 and fork_is_safe():
-        try:
-            pid = os.fork()
-        except OSError:
-            pid = 0
-        else:
-            if pid == 0:  # the child: every other figure, then out without Python's exit handlers
-                code = 0
-                try:
-                    for path, make in figures[1::2]:
-                        _save(make(), path)
-                except BaseException:  # noqa: BLE001 - the parent redraws what is missing
-                    code = 1
-                os._exit(code)
-            mine = figures[0::2]
-    for path, make in mine:
-        _save(make(), path)
-    if pid:
-        _, status = os.waitpid(pid, 0)
-        if status != 0:  # the child failed: draw its share here, and let any error show
-            for path, make in figures[1::2]:
-                _save(make(), path)
-    return paths
-
-
-def prebuild(unit_names: list[str], unit_buses: dict[str, int], buses: list[int], title: str,
-             part: int | None = None) -> None:
-    """Build and lay out, once, the figures :func:`draw` will make for these units and
-    buses, with placeholder data: the real figures then reuse them (``_FIGURES``), the
-    same PNG as if drawn new. The plot worker of ``zigrid run`` calls this while the
-    run computes. A guess that turns out wrong (an island's extra lines) only means
-    that figure is built when it is drawn. ``part``: only the layouts of that part's
-    figures (:func:`parts`)."""
-    t = np.array([0.0, 1.0])
-    cols: dict[str, np.ndarray] = {"time_s": t, "system_freq_hz": t}
-    for u in unit_names:
-        b = unit_buses[u]
-        cols |= {f"{u}_freq_hz": t, f"bus{b}_v_kv": t, f"{u}_p_mw": t, f"{u}_q_mvar": t}
-    for b in buses:
-        cols[f"bus{b}_v_pu"] = t
-    made = []
-    if part in (None, 0):
-        made += [_frequencies(t, cols, unit_names, title), _bus_voltages(t, cols, buses, title)]
-    mine = unit_names if part is None else parts(unit_names)[part]
-    if mine:
-        made.append(_unit(t, cols, mine[0], unit_buses[mine[0]], title))  # one layout for every unit
-    for fig in made:
-        fig.set_dpi(DPI)
-        # laid out (ticks, text extents, legend) but not rasterised: that is what the real
-        # figure reuses; the pixels are drawn anew anyway (0.6-0.7 of a full draw's CPU,
-        # on the plot worker while the run computes; the same PNG bytes either way)
-        fig.draw_without_rendering()
+    for path, make in figures:
+        save(make(), path)
+    return [p for p, _ in figures]
 
 
 def envelope(t: np.ndarray, y: np.ndarray, bins: int) -> tuple[np.ndarray, np.ndarray]:
@@ -172,11 +85,14 @@ def envelope(t: np.ndarray, y: np.ndarray, bins: int) -> tuple[np.ndarray, np.nd
 
 
 #: Figures drawn before in this process, by their layout (the panels, each line's
-#: style and label): a figure of the same layout gets the new data and texts instead
-#: of being built again, which skips the ticks', lines' and legend's construction and
-#: finds the text already laid out (the tick labels repeat): a unit figure costs about
-#: 40 % less (a sweep worker draws hundreds of them). The PNG is the same byte for
-#: byte as a new figure's (tests/report/test_plots.py).
+#: style and label): a figure of the same layout gets the new data and texts
+#: (``Line2D.set_data``, ``Axes.relim``, ``autoscale_view``, ``set_title``) instead of
+#: being built again, which skips building the axes, ticks, lines and legend. A unit's
+#: figure reuses the previous unit's, and a sweep's worker draws the same few layouts
+#: case after case: the 60 figures of 12 cases of the 9-bus took 0.63 of the CPU time
+#: without it (a whole process, imports included: 7.4 s against 11.0 s, paired
+#: medians), 0.3 s less per case of ``zigrid sweep --plots``. The PNG is the same byte
+#: for byte as a new figure's (tests/report/test_plots.py).
 _FIGURES: dict[tuple, Figure] = {}
 _MAX_FIGURES = 16
 
@@ -185,12 +101,13 @@ def _panels_figure(figsize: tuple[float, float], t: np.ndarray, panels: list[dic
                    right: float | None = None) -> Figure:
     """A figure of stacked panels; each panel ``{"lines": [(y, style)], "title",
     "xlabel", "ylabel", "legend": legend keywords or None}``, the lines against ``t``;
-    ``right``: the axes' right edge (a fraction of the width), room for a legend beside them."""
+    ``right``: the axes' right edge (a fraction of the width), room for a legend beside
+    them. A figure of the same layout drawn before is reused (:data:`_FIGURES`)."""
     key = (figsize, sharex, right, tuple(
         (tuple(tuple(sorted(kw.items())) for _, kw in p["lines"]), tuple(sorted((p.get("legend") or {}).items())))
         for p in panels))
-    fig = _FIGURES.get(key)
     bins = int(figsize[0] * DPI)  # the figure's width in pixels: no run wider than a pixel column
+    fig = _FIGURES.get(key)
     if fig is None:
         fig, axs = subplots(len(panels), 1, figsize=figsize, sharex=sharex, squeeze=False)
         if right is not None:
@@ -206,14 +123,11 @@ def _panels_figure(figsize: tuple[float, float], t: np.ndarray, panels: list[dic
         _FIGURES[key] = fig
     else:
         for ax, p in zip(fig.axes, panels):
-            for line, (y, _) in zip(ax.lines, p["lines"]):
+            for line, (y, _) in zip(ax.lines, p["lines"], strict=True):
                 line.set_data(*envelope(t, y, bins))
             ax.relim()
             ax.autoscale_view()
     for ax, p in zip(fig.axes, panels):
-        # placed by matplotlib's search (8 % of a figure's drawing): a flat trace's
-        # offset text (e.g. 1e-6+6e1) sits at the axes' top left, and a long title
-        # must rise above it
         ax.set_title(p.get("title", ""))
         ax.set_xlabel(p.get("xlabel", ""))
         ax.set_ylabel(p.get("ylabel", ""))
@@ -301,7 +215,7 @@ def overlay(series: dict[str, tuple[np.ndarray, np.ndarray]], column: str, unit:
     ax.grid(alpha=0.3)
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, ncol=ncol, frameon=False)
     fig.tight_layout()
-    _save(fig, path)
+    save(fig, path)
     return path
 
 

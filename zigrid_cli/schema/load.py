@@ -27,10 +27,11 @@ from zigrid_cli.grid.model import Grid
 from zigrid_cli.grid.units import UnitParams, default_ibr, load_unit_params
 from zigrid_cli.io.validation import validate
 from zigrid_cli.inverters.controls import CONTROLS, NEEDS_DC_CAPACITOR
-from zigrid_cli.inverters.converter import MAX_STEP_PER_CARRIER
+from zigrid_cli.inverters.converter import CONVERTERS, MAX_STEP_PER_CARRIER
 from zigrid_cli.io.yaml_loader import LineMap, format_path, load_yaml
+from zigrid_cli.machines import MACHINES
 from zigrid_cli.schema import scenario as S
-from zigrid_cli.solver import events as E
+from zigrid_cli.events import Context as EventContext
 
 
 @dataclass
@@ -148,11 +149,13 @@ def load_scenario(
             if ctl in NEEDS_DC_CAPACITOR and params[n].ibr.dc_link.kind != "capacitor":
                 fail(("units", n, "params", "dc_link", "kind"),
                      f"control {ctl} ties the frequency to the DC voltage: it needs dc_link: capacitor, not {params[n].ibr.dc_link.kind}")
-            if ctl == "matching" and params[n].ibr.inner == "cascaded":
-                # not validated: it swings itself unstable after a load step (docs/models.md), so refuse
-                # rather than return a result nobody should trust
-                fail(("units", n, "params", "inner"), "control matching with inner: cascaded is not supported yet "
-                     "(it is unstable after a load step; docs/models.md): use inner: direct")
+            inner = params[n].ibr.inner
+            why = params[n].ibr.control.UNSUPPORTED_INNER.get(inner)
+            if why:
+                # not validated (matching with cascaded swings itself unstable after a load step,
+                # docs/models.md), so refuse rather than return a result nobody should trust
+                fail(("units", n, "params", "inner"), f"control {ctl} with inner: {inner} is not supported yet "
+                     f"({why}): use inner: direct")
     if all(kinds[n] == "off" for n in names):
         fail(("units",), "every unit is off: nothing generates")
     grid = _without_off_units(grid, kinds, lambda n, m: fail(("units", n, "kind"), m))
@@ -163,12 +166,10 @@ def load_scenario(
     on = {n for n in names if kinds[n] != "off"}
     lines_known = [ln.label for ln in grid.lines]
     buses = {b.id: b for b in grid.buses}
-    n_fault = 0
+    counts: dict[str, int] = {}
     for i, ev in enumerate(sc.events):
         loc = ("events", i)
-        end = ev.at + (ev.duration if isinstance(ev, S.FaultEvent) else 0.0)
-        if isinstance(ev, S.FaultEvent) and ev.reclose_after is not None:
-            end += ev.reclose_after
+        end = ev.end()
         if t_end is None and end > sc.simulation.t_end + 1e-12:
             fail(loc + ("at",), f"{ev.type} at {ev.at:g} s ends at {end:g} s, after t_end = {sc.simulation.t_end:g} s")
         if t_end is not None and ev.at <= sc.simulation.t_end < end - 1e-12:
@@ -180,27 +181,8 @@ def load_scenario(
             fail(loc + ("line",), f"unknown line {ev.line!r} (lines: {', '.join(lines_known)})")
         if getattr(ev, "bus", None) is not None and ev.bus not in buses:
             fail(loc + ("bus",), f"unknown bus {ev.bus}")
-        if isinstance(ev, S.UnitTripEvent):
-            if ev.unit not in names:
-                fail(loc + ("unit",), f"unknown unit {ev.unit}")
-            if ev.unit not in on:
-                fail(loc + ("unit",), f"unit {ev.unit} is off in this scenario: nothing to trip")
-            events.append(E.UnitTripEvent(ev.at, ev.unit))
-        elif isinstance(ev, S.FaultEvent):
-            if ev.reclose_after is not None and ev.reclose_after < 1.0 / grid.frequency_hz:
-                # the breaker poles need up to half a cycle to open at their zeros;
-                # reclosing before that would never clear the fault
-                fail(loc + ("reclose_after",), f"reclose_after must be at least one cycle ({1e3 / grid.frequency_hz:.1f} ms)")
-            n_fault += 1
-            kv = buses[ev.bus].v_base_kv if ev.bus is not None else buses[grid.line(ev.line).from_bus].v_base_kv
-            r_pu = ev.resistance_ohm / (kv**2 / grid.s_base_mva)
-            events.append(E.FaultEvent(ev.at, ev.duration, r_pu, ev.phases, ev.line, ev.bus, ev.location, ev.reclose_after, name=f"F{n_fault}"))
-        elif isinstance(ev, S.LoadStepEvent):
-            events.append(E.LoadStepEvent(ev.at, ev.bus, ev.p_mw / grid.s_base_mva, ev.q_mvar / grid.s_base_mva, name=f"step{i}"))
-        elif isinstance(ev, S.LineOpenEvent):
-            events.append(E.LineOpenEvent(ev.at, ev.line))
-        elif isinstance(ev, S.LineCloseEvent):
-            events.append(E.LineCloseEvent(ev.at, ev.line))
+        ctx = EventContext(grid, names, on, i, lambda where, msg, loc=loc: fail(loc + where, msg), counts)
+        events.append(ev.resolve(ctx))
         labels.append(f"events[{i}] {ev.type}")
     _check_waveforms(sc.simulation, grid, fail, warnings)
     rs = ResolvedScenario(path, sc, grid, params, {n: ("sg" if k == "sg" else k) for n, k in kinds.items()}, events, labels, warnings)
@@ -305,13 +287,14 @@ def _resolve_converter(name: str, p: UnitParams, sc: S.Scenario, dt_override: fl
     model = conv.model or sc.simulation.inverter_model
     sampling = conv.sampling(model)
     dt = sc.simulation.dt
-    if model == "switching" and p.ibr.filter.b_pu <= 0:
-        fail(("units", name, "params", "b_pu"), f"{name}: the switching model needs the filter capacitor (b_pu > 0): "
-             "a node with only inductance around it would see every PWM pulse, where the trapezoidal rule's "
-             "voltage is undamped")
-    if model == "switching" or sampling != "step":
+    mod = CONVERTERS.entry(model).module
+    why = getattr(mod, "NEEDS_FILTER_CAPACITOR", None)
+    if why and p.ibr.filter.b_pu <= 0:
+        fail(("units", name, "params", "b_pu"), f"{name}: the {model} model needs the filter capacitor (b_pu > 0): {why}")
+    pwm = getattr(mod, "PWM", False)
+    if pwm or sampling != "step":
         dt_max = MAX_STEP_PER_CARRIER / conv.f_sw_hz
-        what = "the switching model" if model == "switching" else f"control_sampling {sampling}"
+        what = f"the {model} model" if pwm else f"control_sampling {sampling}"
         if dt > dt_max * (1 + 1e-9):
             msg = (f"{dt:g} s is too coarse for {name}'s {conv.f_sw_hz:g} Hz carrier ({what}): at most "
                    f"1/(20 f_sw) = {dt_max:g} s; try dt: {_nice_step(dt_max, conv)}")
@@ -374,7 +357,7 @@ def _apply_params(base: UnitParams, overrides: dict[str, Any], fail) -> UnitPara
         return base.model_copy(update={"sg": type(base.sg).model_validate(sg)})
     except ValidationError as exc:
         err = exc.errors()[0]
-        fail(tuple(p for p in err["loc"] if isinstance(p, (str, int)) and p not in ("genrou", "two_axis")), err["msg"])
+        fail(tuple(p for p in err["loc"] if isinstance(p, (str, int)) and p not in MACHINES.names), err["msg"])
         raise  # unreachable
 
 

@@ -35,9 +35,10 @@ from pydantic import BaseModel
 from zigrid_cli.errors import InputError
 from zigrid_cli.inverters.controls import CONTROLS
 from zigrid_cli.inverters.unit import IbrParams
-from zigrid_cli.machines.ieeet1 import Ieeet1Params
-from zigrid_cli.machines.tgov1 import Tgov1Params
-from zigrid_cli.machines.unit import EXCITER_MODELS, MACHINE_MODELS, STABILIZER_MODELS, SgParams
+from zigrid_cli.machines.exciters.ieeet1 import Ieeet1Params
+from zigrid_cli.machines.governors.tgov1 import Tgov1Params
+from zigrid_cli.machines import EXCITERS, GOVERNORS, MACHINES, STABILIZERS
+from zigrid_cli.machines.unit import SgParams
 
 #: the unit kinds that take parameters (``off`` takes none)
 KINDS = {
@@ -102,7 +103,7 @@ def variants(kind: str) -> dict[str, str]:
     """The controls (ibr) or machine models (sg) of a kind, with a one-line description."""
     _check_kind(kind)
     if kind == "sg":
-        return {m.model_fields["model"].default: _first_line(m) for m in MACHINE_MODELS}
+        return {m.model_fields["model"].default: _first_line(m) for m in MACHINES.classes()}
     return {name: _first_line(cls) for name, cls in CONTROLS.items()}
 
 
@@ -125,7 +126,7 @@ def _check_variant(kind: str, variant: str) -> None:
 
 def _blocks(kind: str, variant: str) -> list[tuple[str, type[BaseModel]]]:
     if kind == "sg":
-        machine = {m.model_fields["model"].default: m for m in MACHINE_MODELS}[variant]
+        machine = {m.model_fields["model"].default: m for m in MACHINES.classes()}[variant]
         return [("machine", machine), ("exciter", Ieeet1Params), ("governor", Tgov1Params)]
     return [("filter", IbrParams.model_fields["filter"].annotation), ("control", CONTROLS[variant]),
             ("cascaded", IbrParams.model_fields["cascaded"].annotation),
@@ -277,7 +278,7 @@ def block_catalogue(block: str, cls: type[BaseModel], grid: str | None = None) -
     data hold that model: flat when no other block of the unit (the genrou machine,
     tgov1) has the name; ``shipped`` from ``configs/units/<grid>.yaml`` (units with
     this model)."""
-    others = {k for c in (*MACHINE_MODELS, Tgov1Params) for k in c.model_fields}
+    others = {k for c in (*MACHINES.classes(), *GOVERNORS.classes()) for k in c.model_fields}
     shipped: dict[str, dict] = {}
     if grid is not None:
         from zigrid_cli.grid.units import load_unit_params
@@ -337,7 +338,7 @@ def params_schema(kind: str, variant: str | None = None) -> dict:
                 props[k] = _with_block(field_schema(blocks[b], k), b)
         title = f"params of an inverter unit with control {variant}"
     else:
-        machines = {m.model_fields["model"].default: m for m in MACHINE_MODELS}
+        machines = {m.model_fields["model"].default: m for m in MACHINES.classes()}
         mprops: dict[str, dict] = {}
         for mname, cls in machines.items():
             for k in cls.model_fields:
@@ -353,8 +354,8 @@ def params_schema(kind: str, variant: str | None = None) -> dict:
                 mprops[k] = {**s, "description": f"{s.get('description', '')} ({', '.join(only)} only)".strip()}
         props["machine"] = {"type": "object", "description": SgParams.model_fields["machine"].description,
                             "properties": mprops, "additionalProperties": False}
-        for b, classes in (("exciter", (Ieeet1Params, *[c for c in EXCITER_MODELS if c is not Ieeet1Params])),
-                           ("governor", (Tgov1Params,)), ("stabilizer", STABILIZER_MODELS)):
+        for b, classes in (("exciter", (Ieeet1Params, *[c for c in EXCITERS.classes() if c is not Ieeet1Params])),
+                           ("governor", GOVERNORS.classes()), ("stabilizer", STABILIZERS.classes())):
             # the first model's fields give the flat names (IEEET1: the shipped 9-bus exciter)
             props[b] = {"anyOf": [_block_schema(c, SgParams.model_fields[b].description) for c in classes] + [{"type": "null"}],
                         "description": SgParams.model_fields[b].description}

@@ -11,7 +11,11 @@ from typing import Annotated, Any, Literal, Union
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
-from zigrid_cli.components.fault import parse_phases
+from zigrid_cli.events import EVENTS
+from zigrid_cli.inverters.converter import CONVERTERS
+
+#: a converter model (the inverters' registry)
+InverterModel = CONVERTERS.literal()
 
 
 class _Strict(BaseModel):
@@ -40,68 +44,14 @@ class UnitChoice(_Strict):
         return self
 
 
-class FaultEvent(_Strict):
-    type: Literal["fault"]
-    at: float = Field(ge=0, json_schema_extra={"unit": "s"})
-    duration: float = Field(gt=0, json_schema_extra={"unit": "s"})
-    line: str | None = Field(default=None, description='line label, e.g. "5-7"')
-    bus: int | None = None
-    phases: str = Field(default="abcg", pattern=r"^[abcg]{2,4}$", description="faulted phases, g = ground: abcg, ag, bc, bcg, ...")
-    resistance_ohm: float = Field(default=0.01, gt=0, json_schema_extra={"unit": "ohm"})
-    location: float = Field(default=0.5, gt=0, lt=1, description="fraction of the line from its first-named bus")
-    reclose_after: float | None = Field(default=None, gt=0, json_schema_extra={"unit": "s"})
-
-    @model_validator(mode="after")
-    def _where(self) -> "FaultEvent":
-        if (self.line is None) == (self.bus is None):
-            raise ValueError("a fault needs exactly one of line or bus")
-        if self.reclose_after is not None and self.line is None:
-            raise ValueError("reclose_after applies to a line fault")
-        parse_phases(self.phases)  # raises ValueError with the reason
-        return self
-
-
-class LoadStepEvent(_Strict):
-    type: Literal["load_step"]
-    at: float = Field(ge=0, json_schema_extra={"unit": "s"})
-    bus: int
-    p_mw: float = Field(ge=0, json_schema_extra={"unit": "MW"})
-    q_mvar: float = Field(default=0.0, json_schema_extra={"unit": "Mvar"})
-
-    @model_validator(mode="after")
-    def _something(self) -> "LoadStepEvent":
-        if self.p_mw == 0 and self.q_mvar == 0:
-            raise ValueError("a load step with p_mw = 0 and q_mvar = 0 does nothing")
-        return self
-
-
-class UnitTripEvent(_Strict):
-    type: Literal["unit_trip"]
-    at: float = Field(ge=0, json_schema_extra={"unit": "s"})
-    unit: str
-
-
-class LineOpenEvent(_Strict):
-    type: Literal["line_open"]
-    at: float = Field(ge=0, json_schema_extra={"unit": "s"})
-    line: str
-
-
-class LineCloseEvent(_Strict):
-    type: Literal["line_close"]
-    at: float = Field(ge=0, json_schema_extra={"unit": "s"})
-    line: str
-
-
-Event = Annotated[
-    Union[FaultEvent, LoadStepEvent, UnitTripEvent, LineOpenEvent, LineCloseEvent], Field(discriminator="type")
-]
+#: an entry of ``events:``, told apart by its ``type`` (the event modules, zigrid_cli/events/)
+Event = EVENTS.params_union()
 
 
 class Simulation(_Strict):
     t_end: float = Field(default=10.0, gt=0, le=3600, json_schema_extra={"unit": "s"})
     dt: float = Field(default=50e-6, gt=0, le=1e-3, description="network step", json_schema_extra={"unit": "s"})
-    inverter_model: Literal["averaged", "switching"] = "averaged"
+    inverter_model: InverterModel = "averaged"  # type: ignore[valid-type]
     output_rate_hz: float = Field(
         default=1000.0, ge=500, le=1e6, json_schema_extra={"unit": "Hz"},
         description="rate of timeseries.parquet; the bus PLLs run on these samples, so at least 500 Hz",

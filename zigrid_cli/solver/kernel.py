@@ -28,16 +28,15 @@ After a topology change the next step is taken as two backward-Euler half steps
 (critical damping adjustment): same ``g``, different history coefficients, so the
 trapezoidal rule's undamped oscillation after a current chop never starts. The
 rule in use sits in fixed columns of the branch rows (network/columns.py), copied
-in when the rule changes: a step whose loops index columns given as variables
-ran 30 % slower. An EMF given as an exact integral over the step needs to know
+in when the rule changes: loops that index constant columns are what LLVM
+optimises best (docs/benchmarks.md for the measurement). An EMF given as an exact integral over the step needs to know
 which rule made the history it starts from (see ``inverters/converter``).
 
 Python calls :func:`advance` for a block of steps (to the next event, output flush
 or progress tick); nothing in here allocates or calls back into Python. The
-blocks of arrays (named tuples) are unpacked once per call of :func:`advance`;
-the stages take plain arrays, because (with numba's reference counting, now off)
-unpacking or slicing inside the step cost an atomic reference-count pair per
-array per step. The branch data is
+blocks of arrays are named tuples; a family's stages take its tuple as one argument
+(the kernels are compiled without numba's reference counting, ``_numba.py``, so
+taking an array out of a tuple inside the step costs nothing). The branch data is
 one row per branch (network/columns.py).
 
 Optional families are arguments that may be None (``un``, ``iv``: the synchronous
@@ -122,9 +121,8 @@ def _solve_lu(m, ns, s0, o, p, node_ptr, nodes, perm_r, perm_c, l_ptr, l_idx, l_
     # substitution with L (unit diagonal), back substitution with U, x = P_c y.
     # Every sum in a fixed order: bit for bit the same from run to run. Three sets
     # (the phases) are substituted together, each entry of L and U loaded once for
-    # three independent sums (each in the same order as one set alone): the sets one
-    # after the other were chains of dependent multiply-subtracts, slower in the step
-    # than the dense product on NPCC's 140-node block (1.04-1.09 paired).
+    # three independent sums (each in the same order as one set alone), not chains of
+    # dependent multiply-subtracts one set after the other (docs/benchmarks.md).
     y0 = m * ns
     for q in range(ns):
         p0 = node_ptr[s0 + q]
@@ -188,9 +186,8 @@ def _solve_lanes(m, ld, off, s0, node_ptr, nodes, inv, rhs, v, buf):
     0.0, in that order, as in the column-by-column products: the same bits. Why: at
     six nodes (the folded 9-bus) the column loop's accumulators live in ``buf``, a
     load and a store per product, and its rows (eight, padded) are too few for the
-    vectorised loop to pay; this is 1.3-1.6x faster up to eight nodes and slower
-    beyond (each row's sum is one chain of m additions), measured on a 3 x m block
-    of random data against the column path (m = 3 .. 20). ``buf`` holds the
+    vectorised loop to pay; this wins up to eight nodes and loses beyond (each row's
+    sum is one chain of m additions; docs/benchmarks.md). ``buf`` holds the
     right-hand sides interleaved by fours, then the spare lane's sum."""
     p0 = np.uint64(node_ptr[s0])
     p1 = np.uint64(node_ptr[s0 + 1])
@@ -284,8 +281,7 @@ def _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf, sparse, pe
     # rows of a column contiguous), into accumulators after them in ``buf``. Each
     # output is the sum over j = 0 .. m-1 of inv[r, j] b[j], from 0.0, in that order:
     # bit for bit the row-by-row dot product. Column by column, the loop over the rows
-    # is one LLVM vectorises (four rows per operation); the earlier row tiles, twelve
-    # scalar accumulators, were not (1.8x slower at 9 nodes, 2.6x at 39).
+    # is one LLVM vectorises (four rows per operation).
     for uu in range(size.size):
         m = size[uu]
         ld = (m + 3) // 4 * 4
@@ -311,11 +307,9 @@ def _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf, sparse, pe
         if ns == 3:  # the three phases of a balanced network: one load of each column for all three
             a1 = acc + np.uint64(ld)
             a2 = acc + np.uint64(2 * ld)
-            # from QUAD_MIN nodes, four columns a pass (``_columns4``): on random 3 x m
-            # blocks 0.7-0.9 of the one-column loop from 16 nodes (0.4-0.9 at 31),
-            # slower at 9-14; the IEEE 39 step (31 nodes) 0.96 paired. Two call sites, so
-            # that the smaller blocks' loop starts at a constant 0 (from a variable start
-            # the 3-IBR 9-bus step was 1.04-1.06 paired, its loop untouched otherwise)
+            # from QUAD_MIN nodes, four columns a pass (``_columns4``), where it pays
+            # (docs/benchmarks.md). Two call sites, so that the smaller blocks' loop
+            # starts at a constant 0, which LLVM optimises better than a variable start
             if m >= QUAD_MIN:
                 _columns1(_columns4(m, ld, off, inv, buf, acc, a1, a2), m, ld, off, inv, buf, acc, a1, a2)
             else:
@@ -395,7 +389,7 @@ def _update(cls, f, t, d, s, sn, v, rh):
     right-hand side: the solve is done with it). One loop per branch class, each
     with only the operations its class needs. The indices are taken unsigned
     (``np.uint64``, the same values): numba then does not test each one for a
-    negative index to wrap around, which was a third of these loops' instructions."""
+    negative index to wrap around."""
     cf, c0, c1, c2 = cls[0], cls[1], cls[2], cls[3]
     for n in range(rh.size):
         rh[n] = 0.0
@@ -595,11 +589,9 @@ def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec
             # the step (module docstring): sources, units' EMFs, solve, update, units' states
             _sources(t_b, omega, eb, ec, es, f, t, d, rhs)
             if un is not None:
-                units_predict(t_b, h, omega, un.P, un.X, un.F, un.FP, un.XP, un.W, un.A, un.br, un.hp, d, f, rhs,
-                              un.xf, un.ff, un.fpf, un.xpf)
+                units_predict(t_b, h, omega, un, d, f, rhs)
             if iv is not None:
-                inverters_predict(t_a, t_b, h, bh, omega, iv.Q, iv.Y, iv.F, iv.FP, iv.YP, iv.W, iv.B, iv.br, iv.hp,
-                                  d, f, rhs, casc, conv)
+                inverters_predict(t_a, t_b, h, bh, omega, iv, d, f, rhs, casc, conv)
             if fl is not None:
                 followers_emf(t_b, omega, fl.br, fl.E, fl.psi, d, f, rhs)
             if tw is not None:
@@ -612,11 +604,9 @@ def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec
                 _use_rule(False, d, sec)  # the next step's history is trapezoidal again
             _update(cls, f, t, d, sec, sn, v, rhs)
             if un is not None:
-                units_correct(h, omega, un.P, un.X, un.F, un.FP, un.XP, un.W, un.A, un.br, un.node, un.hp, d, v,
-                              un.xf, un.ff, un.fpf, un.wf)
+                units_correct(h, omega, un, d, v)
             if iv is not None:
-                inverters_correct(t_b, h, omega, iv.Q, iv.Y, iv.F, iv.FP, iv.YP, iv.W, iv.B, iv.br, iv.node, iv.hp,
-                                  d, v, casc, conv)
+                inverters_correct(t_b, h, omega, iv, d, v, casc, conv)
             if fl is not None:
                 followers_track(t_b, h, omega, fl.node, fl.theta0, fl.itf, fl.psi, v)
 

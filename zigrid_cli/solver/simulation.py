@@ -32,7 +32,6 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from zigrid_cli import _numba
 from zigrid_cli.errors import InputError, SimulationError
 from zigrid_cli.inverters import layout as IL
 from zigrid_cli.inverters.unit import IbrUnit, init_inverters, pack_inverters
@@ -57,8 +56,8 @@ V_DIVERGED_PU = 10.0
 #: of every result), and it looks for divergence at the end of each call. A caller
 #: that stops only on this grid (:meth:`Simulation.block_time`; the progress chunks
 #: of ``run_study``) gets the same result bit for bit however it chunks the run.
-#: 20 000 steps: at most ~0.1 s of wall for the slowest model here, so that a
-#: progress display can be redrawn often; a call costs about 35 us (measured), 0.1 %.
+#: 20 000 steps: short enough in wall time for a progress display to be redrawn
+#: often, long enough that a call's own cost is negligible (docs/benchmarks.md).
 BLOCK_STEPS = 20_000
 #: Event times closer than this fraction of a step to a step boundary are on it
 #: (rounding of t = k dt reaches 1e-9 dt at 10 s and 1 us; a step of 1e-4 dt
@@ -96,7 +95,6 @@ class Simulation:
         results to rounding, slower: what tests compare the folding with)."""
         if not dt > 0:
             raise ValueError("dt must be > 0")
-        _numba.prepare()  # before the first kernel is compiled (see there: 0.5 s of a compilation)
         self.net = net
         self.dt = float(dt)
         self.omega = 2 * math.pi * net.frequency_hz

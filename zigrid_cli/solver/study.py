@@ -16,7 +16,7 @@ import numpy as np
 from zigrid_cli.grid.model import Grid
 from zigrid_cli.grid.units import UnitParams
 from zigrid_cli.powerflow.newton import PowerFlowResult, solve_power_flow
-from zigrid_cli.solver.events import Event, NetworkNeeds
+from zigrid_cli.events import Event, NetworkNeeds
 from zigrid_cli.solver.grid_network import StudyNetwork, build_study_network
 from zigrid_cli.solver import simulation as SIM
 from zigrid_cli.solver.simulation import Simulation

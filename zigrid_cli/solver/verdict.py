@@ -158,9 +158,7 @@ def unit_series(sim, grid: Grid) -> tuple[list[str], np.ndarray, np.ndarray, np.
         f.append(grid.frequency_hz * ia[:, m, IL.FREQ_PU])
         ang.append(ia[:, m, IL.THSET])
         on.append(ia[:, m, IL.ON] > 0)
-        c = u.params.control
-        h = c.h_s if getattr(c, "control", "") == "vsm" else 1.0
-        w.append(h * u.params.p_max_mw)
+        w.append(u.params.control.inertia_s() * u.params.p_max_mw)  # the law's (controls/base.py)
     if not names:
         return [], np.zeros((n, 0)), np.zeros((n, 0)), np.zeros((n, 0), bool), np.zeros(0)
     return names, np.column_stack(f), np.column_stack(ang), np.column_stack(on), np.array(w)

@@ -1,20 +1,25 @@
-"""Outer (power-synchronisation) control laws of the grid-forming inverters.
+"""Outer (power-synchronisation) control laws of the grid-forming inverters, one
+module each, registered once below.
 
-Each module: the law's equations in its docstring, its parameter block
-(pydantic, per unit on the unit's rating), ``pack`` into the parameter row, and
-the compiled derivative function the inverter kernel calls for its
-``CONTROL_*`` code. ``CONTROLS`` maps the scenario's ``control:`` name to the
-parameter block.
+Each module: the law's equations in its docstring, its parameter block (``PARAMS``:
+pydantic, per unit on the unit's rating; a :class:`~.base.ControlLaw`, whose hooks
+``pack``, ``init_states``, ``inertia_s`` and flags the unit and the scenario loader
+call), the columns it takes (``K`` parameters, ``S`` states, ``A`` algebraic;
+layout.py) and its compiled hooks (``derivs``, and where the law differs from the
+kernel's default ``vset``, ``dtheta_set``, ``bridge_reference``: base.py), which the
+inverter kernel dispatches on the unit's control code.
+
+``CONTROLS`` maps the scenario's ``control:`` name to the parameter block (a
+:class:`~zigrid_cli.registry.Registry`: also its codes and the compiled dispatch).
+Adding a control: its module here and one line in ``CONTROLS``; the scenario
+schema, ``zigrid params``, ``docs/parameters.md`` and the kernel's dispatch follow.
 """
 
-from zigrid_cli.inverters.controls.droop import DroopParams
-from zigrid_cli.inverters.controls.dvoc import DvocParams
-from zigrid_cli.inverters.controls.dynamic_vsg import DynamicVsgParams
-from zigrid_cli.inverters.controls.matching import MatchingParams
-from zigrid_cli.inverters.controls.vsm import VsmParams
+from zigrid_cli.inverters.controls import droop, dvoc, dynamic_vsg, matching, vsm
+from zigrid_cli.registry import Registry
 
-CONTROLS = {"dynamic_vsg": DynamicVsgParams, "vsm": VsmParams, "droop": DroopParams, "matching": MatchingParams,
-            "dvoc": DvocParams}
+#: the outer control laws (a unit's ``control:``), in code order
+CONTROLS = Registry("control", [dynamic_vsg, vsm, droop, matching, dvoc], key="control")
 
 #: the controls that need ``dc_link: capacitor`` (their frequency follows the DC voltage)
-NEEDS_DC_CAPACITOR = ("matching",)
+NEEDS_DC_CAPACITOR = tuple(name for name, cls in CONTROLS.items() if cls.NEEDS_DC_CAPACITOR)

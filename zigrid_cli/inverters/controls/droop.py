@@ -12,13 +12,17 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import ConfigDict, Field
 
 from zigrid_cli._numba import jit_inline
 from zigrid_cli.inverters import layout as L
+from zigrid_cli.inverters.controls.base import ControlLaw
+
+K = L.PAR.take("control", "MP", "TAU_PF")
+S = L.STATE.take("control", "GAMMA")  # P_f, in the dynamic VSG's γ column
 
 
-class DroopParams(BaseModel):
+class DroopParams(ControlLaw):
     """The P-f droop's parameters, per unit on the unit's rating and the rated frequency."""
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
@@ -30,16 +34,19 @@ class DroopParams(BaseModel):
                             json_schema_extra={"unit": "s"})
 
     def pack(self, row: np.ndarray) -> None:
-        row[L.CONTROL] = L.CONTROL_DROOP
-        row[L.MP], row[L.TAU_PF] = self.m_p, self.tau_pf_s
+        row[K.MP], row[K.TAU_PF] = self.m_p, self.tau_pf_s
+
+    def init_states(self, q: np.ndarray, y: np.ndarray, b: np.ndarray, s: complex, ref: complex) -> None:
+        y[S.GAMMA] = s.real  # P_f = P
+
+
+PARAMS = (DroopParams,)
 
 
 @jit_inline
 def derivs(Q, m, Y, wb, out, B):
-    w = Q[m, L.MP] * (Q[m, L.PREF] - Y[m, L.GAMMA])
-    out[m, L.GAMMA] = (Y[m, L.PF] - Y[m, L.GAMMA]) / Q[m, L.TAU_PF]
+    w = Q[m, K.MP] * (Q[m, L.PREF] - Y[m, S.GAMMA])
+    out[m, S.GAMMA] = (Y[m, L.PF] - Y[m, S.GAMMA]) / Q[m, K.TAU_PF]
     out[m, L.THETA] = wb * w
-    out[m, L.W] = 0.0
-    B[m, L.ALPHA] = 0.0
     B[m, L.FREQ_PU] = 1.0 + w
     return Y[m, L.THETA]

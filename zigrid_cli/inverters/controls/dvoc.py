@@ -40,16 +40,19 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import ConfigDict, Field
 
 from zigrid_cli._numba import jit_inline
 from zigrid_cli.inverters import layout as L
+from zigrid_cli.inverters.controls.base import ControlLaw
+
+K = L.PAR.take("control", "ETA", "ALPHA_VOC", "VSTAR")
 
 #: the oscillator's magnitude is taken as at least this (pu) in the divisions
 V_FLOOR = 1e-3
 
 
-class DvocParams(BaseModel):
+class DvocParams(ControlLaw):
     """dVOC's parameters, per unit on the unit's rating, the AC phase peak and the rated frequency."""
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
@@ -61,20 +64,29 @@ class DvocParams(BaseModel):
                          "(Q-V slope 1/(2 alpha) at v = v*)", json_schema_extra={"unit": "pu"})
 
     def pack(self, row: np.ndarray) -> None:
-        row[L.CONTROL] = L.CONTROL_DVOC
-        row[L.ETA], row[L.ALPHA_VOC] = self.eta, self.alpha
+        row[K.ETA], row[K.ALPHA_VOC] = self.eta, self.alpha
+
+    def init_states(self, q: np.ndarray, y: np.ndarray, b: np.ndarray, s: complex, ref: complex) -> None:
+        q[K.VSTAR] = abs(ref)  # v*: the oscillator's magnitude at the operating point
+
+
+PARAMS = (DvocParams,)
 
 
 @jit_inline
 def derivs(Q, m, Y, wb, out, B):
+    """Also dξ/dt: the oscillator's magnitude (after the kernel's voltage PI wrote its own)."""
     v = max(Y[m, L.XI], V_FLOOR)
-    vs2 = Q[m, L.VSTAR] * Q[m, L.VSTAR]
-    eta = Q[m, L.ETA]
+    vs2 = Q[m, K.VSTAR] * Q[m, K.VSTAR]
+    eta = Q[m, K.ETA]
     w = eta * (Q[m, L.PREF] / vs2 - Y[m, L.PF] / (v * v))
     out[m, L.THETA] = wb * w
-    out[m, L.XI] = wb * eta * ((Q[m, L.QREF] / vs2 - Y[m, L.QF] / (v * v)) * v + Q[m, L.ALPHA_VOC] * (vs2 - v * v) / vs2 * v)
-    out[m, L.W] = 0.0
-    out[m, L.GAMMA] = 0.0
-    B[m, L.ALPHA] = 0.0
+    out[m, L.XI] = wb * eta * ((Q[m, L.QREF] / vs2 - Y[m, L.QF] / (v * v)) * v + Q[m, K.ALPHA_VOC] * (vs2 - v * v) / vs2 * v)
     B[m, L.FREQ_PU] = 1.0 + w
     return Y[m, L.THETA]
+
+
+@jit_inline
+def vset(Q, m, Y):
+    """dVOC sets its own magnitude (a state, in the ξ column): no voltage PI on top."""
+    return Y[m, L.XI], 0.0

@@ -33,13 +33,18 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import ConfigDict, Field, model_validator
 
 from zigrid_cli._numba import jit_inline
 from zigrid_cli.inverters import layout as L
+from zigrid_cli.inverters.controls.base import ControlLaw
+
+K = L.PAR.take("control", "TAU_W", "ALPHA_MIN", "ALPHA_MAX", "C_ALPHA", "C_THETA", "C_OMEGA", "TAU_G")
+S = L.STATE.take("control", "W", "GAMMA")
+A = L.ALG.take("control", "ALPHA")  # α = 1/D, reported
 
 
-class DynamicVsgParams(BaseModel):
+class DynamicVsgParams(ControlLaw):
     """The dynamic VSG's parameters, per unit on the unit's rating (powers) and the
     rated frequency (ω); time constants in s."""
 
@@ -69,20 +74,31 @@ class DynamicVsgParams(BaseModel):
         return self
 
     def pack(self, row: np.ndarray) -> None:
-        row[L.CONTROL] = L.CONTROL_DYNAMIC_VSG
-        row[L.TAU_W], row[L.ALPHA_MIN], row[L.ALPHA_MAX] = self.tau_omega, self.alpha_min, self.alpha_max
-        row[L.C_ALPHA], row[L.C_THETA], row[L.C_OMEGA], row[L.TAU_G] = self.c_alpha, self.c_theta, self.c_omega, self.tau_gamma
+        row[K.TAU_W], row[K.ALPHA_MIN], row[K.ALPHA_MAX] = self.tau_omega, self.alpha_min, self.alpha_max
+        row[K.C_ALPHA], row[K.C_THETA], row[K.C_OMEGA], row[K.TAU_G] = self.c_alpha, self.c_theta, self.c_omega, self.tau_gamma
+
+    def init_states(self, q: np.ndarray, y: np.ndarray, b: np.ndarray, s: complex, ref: complex) -> None:
+        b[A.ALPHA] = q[K.ALPHA_MIN]  # γ = 0
+
+
+PARAMS = (DynamicVsgParams,)
 
 
 @jit_inline
 def derivs(Q, m, Y, wb, out, B):
     p_out = Y[m, L.PF]
-    g = Y[m, L.GAMMA]
-    alpha = min(max(Q[m, L.ALPHA_MIN] + Q[m, L.C_ALPHA] * abs(g), Q[m, L.ALPHA_MIN]), Q[m, L.ALPHA_MAX])
-    out[m, L.W] = (-Y[m, L.W] + alpha * (Q[m, L.PREF] - p_out)) / Q[m, L.TAU_W]
-    out[m, L.THETA] = wb * (Y[m, L.W] - Q[m, L.C_OMEGA] * g)
+    g = Y[m, S.GAMMA]
+    alpha = min(max(Q[m, K.ALPHA_MIN] + Q[m, K.C_ALPHA] * abs(g), Q[m, K.ALPHA_MIN]), Q[m, K.ALPHA_MAX])
+    out[m, S.W] = (-Y[m, S.W] + alpha * (Q[m, L.PREF] - p_out)) / Q[m, K.TAU_W]
+    out[m, L.THETA] = wb * (Y[m, S.W] - Q[m, K.C_OMEGA] * g)
     pen = max(0.0, p_out - Q[m, L.PMAX]) + min(0.0, p_out - Q[m, L.PMIN])
-    out[m, L.GAMMA] = (-g + pen) / Q[m, L.TAU_G]
-    B[m, L.ALPHA] = alpha
-    B[m, L.FREQ_PU] = 1.0 + Y[m, L.W] - Q[m, L.C_OMEGA] * g
-    return Y[m, L.THETA] - Q[m, L.C_THETA] * g
+    out[m, S.GAMMA] = (-g + pen) / Q[m, K.TAU_G]
+    B[m, A.ALPHA] = alpha
+    B[m, L.FREQ_PU] = 1.0 + Y[m, S.W] - Q[m, K.C_OMEGA] * g
+    return Y[m, L.THETA] - Q[m, K.C_THETA] * g
+
+
+@jit_inline
+def dtheta_set(Q, m, F):
+    """dθ_set/dt = dθ/dt − c_θ dγ/dt."""
+    return F[m, L.THETA] - Q[m, K.C_THETA] * F[m, S.GAMMA]

@@ -52,13 +52,17 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import ConfigDict, Field
 
 from zigrid_cli._numba import jit_inline
 from zigrid_cli.inverters import layout as L
+from zigrid_cli.inverters.controls.base import ControlLaw
+from zigrid_cli.inverters.dc_link import V_DC_FLOOR
+
+K = L.PAR.take("control", "K_THETA")
 
 
-class MatchingParams(BaseModel):
+class MatchingParams(ControlLaw):
     """The matching control's parameters (its DC-voltage regulation is the DC link's
     ``k_dc`` and ``k_ff``), per unit on the rating and the nominal DC voltage."""
 
@@ -69,18 +73,29 @@ class MatchingParams(BaseModel):
                            "Tayyebi et al.'s w_b / V_dc,n); needs dc_link: capacitor",
                            json_schema_extra={"unit": "pu/pu"})
 
+    NEEDS_DC_CAPACITOR = True
+    UNSUPPORTED_INNER = {"cascaded": "it is unstable after a load step; docs/models.md"}
+
     def pack(self, row: np.ndarray) -> None:
-        row[L.CONTROL] = L.CONTROL_MATCHING
-        row[L.K_THETA] = self.k_theta
+        row[K.K_THETA] = self.k_theta
+
+
+PARAMS = (MatchingParams,)
 
 
 @jit_inline
 def derivs(Q, m, Y, wb, out, B):
     # the DC voltage of the last DC step: the DC link advances once per network step
-    w = Q[m, L.K_THETA] * (B[m, L.VDC] - 1.0)
+    w = Q[m, K.K_THETA] * (B[m, L.VDC] - 1.0)
     out[m, L.THETA] = wb * w
-    out[m, L.W] = 0.0
-    out[m, L.GAMMA] = 0.0
-    B[m, L.ALPHA] = 0.0
     B[m, L.FREQ_PU] = 1.0 + w
     return Y[m, L.THETA]
+
+
+@jit_inline
+def bridge_reference(Q, m, B, er, ei):
+    """The modulation is not compensated for the DC voltage, so the bridge voltage
+    follows v_dc (Arghir et al.; the benchmark model's gain 2/V_dc,n); with a
+    compensated bridge the DC-voltage/angle mode grows."""
+    vdc = max(B[m, L.VDC], V_DC_FLOOR)
+    return er * vdc, ei * vdc

@@ -10,13 +10,17 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import ConfigDict, Field
 
 from zigrid_cli._numba import jit_inline
 from zigrid_cli.inverters import layout as L
+from zigrid_cli.inverters.controls.base import ControlLaw
+
+K = L.PAR.take("control", "H_VSM", "D_VSM")
+S = L.STATE.take("control", "W")
 
 
-class VsmParams(BaseModel):
+class VsmParams(ControlLaw):
     """The fixed VSM's parameters, per unit on the unit's rating."""
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
@@ -28,15 +32,18 @@ class VsmParams(BaseModel):
                         json_schema_extra={"unit": "pu/pu"})
 
     def pack(self, row: np.ndarray) -> None:
-        row[L.CONTROL] = L.CONTROL_VSM
-        row[L.H_VSM], row[L.D_VSM] = self.h_s, self.d_pu
+        row[K.H_VSM], row[K.D_VSM] = self.h_s, self.d_pu
+
+    def inertia_s(self) -> float:
+        return self.h_s
+
+
+PARAMS = (VsmParams,)
 
 
 @jit_inline
 def derivs(Q, m, Y, wb, out, B):
-    out[m, L.W] = (Q[m, L.PREF] - Y[m, L.PF] - Q[m, L.D_VSM] * Y[m, L.W]) / (2.0 * Q[m, L.H_VSM])
-    out[m, L.THETA] = wb * Y[m, L.W]
-    out[m, L.GAMMA] = 0.0
-    B[m, L.ALPHA] = 0.0
-    B[m, L.FREQ_PU] = 1.0 + Y[m, L.W]
+    out[m, S.W] = (Q[m, L.PREF] - Y[m, L.PF] - Q[m, K.D_VSM] * Y[m, S.W]) / (2.0 * Q[m, K.H_VSM])
+    out[m, L.THETA] = wb * Y[m, S.W]
+    B[m, L.FREQ_PU] = 1.0 + Y[m, S.W]
     return Y[m, L.THETA]

@@ -1,7 +1,7 @@
 """Converter models: reference voltages in, bridge EMFs and DC-side current out.
 
-Two implementations of one stage (the inverter kernel calls the one a unit's
-``MODEL`` code names):
+Implementations of one stage, registered in ``CONVERTERS`` (the inverter kernel
+dispatches to the one a unit's ``MODEL`` code names):
 
 - ``averaged.py``   the bridge follows its modulating voltages exactly (within the
                     DC voltage's reach), DC current from the power balance;
@@ -9,8 +9,21 @@ Two implementations of one stage (the inverter kernel calls the one a unit's
                     exact on-time over the step, dead time, DC current Σ s_k i_k.
 
 ``modulator.py`` turns the control's space vector into the three modulating
-voltages (optional third harmonic); both models take those. ``MODELS`` maps the
-scenario's names to the codes; :class:`ConverterParams` is the parameter block.
+voltages (optional third harmonic); every model takes those. :class:`ConverterParams`
+is the parameter block they share.
+
+A model's module: ``NAME``, ``AUTO_SAMPLING`` (the control's sampling for
+``control_sampling: auto``), optional flags (``PWM``: the step must resolve its
+carrier; ``NEEDS_FILTER_CAPACITOR``: why it needs ``filter.b_pu > 0``;
+``FAST_PATH``: the kernel's fast path is its own), its columns, and its compiled
+hooks ``emfs(Q, m, B, va, vb, vc, vdc, t_a, t_b)`` (the bridge EMFs over the step
+from the held modulating voltages, and whether it over-modulates),
+``dc_current(Q, m, B, d, ibr, sr, vdc, ia, ib, ic)`` (the bridge's DC current over
+the step), optionally ``endpoint_emfs`` (a control at every step: EMFs at the
+step's end, see averaged.py; without it the reference is held over the step, at
+its middle) and ``steady_dc_power`` (unit.py). Adding a model: its module and one
+line in ``CONVERTERS``; the scenario's ``inverter_model``, ``converter.model`` and
+the kernel's dispatch follow.
 """
 
 from __future__ import annotations
@@ -21,8 +34,13 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from zigrid_cli.inverters import layout as L
+from zigrid_cli.inverters.converter import averaged, switching
+from zigrid_cli.registry import Registry
 
-MODELS = {"averaged": L.MODEL_AVERAGED, "switching": L.MODEL_SWITCHING}
+#: the converter models (``simulation.inverter_model``, a unit's ``converter.model``)
+CONVERTERS = Registry("converter", [averaged, switching])
+
+K = L.PAR.take("converter", "VDC_N", "FSW", "THIRD", "TDEAD", "EDGES")
 SAMPLINGS = {"step": L.SAMPLING_STEP, "carrier": L.SAMPLING_CARRIER, "half_carrier": L.SAMPLING_HALF_CARRIER}
 EDGES = {"exact": L.EDGES_EXACT, "step_grid": L.EDGES_STEP_GRID}
 #: the coarsest step a switching unit accepts, as a fraction of its carrier period
@@ -33,7 +51,7 @@ class ConverterParams(BaseModel):
     """The bridge: its model, DC voltage, PWM and control sampling."""
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-    model: Literal["averaged", "switching"] | None = Field(
+    model: CONVERTERS.literal() | None = Field(  # type: ignore[valid-type]
         default=None, description="converter model of this unit; unset: the scenario's simulation.inverter_model",
         json_schema_extra={"unit": "-"})
     v_dc_pu: float = Field(
@@ -71,14 +89,14 @@ class ConverterParams(BaseModel):
     def sampling(self, model: str) -> str:
         if self.control_sampling != "auto":
             return self.control_sampling
-        return "half_carrier" if model == "switching" else "step"
+        return CONVERTERS.entry(model).module.AUTO_SAMPLING
 
     def pack(self, row: np.ndarray, model: str) -> None:
-        row[L.MODEL] = MODELS[model]
-        row[L.VDC_N], row[L.FSW] = self.v_dc_pu, self.f_sw_hz
-        row[L.THIRD] = 1.0 if self.third_harmonic else 0.0
-        row[L.TDEAD] = self.t_dead_s
-        row[L.EDGES] = EDGES[self.pwm_edges]
+        row[L.MODEL] = CONVERTERS.code(model)
+        row[K.VDC_N], row[K.FSW] = self.v_dc_pu, self.f_sw_hz
+        row[K.THIRD] = 1.0 if self.third_harmonic else 0.0
+        row[K.TDEAD] = self.t_dead_s
+        row[K.EDGES] = EDGES[self.pwm_edges]
         smp = self.sampling(model)
         row[L.SAMPLING] = SAMPLINGS[smp]
         row[L.TS] = {"step": 0.0, "carrier": 1.0 / self.f_sw_hz, "half_carrier": 0.5 / self.f_sw_hz}[smp]

@@ -18,6 +18,8 @@ from zigrid_cli._numba import jit_inline, jit_inline_py
 from zigrid_cli.inverters import layout as L
 from zigrid_cli.network.frames import SQ3_2
 
+K = L.PAR.take("converter", "THIRD")
+
 
 @jit_inline_py
 def references(Q, m, vr, vi):
@@ -25,7 +27,7 @@ def references(Q, m, vr, vi):
     va = vr
     vb = -0.5 * vr + SQ3_2 * vi
     vc = -0.5 * vr - SQ3_2 * vi
-    if Q[m, L.THIRD] > 0.0:
+    if Q[m, K.THIRD] > 0.0:
         m2 = vr * vr + vi * vi
         if m2 > 0.0:
             z = -(4.0 * vr * vr * vr / m2 - 3.0 * vr) / 6.0

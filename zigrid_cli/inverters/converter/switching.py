@@ -31,34 +31,47 @@ from zigrid_cli._numba import jit_inline
 from zigrid_cli.inverters import layout as L
 from zigrid_cli.inverters.converter.pwm import on_time, on_time_at_end
 
+#: the ``model:`` name
+NAME = "switching"
+#: ``control_sampling: auto``: a regular-sampled modulator's, at the carrier's valleys and peaks
+AUTO_SAMPLING = "half_carrier"
+#: the bridge switches at the carrier: the step must resolve it (schema/load.py)
+PWM = True
+#: why the filter capacitor is needed (``filter.b_pu > 0``)
+NEEDS_FILTER_CAPACITOR = ("a node with only inductance around it would see every PWM pulse, where the trapezoidal "
+                          "rule's voltage is undamped")
+
+K = L.PAR.take("converter", "VDC_N", "FSW", "TDEAD", "EDGES")
+A = L.ALG.take("converter", "D_A", "D_B", "D_C")  # on-time fraction of each leg over the last step
+
 
 @jit_inline
 def _leg(Q, m, mk, t_a, t_b, i_leg):
-    f_sw = Q[m, L.FSW]
-    if Q[m, L.EDGES] == L.EDGES_STEP_GRID:
+    f_sw = Q[m, K.FSW]
+    if Q[m, K.EDGES] == L.EDGES_STEP_GRID:
         return on_time_at_end(mk, t_a, t_b, f_sw)
-    td = Q[m, L.TDEAD]
+    td = Q[m, K.TDEAD]
     return on_time(mk, t_a, t_b, f_sw, td if i_leg > 0.0 else 0.0, td if i_leg < 0.0 else 0.0)
 
 
 @jit_inline
 def emfs(Q, m, B, va, vb, vc, vdc, t_a, t_b):
     """(ē_a, ē_b, ē_c, over) over ``[t_a, t_b]``; writes the on-time fractions into B."""
-    half = 0.5 * Q[m, L.VDC_N] * vdc
+    half = 0.5 * Q[m, K.VDC_N] * vdc
     ma, mb, mc = va / half, vb / half, vc / half
     over = abs(ma) > 1.0 or abs(mb) > 1.0 or abs(mc) > 1.0
     h = t_b - t_a
     da = _leg(Q, m, ma, t_a, t_b, B[m, L.IL_A]) / h
     db = _leg(Q, m, mb, t_a, t_b, B[m, L.IL_B]) / h
     dc = _leg(Q, m, mc, t_a, t_b, B[m, L.IL_C]) / h
-    B[m, L.D_A], B[m, L.D_B], B[m, L.D_C] = da, db, dc
-    vd = Q[m, L.VDC_N] * vdc
+    B[m, A.D_A], B[m, A.D_B], B[m, A.D_C] = da, db, dc
+    vd = Q[m, K.VDC_N] * vdc
     mean = (da + db + dc) / 3.0
     return vd * (da - mean), vd * (db - mean), vd * (dc - mean), over
 
 
 @jit_inline
-def dc_current(Q, m, B, sr, ia, ib, ic):
+def dc_current(Q, m, B, d, ibr, sr, vdc, ia, ib, ic):
     """Bridge DC current, pu of S_r / V_dc,n, from the step-average leg currents ī_k
     (out of the legs, system pu)."""
-    return (2.0 / 3.0) * Q[m, L.VDC_N] * (B[m, L.D_A] * ia + B[m, L.D_B] * ib + B[m, L.D_C] * ic) / sr
+    return (2.0 / 3.0) * Q[m, K.VDC_N] * (B[m, A.D_A] * ia + B[m, A.D_B] * ib + B[m, A.D_C] * ic) / sr

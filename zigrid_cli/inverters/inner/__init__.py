@@ -1,9 +1,12 @@
 """Inner (converter-level) controls: from the outer law's set point V_set ∠ θ_set to
-the bridge voltage. ``direct`` (the paper's) sends the set point to the modulator
-(inverters/kernel.py); ``cascaded`` (cascaded.py) regulates the filter voltage and
-the bridge current in dq with a current limit. ``INNER`` maps the scenario's
-``inner:`` name to its code in the parameter row."""
+the bridge voltage. ``direct`` (the paper's; code 0) sends the set point to the
+modulator (inverters/kernel.py; with a current limit ``current_limit.direct_emf``);
+``cascaded`` (cascaded.py) regulates the filter voltage and the bridge current in
+dq with a current limit. ``INNER`` names them (the scenario's ``inner:``) and gives
+their codes in the parameter row."""
 
-from zigrid_cli.inverters import layout as L
+from zigrid_cli.inverters.inner import cascaded
+from zigrid_cli.registry import Registry
 
-INNER = {"direct": L.INNER_DIRECT, "cascaded": L.INNER_CASCADED}
+#: the inner controls (a unit's ``inner:``)
+INNER = Registry("inner", [cascaded], key="inner", none="direct")

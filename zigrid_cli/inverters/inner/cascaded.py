@@ -68,12 +68,23 @@ with k_pv = 0.1 has a pole at +41 /s (13.5 Hz), which the EMT shows as well.
 
 from __future__ import annotations
 
-
+import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from zigrid_cli._numba import jit_inline, unlikely
 from zigrid_cli.inverters import current_limit
 from zigrid_cli.inverters import layout as L
+
+#: the ``inner:`` name (its block is the unit's ``cascaded:``)
+NAME = "cascaded"
+
+# the gains; R_n the bridge neutral's zero-sequence current feedback, pu on the rating (below)
+K = L.PAR.take("inner", "KPV", "KIV", "KPI", "KII", "KAW", "KFF", "RN")
+# the voltage and current PI integrators (dq)
+S = L.STATE.take("inner", "ZVD", "ZVQ", "ZID", "ZIQ")
+# the output current (bridge minus capacitor, dq); the zero-sequence bridge current (out of the
+# bridge) of the last step, pu of the rating
+A = L.ALG.take("inner", "IOD", "IOQ", "I0")
 
 
 class CascadedParams(BaseModel):
@@ -94,17 +105,21 @@ class CascadedParams(BaseModel):
     k_ff: float = Field(default=0.9, ge=0, le=1, description="output-current feed-forward gain of the voltage loop",
                         json_schema_extra={"unit": "-"})
 
+    def pack(self, row: np.ndarray) -> None:
+        row[K.KPV], row[K.KIV], row[K.KPI], row[K.KII] = self.kp_v, self.ki_v, self.kp_i, self.ki_i
+        row[K.KAW], row[K.KFF] = self.k_aw, self.k_ff
+
 
 @jit_inline
 def current_reference(Q, m, Y, B, vset):
     """(i*_d, i*_q, i*_ud, i*_uq): the limited and the unlimited current reference."""
     ed, eq = vset - B[m, L.VD], -B[m, L.VQ]
-    if unlikely(Q[m, L.LIM_MODE] == L.LIMIT_VIRTUAL_IMPEDANCE):
-        dd, dq = current_limit.vi_drop(Q, m, B, B[m, L.IOD], B[m, L.IOQ])  # v* − Z_v i_o is the loop's reference
+    if unlikely(Q[m, L.LIM_MODE] == current_limit.VIRTUAL_IMPEDANCE):
+        dd, dq = current_limit.vi_drop(Q, m, B, B[m, A.IOD], B[m, A.IOQ])  # v* − Z_v i_o is the loop's reference
         ed, eq = ed - dd, eq - dq
-    kf = Q[m, L.KFF]
-    ud = kf * B[m, L.IOD] + Q[m, L.KPV] * ed + Y[m, L.ZVD]
-    uq = kf * B[m, L.IOQ] + Q[m, L.BF] * vset + Q[m, L.KPV] * eq + Y[m, L.ZVQ]
+    kf = Q[m, K.KFF]
+    ud = kf * B[m, A.IOD] + Q[m, K.KPV] * ed + Y[m, S.ZVD]
+    uq = kf * B[m, A.IOQ] + Q[m, L.BF] * vset + Q[m, K.KPV] * eq + Y[m, S.ZVQ]
     ird, irq = current_limit.limit(Q, m, Y, ud, uq)
     return ird, irq, ud, uq
 
@@ -115,22 +130,22 @@ def bridge_voltage(Q, m, Y, B, vset):
     ird, irq, ud, uq = current_reference(Q, m, Y, B, vset)
     B[m, L.IRD], B[m, L.IRQ] = ird, irq
     B[m, L.IUD], B[m, L.IUQ] = ud, uq
-    B[m, L.LIMITED] = 1.0 if ird != ud or irq != uq or B[m, L.VI_S] > 0.0 else 0.0
+    B[m, L.LIMITED] = 1.0 if ird != ud or irq != uq or B[m, current_limit.A.VI_S] > 0.0 else 0.0
     current_limit.feedback(Q, m, B, ud, uq, ird, irq)
     x = Q[m, L.XF]
     idd, iq = B[m, L.ID], B[m, L.IQ]
-    ed = B[m, L.VD] - x * iq + Q[m, L.KPI] * (ird - idd) + Y[m, L.ZID]
-    eq = B[m, L.VQ] + x * idd + Q[m, L.KPI] * (irq - iq) + Y[m, L.ZIQ]
+    ed = B[m, L.VD] - x * iq + Q[m, K.KPI] * (ird - idd) + Y[m, S.ZID]
+    eq = B[m, L.VQ] + x * idd + Q[m, K.KPI] * (irq - iq) + Y[m, S.ZIQ]
     return ed, eq
 
 
 @jit_inline
 def derivs(Q, m, Y, B, vset, out):
     ird, irq, ud, uq = current_reference(Q, m, Y, B, vset)
-    out[m, L.ZVD] = Q[m, L.KIV] * (vset - B[m, L.VD]) + Q[m, L.KAW] * (ird - ud)
-    out[m, L.ZVQ] = Q[m, L.KIV] * (-B[m, L.VQ]) + Q[m, L.KAW] * (irq - uq)
-    out[m, L.ZID] = Q[m, L.KII] * (ird - B[m, L.ID])
-    out[m, L.ZIQ] = Q[m, L.KII] * (irq - B[m, L.IQ])
+    out[m, S.ZVD] = Q[m, K.KIV] * (vset - B[m, L.VD]) + Q[m, K.KAW] * (ird - ud)
+    out[m, S.ZVQ] = Q[m, K.KIV] * (-B[m, L.VQ]) + Q[m, K.KAW] * (irq - uq)
+    out[m, S.ZID] = Q[m, K.KII] * (ird - B[m, L.ID])
+    out[m, S.ZIQ] = Q[m, K.KII] * (irq - B[m, L.IQ])
 
 
 #: the neutral feedback as a fraction of the filter inductor's L_f / h (poles |z| = √(κ/2))
@@ -148,8 +163,8 @@ def neutral(Q, m, B, v0, i0):
     the terminal's zero-sequence voltage, ``i0`` the bridge's zero-sequence current
     out of the bridge (system pu)."""
     sr = Q[m, L.SR]
-    B[m, L.I0] = i0 / sr
-    return v0 - (Q[m, L.RN] / sr) * i0  # R_n is on the rating: on the system base R_n / S_r
+    B[m, A.I0] = i0 / sr
+    return v0 - (Q[m, K.RN] / sr) * i0  # R_n is on the rating: on the system base R_n / S_r
 
 
 @jit_inline
@@ -158,5 +173,5 @@ def measure(m, B, vr, vi, ir, ii, cr, ci):
     c, s = B[m, L.COS_T], B[m, L.SIN_T]  # the frame of this step (set by the predictor)
     B[m, L.VD], B[m, L.VQ] = vr * c + vi * s, vi * c - vr * s
     B[m, L.ID], B[m, L.IQ] = ir * c + ii * s, ii * c - ir * s
-    B[m, L.IOD] = B[m, L.ID] - (cr * c + ci * s)
-    B[m, L.IOQ] = B[m, L.IQ] - (ci * c - cr * s)
+    B[m, A.IOD] = B[m, L.ID] - (cr * c + ci * s)
+    B[m, A.IOQ] = B[m, L.IQ] - (ci * c - cr * s)

@@ -41,7 +41,10 @@ from typing import Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from zigrid_cli._numba import jit_inline
 from zigrid_cli.machines import layout as L
+
+K = L.PAR.take("machine", "XD", "XQ", "XD1", "XQ1", "XD2", "XQ2", "XL", "TQ10", "TD20", "TQ20", "ITQ10", "ITD20", "ITQ20", "KD1", "KD2", "KQ1", "KQ2", "CD", "CQ", "GSA", "GSB", "GQD")
 from zigrid_cli.machines.limits import QuadSaturation
 
 
@@ -115,16 +118,15 @@ class GenrouParams(BaseModel):
     def x_interface_pu(self) -> float:
         return self.xd2_pu
 
-    def pack(self, row: np.ndarray) -> None:
-        row[L.MODEL] = L.MODEL_GENROU
+    def pack(self, row: np.ndarray, **_) -> None:
         row[L.H], row[L.D], row[L.RA] = self.h_s, self.d_pu, self.ra_pu
         row[L.SPEEDV] = 1.0 if self.stator_speed_voltage else 0.0
-        row[L.XD], row[L.XQ], row[L.XD1], row[L.XQ1] = self.xd_pu, self.xq_pu, self.xd1_pu, self.xq1_pu
-        row[L.XD2], row[L.XQ2], row[L.XL] = self.xd2_pu, self.xq2_pu, self.xl_pu
-        row[L.TD10], row[L.TQ10], row[L.TD20], row[L.TQ20] = self.td10_s, self.tq10_s, self.td20_s, self.tq20_s
+        row[K.XD], row[K.XQ], row[K.XD1], row[K.XQ1] = self.xd_pu, self.xq_pu, self.xd1_pu, self.xq1_pu
+        row[K.XD2], row[K.XQ2], row[K.XL] = self.xd2_pu, self.xq2_pu, self.xl_pu
+        row[L.TD10], row[K.TQ10], row[K.TD20], row[K.TQ20] = self.td10_s, self.tq10_s, self.td20_s, self.tq20_s
         row[L.XINT] = self.x_interface_pu
-        row[L.GSA], row[L.GSB] = self.saturation.ab() if self.saturation is not None else (0.0, 0.0)
-        row[L.GQD] = (self.xq_pu - self.xl_pu) / (self.xd_pu - self.xl_pu)
+        row[K.GSA], row[K.GSB] = self.saturation.ab() if self.saturation is not None else (0.0, 0.0)
+        row[K.GQD] = (self.xq_pu - self.xl_pu) / (self.xd_pu - self.xl_pu)
 
     def saturation_factor(self, psi: float) -> float:
         """S_e at a subtransient flux magnitude ``psi`` (0 without saturation)."""
@@ -147,3 +149,80 @@ class GenrouParams(BaseModel):
         x[L.PSI2Q] = -x[L.ED1] - (self.xq1_pu - self.xl_pu) * i_q
         x[L.PSI1D] = x[L.EQ1] - (self.xd1_pu - self.xl_pu) * i_d
         return x[L.EQ1] + (self.xd_pu - self.xd1_pu) * i_d + se * psi2d
+
+
+PARAMS = (GenrouParams,)
+
+
+def derive(row: np.ndarray) -> None:
+    """Reciprocals and ratios (the step divides nothing)."""
+    inv = lambda x: 1.0 / x if x != 0.0 else 0.0  # noqa: E731
+    row[K.ITQ10], row[K.ITD20], row[K.ITQ20] = inv(row[K.TQ10]), inv(row[K.TD20]), inv(row[K.TQ20])
+    xd1l, xq1l = row[K.XD1] - row[K.XL], row[K.XQ1] - row[K.XL]
+    row[K.KD1], row[K.KD2] = (row[K.XD2] - row[K.XL]) / xd1l, (row[K.XD1] - row[K.XD2]) / xd1l
+    row[K.KQ1], row[K.KQ2] = (row[K.XQ2] - row[K.XL]) / xq1l, (row[K.XQ1] - row[K.XQ2]) / xq1l
+    row[K.CD], row[K.CQ] = (row[K.XD1] - row[K.XD2]) / xd1l**2, (row[K.XQ1] - row[K.XQ2]) / xq1l**2
+
+
+@jit_inline
+def derivs(P, m, x, i_d, i_q, out):
+    """Sauer & Pai's sixth-order equations into ``out[m]`` (all but the field
+    equation's Efd, machines/kernel.py); returns (T_e, X_ad I_fd)."""
+    xd1l = P[m, K.XD1] - P[m, K.XL]
+    xq1l = P[m, K.XQ1] - P[m, K.XL]
+    xadifd = x[m, L.EQ1] + (P[m, K.XD] - P[m, K.XD1]) * (i_d - P[m, K.CD] * (x[m, L.PSI1D] + xd1l * i_d - x[m, L.EQ1]))
+    out[m, L.PSI1D] = (-x[m, L.PSI1D] + x[m, L.EQ1] - xd1l * i_d) * P[m, K.ITD20]
+    dq = -x[m, L.ED1] + (P[m, K.XQ] - P[m, K.XQ1]) * (i_q - P[m, K.CQ] * (x[m, L.PSI2Q] + xq1l * i_q + x[m, L.ED1]))
+    if P[m, K.GSB] > 0.0:  # saturation on |psi''| (a branch: without it the sums are as they were)
+        psi2d = P[m, K.KD1] * x[m, L.EQ1] + P[m, K.KD2] * x[m, L.PSI1D]
+        psi2q = -P[m, K.KQ1] * x[m, L.ED1] + P[m, K.KQ2] * x[m, L.PSI2Q]
+        psi2 = np.sqrt(psi2d * psi2d + psi2q * psi2q)
+        if psi2 > P[m, K.GSA]:
+            sat = P[m, K.GSB] * (psi2 - P[m, K.GSA]) ** 2 / psi2
+            xadifd += sat * psi2d
+            dq += sat * P[m, K.GQD] * psi2q
+    out[m, L.ED1] = dq * P[m, K.ITQ10]
+    out[m, L.PSI2Q] = (-x[m, L.PSI2Q] - x[m, L.ED1] - xq1l * i_q) * P[m, K.ITQ20]
+    psid = -P[m, K.XD2] * i_d + P[m, K.KD1] * x[m, L.EQ1] + P[m, K.KD2] * x[m, L.PSI1D]
+    psiq = -P[m, K.XQ2] * i_q - P[m, K.KQ1] * x[m, L.ED1] + P[m, K.KQ2] * x[m, L.PSI2Q]
+    return psid * i_q - psiq * i_d, xadifd
+
+
+@jit_inline
+def flux(P, m, XP, F, FP, A, h, q, hp):
+    """The subtransient fluxes behind X_int at the predicted states, and their
+    derivatives extrapolated to the new time (``q`` = h/h_prev): (psi_d, psi_q,
+    dpsi_d/dt, dpsi_q/dt)."""
+    w_eq1 = F[m, L.EQ1] + q * (F[m, L.EQ1] - FP[m, L.EQ1])
+    w_ed1 = F[m, L.ED1] + q * (F[m, L.ED1] - FP[m, L.ED1])
+    w_psi1d = F[m, L.PSI1D] + q * (F[m, L.PSI1D] - FP[m, L.PSI1D])
+    w_psi2q = F[m, L.PSI2Q] + q * (F[m, L.PSI2Q] - FP[m, L.PSI2Q])
+    psid = P[m, K.KD1] * XP[m, L.EQ1] + P[m, K.KD2] * XP[m, L.PSI1D]
+    psiq = -P[m, K.KQ1] * XP[m, L.ED1] + P[m, K.KQ2] * XP[m, L.PSI2Q]
+    dpsid = P[m, K.KD1] * w_eq1 + P[m, K.KD2] * w_psi1d
+    dpsiq = -P[m, K.KQ1] * w_ed1 + P[m, K.KQ2] * w_psi2q
+    return psid, psiq, dpsid, dpsiq
+
+
+#: PSS/E DYR records read as this model, with their number of values
+DYR = {"GENROU": 14}
+
+
+def from_dyr(record: str, c: list[float], fail, *, k: float, r_pu: float, **_) -> dict:
+    """CONs T'd0 T''d0 T'q0 T''q0 H D Xd Xq X'd X'q X''d Xl S(1.0) S(1.2), on the
+    machine base (``k`` = S_base/MBASE converts); ``r_pu`` the RAW's ZSORCE R on the
+    machine base."""
+    td10, td20, tq10, tq20, h, d, xd, xq, xd1, xq1, xd2, xl = c[:12]
+    data = {"model": "genrou", "h_s": h / k, "d_pu": d / k, "ra_pu": r_pu * k,
+            "xd_pu": xd * k, "xq_pu": xq * k, "xd1_pu": xd1 * k, "xq1_pu": xq1 * k,
+            "xd2_pu": xd2 * k, "xq2_pu": xd2 * k, "xl_pu": xl * k,
+            "td10_s": td10, "tq10_s": tq10, "td20_s": td20, "tq20_s": tq20}
+    s10, s12 = c[12], c[13]
+    if s10 < 0 or s12 < 0:
+        fail(f"GENROU S(1.0) = {s10:g}, S(1.2) = {s12:g}: saturation factors must be >= 0")
+    if s10 > 0:  # S(1.0) = 0: no saturation (as PSS/E and ANDES)
+        if not s12 > 1.2 * s10:
+            fail(f"GENROU S(1.0) = {s10:g}, S(1.2) = {s12:g}: the saturation curve through both would "
+                 "start at or below zero flux (needs S(1.2) > 1.2 S(1.0))")
+        data["saturation"] = {"s10": s10, "s12": s12}
+    return data

@@ -13,8 +13,8 @@ As ANDES: the output limits are not multiplied by V_t. (ANDES 2.0.0 tests the ou
 limiter on the washout's output, not on V_R, which looks like a slip; here the
 limits clamp V_R, the IEEE/PSS/E diagram. The two agree while no limit is reached.)
 
-States (layout.py): VM, XLL, VR, RF (washout); model code EXC_EXST1. Efd is not a
-state (the kernel writes it to A[m, VF]). Initialised at equilibrium: V_R = Efd
+States: VM, XLL (common.py), VR, RF (washout). Efd is not a state (the kernel
+writes it to A[m, VF]; X[m, EFD] keeps its initial value). Initialised at equilibrium: V_R = Efd
 (inside its limits with X_ad I_fd = Efd, else an error), V_A = Efd / K_A (inside
 [V_Imin, V_Imax]), V_F = 0, V_ref = V_t + V_A.
 """
@@ -26,8 +26,15 @@ from typing import Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from zigrid_cli._numba import jit_inline
 from zigrid_cli.machines import layout as L
+from zigrid_cli.machines.exciters import common
+from zigrid_cli.machines.exciters.common import inv, lead_lag, transducer
 from zigrid_cli.machines.limits import check_within
+
+K = L.PAR.take("exciter", "TR", "VIMAX", "VIMIN", "TC", "TB", "KA", "TA", "VRMAX", "VRMIN", "KC", "KF", "TF",
+               "ITA", "ITF", "KFTF")
+S = L.STATE.take("exciter", "VM", "VR", "RF", "XLL", "EFD")
 
 
 class Exst1Params(BaseModel):
@@ -54,12 +61,10 @@ class Exst1Params(BaseModel):
             raise ValueError("EXST1 with T_A = 0 needs K_F = 0 (else the rate feedback is an algebraic loop)")
         return self
 
-    def pack(self, row: np.ndarray, k_base: float = 1.0) -> None:
-        row[L.EXC] = L.EXC_EXST1
-        row[L.NX] = max(row[L.NX], L.NX_EXC)
-        row[L.TR], row[L.VIMAX], row[L.VIMIN], row[L.TC], row[L.TB] = self.tr_s, self.vi_max_pu, self.vi_min_pu, self.tc_s, self.tb_s
-        row[L.KA], row[L.TA], row[L.VRMAX], row[L.VRMIN] = self.ka, self.ta_s, self.vr_max_pu, self.vr_min_pu
-        row[L.KC], row[L.KF], row[L.TF] = self.kc, self.kf, self.tf_s
+    def pack(self, row: np.ndarray, **_) -> None:
+        row[K.TR], row[K.VIMAX], row[K.VIMIN], row[K.TC], row[K.TB] = self.tr_s, self.vi_max_pu, self.vi_min_pu, self.tc_s, self.tb_s
+        row[K.KA], row[K.TA], row[K.VRMAX], row[K.VRMIN] = self.ka, self.ta_s, self.vr_max_pu, self.vr_min_pu
+        row[K.KC], row[K.KF], row[K.TF] = self.kc, self.kf, self.tf_s
 
     def init_states(self, efd: float, vt: float, x: np.ndarray, row: np.ndarray, **_) -> None:
         check_within("Efd", efd, self.vr_min_pu - self.kc * efd, self.vr_max_pu - self.kc * efd,
@@ -67,5 +72,42 @@ class Exst1Params(BaseModel):
         va = efd / self.ka
         check_within("V_I", va, self.vi_min_pu, self.vi_max_pu, "vi_max_pu" if va > self.vi_max_pu else "vi_min_pu",
                      " (regulator input)")
-        x[L.VM], x[L.VR], x[L.RF], x[L.XLL], x[L.EFD] = vt, efd, efd, va, efd
+        x[S.VM], x[S.VR], x[S.RF], x[S.XLL], x[S.EFD] = vt, efd, efd, va, efd
         row[L.VREF] = vt + va
+
+
+PARAMS = (Exst1Params,)
+
+
+def derive(row: np.ndarray) -> None:
+    common.derive(row)
+    row[K.ITA], row[K.ITF] = inv(row[K.TA]), inv(row[K.TF])
+    row[K.KFTF] = row[K.KF] * inv(row[K.TF])
+
+
+@jit_inline
+def derivs(P, m, x, vt, v_d, v_q, i_d, i_q, w, xadifd, vs, se, out):
+    """Derivatives into ``out[m]``; returns Efd."""
+    vm = transducer(P, m, x, vt, out)
+    vr = x[m, S.VR]
+    vi = P[m, L.VREF] - vm - P[m, K.KFTF] * (vr - x[m, S.RF]) + vs
+    vl = min(max(vi, P[m, K.VIMIN]), P[m, K.VIMAX])
+    va = lead_lag(P, m, x, out, vl)
+    if P[m, K.ITA] > 0.0:
+        out[m, S.VR] = (P[m, K.KA] * va - vr) * P[m, K.ITA]
+    else:  # T_A = 0 (allowed with K_F = 0 only: no algebraic loop)
+        out[m, S.VR] = 0.0
+        vr = P[m, K.KA] * va
+    out[m, S.RF] = (vr - x[m, S.RF]) * P[m, K.ITF]
+    ifd = P[m, K.KC] * xadifd
+    return min(max(vr, P[m, K.VRMIN] - ifd), P[m, K.VRMAX] - ifd)
+
+
+#: PSS/E DYR records read as this model, with their number of values
+DYR = {"EXST1": 12}
+
+
+def from_dyr(record: str, c: list[float], fail, **_) -> dict:
+    """CONs: TR VIMAX VIMIN TC TB KA TA VRMAX VRMIN KC KF TF."""
+    keys = ("tr_s", "vi_max_pu", "vi_min_pu", "tc_s", "tb_s", "ka", "ta_s", "vr_max_pu", "vr_min_pu", "kc", "kf", "tf_s")
+    return dict(zip(keys, c[:12]), model="exst1")

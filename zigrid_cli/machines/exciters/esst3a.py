@@ -21,7 +21,7 @@ No under-excitation limiter (ANDES's UEL input is -9999: the HV gate passes V_l)
 ANDES forms V_E with its stator current on the system base; here I is on the
 machine's rating (the base of K_I and X_L in PSS/E): the same when MBASE = S_base.
 
-States (layout.py): VM, XLL, VR, XI (= V_M); model code EXC_ESST3A; K_P e^{j theta_P}
+States: VM, XLL (common.py), VR, XI (= V_M); K_P e^{j theta_P}
 in KPR + j KPI, (K_I + K_P e^{j theta_P} X_L) S_base/MBASE in KQR + j KQI (for I on
 the system base). Efd is not a state (the kernel writes it to A[m, VF]).
 Initialised at equilibrium from Efd, V, I (X_ad I_fd = Efd): V_M = Efd / V_B,
@@ -38,8 +38,15 @@ from typing import Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
+from zigrid_cli._numba import jit_inline
 from zigrid_cli.machines import layout as L
+from zigrid_cli.machines.exciters import common
+from zigrid_cli.machines.exciters.common import inv, lag_aw, lead_lag, transducer
 from zigrid_cli.machines.limits import InitLimitError, check_within
+
+K = L.PAR.take("exciter", "TR", "VIMAX", "VIMIN", "KM", "TC", "TB", "KA", "TA", "VRMAX", "VRMIN", "KG", "VBMAX", "KC",
+               "VGMAX", "TMI", "VMMAX", "VMMIN", "KPR", "KPI", "KQR", "KQI", "ITA", "ITM")
+S = L.STATE.take("exciter", "VM", "XLL", "VR", "XI", "EFD")
 
 
 def fex(i_n: float) -> float:
@@ -86,18 +93,16 @@ class Esst3aParams(BaseModel):
     def _kpc(self) -> complex:
         return self.kp * cmath.exp(1j * math.radians(self.theta_p_deg))
 
-    def pack(self, row: np.ndarray, k_base: float = 1.0) -> None:
+    def pack(self, row: np.ndarray, k_base: float = 1.0, **_) -> None:
         """``k_base`` = S_base / MBASE: the stator current from the system base to the machine's."""
-        row[L.EXC] = L.EXC_ESST3A
-        row[L.NX] = max(row[L.NX], L.NX_EXC)
-        row[L.TR], row[L.VIMAX], row[L.VIMIN], row[L.KM] = self.tr_s, self.vi_max_pu, self.vi_min_pu, self.km
-        row[L.TC], row[L.TB], row[L.KA], row[L.TA] = self.tc_s, self.tb_s, self.ka, self.ta_s
-        row[L.VRMAX], row[L.VRMIN], row[L.KG], row[L.VBMAX] = self.vr_max_pu, self.vr_min_pu, self.kg, self.vb_max_pu
-        row[L.KC], row[L.VGMAX], row[L.TMI] = self.kc, self.vg_max_pu, self.tm_s
-        row[L.VMMAX], row[L.VMMIN] = self.vm_max_pu, self.vm_min_pu
+        row[K.TR], row[K.VIMAX], row[K.VIMIN], row[K.KM] = self.tr_s, self.vi_max_pu, self.vi_min_pu, self.km
+        row[K.TC], row[K.TB], row[K.KA], row[K.TA] = self.tc_s, self.tb_s, self.ka, self.ta_s
+        row[K.VRMAX], row[K.VRMIN], row[K.KG], row[K.VBMAX] = self.vr_max_pu, self.vr_min_pu, self.kg, self.vb_max_pu
+        row[K.KC], row[K.VGMAX], row[K.TMI] = self.kc, self.vg_max_pu, self.tm_s
+        row[K.VMMAX], row[K.VMMIN] = self.vm_max_pu, self.vm_min_pu
         kp = self._kpc()
         kq = (self.ki + kp * self.xl_pu) * k_base
-        row[L.KPR], row[L.KPI], row[L.KQR], row[L.KQI] = kp.real, kp.imag, kq.real, kq.imag
+        row[K.KPR], row[K.KPI], row[K.KQR], row[K.KQI] = kp.real, kp.imag, kq.real, kq.imag
 
     def ve(self, v_dq: complex, i_dq: complex, k_base: float = 1.0) -> float:
         """V_E from the terminal voltage and the stator current (system base, dq or any frame)."""
@@ -117,5 +122,65 @@ class Esst3aParams(BaseModel):
         va = vr / self.ka
         check_within("V_I", va, self.vi_min_pu, self.vi_max_pu, "vi_max_pu" if va > self.vi_max_pu else "vi_min_pu",
                      " (regulator input)")
-        x[L.VM], x[L.XLL], x[L.VR], x[L.XI], x[L.EFD] = vt, va, vr, vmi, efd
+        x[S.VM], x[S.XLL], x[S.VR], x[S.XI], x[S.EFD] = vt, va, vr, vmi, efd
         row[L.VREF] = vt + va
+
+
+PARAMS = (Esst3aParams,)
+
+
+def derive(row: np.ndarray) -> None:
+    common.derive(row)
+    row[K.ITA], row[K.ITM] = inv(row[K.TA]), inv(row[K.TMI])
+
+
+@jit_inline
+def derivs(P, m, x, vt, v_d, v_q, i_d, i_q, w, xadifd, vs, se, out):
+    """Derivatives into ``out[m]``; returns Efd."""
+    vm = transducer(P, m, x, vt, out)
+    vi = P[m, L.VREF] - vm + vs
+    vl = min(max(vi, P[m, K.VIMIN]), P[m, K.VIMAX])
+    va = lead_lag(P, m, x, out, vl)
+    vr = lag_aw(P, m, x, out, S.VR, P[m, K.KA] * va, P[m, K.ITA], P[m, K.VRMIN], P[m, K.VRMAX])
+    # V_E = |K_P e^{j theta_P} V + j (K_I + K_P e^{j theta_P} X_L) I| (I on the machine base)
+    er = P[m, K.KPR] * v_d - P[m, K.KPI] * v_q - (P[m, K.KQR] * i_q + P[m, K.KQI] * i_d)
+    ei = P[m, K.KPR] * v_q + P[m, K.KPI] * v_d + (P[m, K.KQR] * i_d - P[m, K.KQI] * i_q)
+    ve = np.sqrt(er * er + ei * ei)
+    i_n = P[m, K.KC] * xadifd / ve if ve > 0.0 else 0.0
+    if i_n <= 0.0:
+        f = 1.0
+    elif i_n <= 0.433:
+        f = 1.0 - 0.577 * i_n
+    elif i_n <= 0.75:
+        f = np.sqrt(0.75 - i_n * i_n)
+    elif i_n <= 1.0:
+        f = 1.732 * (1.0 - i_n)
+    else:
+        f = 0.0
+    vb = min(ve * f, P[m, K.VBMAX])
+    efd = vb * x[m, S.XI]
+    vg = min(P[m, K.KG] * efd, P[m, K.VGMAX])
+    d = (P[m, K.KM] * (vr - vg) - x[m, S.XI]) * P[m, K.ITM]
+    if (x[m, S.XI] >= P[m, K.VMMAX] and d > 0.0) or (x[m, S.XI] <= P[m, K.VMMIN] and d < 0.0):
+        d = 0.0
+    out[m, S.XI] = d
+    return efd
+
+
+@jit_inline
+def clamp(P, m, X, vt):
+    """The regulator's and the inner loop's non-windup limits on the corrected states."""
+    X[m, S.VR] = min(max(X[m, S.VR], P[m, K.VRMIN]), P[m, K.VRMAX])
+    X[m, S.XI] = min(max(X[m, S.XI], P[m, K.VMMIN]), P[m, K.VMMAX])
+
+
+#: PSS/E DYR records read as this model, with their number of values
+DYR = {"ESST3A": 21}
+
+
+def from_dyr(record: str, c: list[float], fail, **_) -> dict:
+    """CONs: TR VIMAX VIMIN KM TC TB KA TA VRMAX VRMIN KG KP KI VBMAX KC XL VGMAX THETAP
+    TM VMMAX VMMIN."""
+    keys = ("tr_s", "vi_max_pu", "vi_min_pu", "km", "tc_s", "tb_s", "ka", "ta_s", "vr_max_pu", "vr_min_pu", "kg",
+            "kp", "ki", "vb_max_pu", "kc", "xl_pu", "vg_max_pu", "theta_p_deg", "tm_s", "vm_max_pu", "vm_min_pu")
+    return dict(zip(keys, c[:21]), model="esst3a")

@@ -20,7 +20,10 @@ from typing import Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from zigrid_cli._numba import jit_inline
 from zigrid_cli.machines import layout as L
+
+K = L.PAR.take("machine", "XD", "XQ", "XD1", "XQ1", "XD2", "XQ2", "XL", "TQ10", "TD20", "TQ20", "ITQ10")
 
 
 class TwoAxisParams(BaseModel):
@@ -55,13 +58,12 @@ class TwoAxisParams(BaseModel):
     def x_interface_pu(self) -> float:
         return self.xd1_pu
 
-    def pack(self, row: np.ndarray) -> None:
-        row[L.MODEL] = L.MODEL_TWO_AXIS
+    def pack(self, row: np.ndarray, **_) -> None:
         row[L.H], row[L.D], row[L.RA] = self.h_s, self.d_pu, self.ra_pu
         row[L.SPEEDV] = 1.0 if self.stator_speed_voltage else 0.0
-        row[L.XD], row[L.XQ], row[L.XD1], row[L.XQ1] = self.xd_pu, self.xq_pu, self.xd1_pu, self.xq1_pu
-        row[L.XD2], row[L.XQ2], row[L.XL] = self.xd1_pu, self.xq1_pu, self.xl_pu
-        row[L.TD10], row[L.TQ10], row[L.TD20], row[L.TQ20] = self.td10_s, self.tq10_s, 1.0, 1.0
+        row[K.XD], row[K.XQ], row[K.XD1], row[K.XQ1] = self.xd_pu, self.xq_pu, self.xd1_pu, self.xq1_pu
+        row[K.XD2], row[K.XQ2], row[K.XL] = self.xd1_pu, self.xq1_pu, self.xl_pu
+        row[L.TD10], row[K.TQ10], row[K.TD20], row[K.TQ20] = self.td10_s, self.tq10_s, 1.0, 1.0
         row[L.XINT] = self.x_interface_pu
 
     def rotor_angle(self, emf: complex, i: complex) -> float:
@@ -76,3 +78,53 @@ class TwoAxisParams(BaseModel):
         x[L.PSI1D] = 0.0
         x[L.PSI2Q] = 0.0
         return x[L.EQ1] + (self.xd_pu - self.xd1_pu) * i_d
+
+
+PARAMS = (TwoAxisParams,)
+
+
+def derive(row: np.ndarray) -> None:
+    row[K.ITQ10] = 1.0 / row[K.TQ10]
+
+
+@jit_inline
+def derivs(P, m, x, i_d, i_q, out):
+    """The two-axis equations into ``out[m]`` (all but the field equation's Efd,
+    machines/kernel.py); returns (T_e, X_ad I_fd)."""
+    xadifd = x[m, L.EQ1] + (P[m, K.XD] - P[m, K.XD1]) * i_d
+    out[m, L.ED1] = (-x[m, L.ED1] + (P[m, K.XQ] - P[m, K.XQ1]) * i_q) * P[m, K.ITQ10]
+    psid = -P[m, K.XD1] * i_d + x[m, L.EQ1]
+    psiq = -P[m, K.XQ1] * i_q - x[m, L.ED1]
+    return psid * i_q - psiq * i_d, xadifd
+
+
+@jit_inline
+def flux(P, m, XP, F, FP, A, h, q, hp):
+    """The fluxes behind X_int = X'd at the predicted states and their derivatives
+    at the new time: the saliency (X'q - X'd) i_q with i_q extrapolated from the two
+    previous steps."""
+    w_eq1 = F[m, L.EQ1] + q * (F[m, L.EQ1] - FP[m, L.EQ1])
+    w_ed1 = F[m, L.ED1] + q * (F[m, L.ED1] - FP[m, L.ED1])
+    diq = (A[m, L.IQ] - A[m, L.IQ_PREV]) / hp
+    dx = P[m, K.XQ1] - P[m, L.XINT]
+    psid = XP[m, L.EQ1]
+    psiq = -XP[m, L.ED1] - dx * (A[m, L.IQ] + h * diq)
+    dpsid = w_eq1
+    dpsiq = -w_ed1 - dx * diq
+    return psid, psiq, dpsid, dpsiq
+
+
+#: PSS/E DYR records read as this model, with their number of values
+DYR = {"GENCLS": 2}
+
+
+def from_dyr(record: str, c: list[float], fail, *, k: float, r_pu: float, x_pu: float, **_) -> dict:
+    """GENCLS (H D): the classical model, a constant EMF behind X'd (two-axis with Xd =
+    Xq = X'd = X'q = the RAW's ZSORCE X and no exciter: E' never moves, the time
+    constants do not matter)."""
+    h, d = c[:2]
+    if x_pu <= 0:
+        fail("GENCLS needs the generator's ZSORCE X (its X'd) > 0 in the RAW")
+    x = x_pu * k
+    return {"model": "two_axis", "h_s": h / k, "d_pu": d / k, "ra_pu": r_pu * k,
+            "xd_pu": x, "xq_pu": x, "xd1_pu": x, "xq1_pu": x, "td10_s": 1.0, "tq10_s": 1.0}

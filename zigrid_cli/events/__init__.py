@@ -1,0 +1,23 @@
+"""Events: typed, timed changes of a scenario (faults, load steps, unit trips, line
+switching), each type one module (base.py: what they share), registered once
+here; the scenario schema's ``events:`` union and the docs derive from ``EVENTS``.
+
+Adding an event type: its module (the entry with ``type: Literal[...]``,
+``resolve``, the timed event with ``needs`` and ``actions``) and one line below.
+"""
+
+from zigrid_cli.events import fault, line_switching, load_step, unit_trip
+from zigrid_cli.events.base import Action, Context, NetworkNeeds
+from zigrid_cli.events.fault import FaultEvent
+from zigrid_cli.events.line_switching import LineCloseEvent, LineOpenEvent
+from zigrid_cli.events.load_step import LoadStepEvent
+from zigrid_cli.events.unit_trip import UnitTripEvent
+from zigrid_cli.registry import Registry
+
+#: the event types, by the ``type:`` of a scenario's entry
+EVENTS = Registry("event", [fault, load_step, unit_trip, line_switching], key="type")
+
+Event = FaultEvent | LoadStepEvent | UnitTripEvent | LineOpenEvent | LineCloseEvent
+
+__all__ = ["EVENTS", "Action", "Context", "Event", "FaultEvent", "LineCloseEvent", "LineOpenEvent", "LoadStepEvent",
+           "NetworkNeeds", "UnitTripEvent"]

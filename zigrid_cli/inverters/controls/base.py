@@ -1,0 +1,54 @@
+"""What every outer control law's parameter block has: the hooks the unit and the
+scenario loader call, with their defaults (a law overrides those it needs).
+
+A control module holds, besides its block (a subclass of :class:`ControlLaw`), its
+compiled hooks, which the inverter kernel dispatches on the unit's control code
+(``CONTROLS``, controls/__init__.py; a module without a hook gets the kernel's
+default):
+
+- ``derivs(Q, m, Y, wb, out, B)`` (every law): the derivatives of its states into
+  ``out[m]`` (θ, and its own: ω, γ, ...), the unit's per-unit frequency into
+  ``B[m, FREQ_PU]``; returns θ_set;
+- ``vset(Q, m, Y)``: ``(V_set, err)``, the voltage set point and the voltage PI's
+  error (default: the PI on the filtered terminal voltage, kernel.py; dVOC: its
+  oscillator's magnitude);
+- ``dtheta_set(Q, m, F)``: dθ_set/dt from the derivatives ``F[m]``, which a sampled
+  control places its next frame with (default: dθ/dt);
+- ``bridge_reference(Q, m, B, er, ei)``: the bridge voltage (a space vector) from the
+  inner control's (default: the same; matching: scaled by the DC voltage).
+
+A law's derivatives in the state columns it does not take are never written and
+stay zero (layout.py).
+"""
+
+from __future__ import annotations
+
+from typing import ClassVar
+
+import numpy as np
+from pydantic import BaseModel
+
+
+class ControlLaw(BaseModel):
+    """The hooks of an outer control law's parameter block (defaults)."""
+
+    #: the law's frequency follows the DC voltage: it needs ``dc_link: capacitor``, and its
+    #: DC source starts from the DC power the kernel computes in the steady state
+    #: (unit._init_converter), else the mismatch settles as a frequency error
+    NEEDS_DC_CAPACITOR: ClassVar[bool] = False
+    #: inner controls the law is refused with (schema/load.py), and why
+    UNSUPPORTED_INNER: ClassVar[dict[str, str]] = {}
+
+    def pack(self, row: np.ndarray) -> None:
+        """The law's parameters into the unit's parameter row (the unit writes its code)."""
+
+    def init_states(self, q: np.ndarray, y: np.ndarray, b: np.ndarray, s: complex, ref: complex) -> None:
+        """What the law initialises beyond the unit's common states (unit._init_control):
+        ``q``, ``y``, ``b`` the unit's parameter, state and algebraic rows, ``s`` its
+        terminal power (rating pu), ``ref`` its voltage set point (the bridge EMF with
+        ``inner: direct``, the filter voltage with ``cascaded``)."""
+
+    def inertia_s(self) -> float:
+        """The inertia constant the unit is weighted by in the system's centre of inertia
+        (solver/verdict.py), s on its rating: 1 s for a law without a fixed inertia."""
+        return 1.0
