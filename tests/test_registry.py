@@ -48,7 +48,7 @@ def test_the_schema_takes_the_registered_models():
     assert _union_names(ann["machine"]) == set(MACHINES.names)
     exc = get_args(ann["exciter"])[0]  # Optional[...]: the union first
     assert _union_names(exc) == set(EXCITERS.names)
-    assert {"ieeet1", "exdc2", "ieeex1", "sexs", "exst1", "esst3a"} == set(EXCITERS.names)
+    assert {"ieeet1", "exdc2", "ieeex1", "sexs", "exst1", "esst3a", "esst1a"} == set(EXCITERS.names)
     assert set(EVENTS.names) == {"fault", "load_step", "unit_trip", "line_open", "line_close"}
     # one code a module: EXDC2 and IEEEX1 share theirs (one block diagram)
     assert EXCITERS.code("exdc2") == EXCITERS.code("ieeex1") != EXCITERS.code("sexs")
@@ -65,6 +65,7 @@ def test_the_dyr_tables_come_from_the_modules():
     assert subst["ESST3A"] == ("exciter", ("ieeet1", "none"))  # ieeet1 stands in for it
     assert subst["IEEEG1"] == ("governor", ("tgov1", "none"))  # not native, a substitution only
     assert "GENROU" not in subst  # a machine is never replaced
+    assert native["ESST1A"][0] == "exciter" and n_values["ESST1A"] == 20
 
 
 SCRIPT = r"""

@@ -1,4 +1,4 @@
-"""The exciters (SEXS, EXST1, ESST3A, EXDC2/IEEEX1) and the IEEEST stabiliser.
+"""The exciters (SEXS, EXST1, ESST3A, ESST1A, EXDC2/IEEEX1) and the IEEEST stabiliser.
 
 1. Closed form, on the compiled exciter alone (``drive`` below integrates the
    kernel's own exciter / stabiliser functions with explicit Euler at a small step
@@ -11,7 +11,8 @@
 3. Against ANDES 2.0.0 (reference/make_andes_exciters.py; the same kundur.raw and
    DYR files in both tools; +5 % of the bus-7 load at 1 s, 10 s): zigrid with
    ``stator_speed_voltage: false`` (ANDES GENROU's stator). COI nadir within
-   0.05 Hz, its time within 5 %; G1's Efd over the whole run within 15 % of its
+   0.05 Hz, its time within 5 % (ESST1A: xfail, two dips of almost the same depth;
+   its whole COI trace within 3 mHz instead); G1's Efd over the whole run within 15 % of its
    largest excursion from the initial value (measured: 0.0016-0.0021 pu against
    0.029-0.041 pu excursions, 5-7 %; what is left is the EMT network, whose COI
    frequency trajectories differ by 0.0015-0.0021 Hz here, as in the IEEET1
@@ -36,6 +37,7 @@ from zigrid_cli.errors import InputError
 from zigrid_cli.grid.psse import dyr_params, raw_grid
 from zigrid_cli.machines import layout as L
 from zigrid_cli.machines.exciters.esst3a import Esst3aParams, fex
+from zigrid_cli.machines.exciters.esst1a import Esst1aParams
 from zigrid_cli.machines.exciters.exst1 import Exst1Params
 from zigrid_cli.machines.stabilizers.ieeest import IeeestParams
 from zigrid_cli.machines import EXCITERS, STABILIZERS
@@ -155,6 +157,31 @@ def test_esst3a_inner_loop_gain_and_ve():
         assert fex(b - 1e-12) == pytest.approx(fex(b + 1e-12), abs=2e-3)
 
 
+def test_esst1a_field_current_limiter_and_ceiling():
+    """ESST1A: Efd = V_A - K_LR (X_ad I_fd - I_LR) while the field current is above
+    I_LR (V_A held by its regulator at K_A (V_ref - V_t)); the ceiling V_t V_Rmax -
+    K_C X_ad I_fd after a large V_ref step; the steady-state gain K_A with the rate
+    feedback washed out."""
+    base = dict(tr_s=0.0, vi_max_pu=10.0, vi_min_pu=-10.0, tc_s=1.0, tb_s=10.0, ka=100.0, ta_s=0.05,
+                va_max_pu=20.0, va_min_pu=-20.0, vr_max_pu=10.0, vr_min_pu=-10.0, kf=0.05, tf_s=1.0)
+    ex = Esst1aParams(**{**base, "kf": 0.0}, kc=0.0, klr=2.0, ilr_pu=1.9)  # no feedback: V_A stays put
+    P, x = packed(ex, efd0=2.0)
+    assert x[0, L.VR] == pytest.approx(2.0 + 2.0 * 0.1)  # V_A0 = Efd0 + K_LR (Efd0 - I_LR)
+    _, efd, _ = run(P, x, 2.0, 1e-4, xadifd=2.0)
+    assert np.max(np.abs(efd - 2.0)) < 1e-12  # at equilibrium: flat
+    P, x = packed(ex, efd0=2.0)
+    _, efd, _ = run(P, x, 2.0, 1e-4, xadifd=2.1)  # more field current than at the start
+    assert efd[0] == pytest.approx(2.2 - 2.0 * (2.1 - 1.9), rel=1e-12)
+    assert np.max(np.abs(efd - (2.2 - 2.0 * (2.1 - 1.9)))) < 1e-12
+    ex = Esst1aParams(**{**base, "vr_max_pu": 3.0}, kc=0.1, klr=0.0, ilr_pu=0.0)
+    P, x = packed(ex, efd0=1.0, vt0=0.5)
+    _, efd, _ = run(P, x, 1.0, 1e-4, vref_step=0.5, t_step=10, vt=0.5, xadifd=1.0)
+    assert efd.max() == pytest.approx(0.5 * 3.0 - 0.1 * 1.0, rel=1e-12)
+    P, x = packed(ex, efd0=1.0)
+    _, efd, _ = run(P, x, 200.0, 2e-3, vref_step=0.001, t_step=1, xadifd=1.0)  # T_B = 10 s: slow
+    assert efd[-1] - 1.0 == pytest.approx(100.0 * 0.001, rel=2e-3)
+
+
 def test_ieeest_washout_and_cutoff():
     """Filters at unit gain: V_S = K_S (T5/T6) e^{-t/T6} dw for a speed step dw,
     clamped to [L_Smin, L_Smax]; 0 outside (V_CL, V_CU)."""
@@ -237,13 +264,32 @@ def test_against_andes(andes_runs, case):
     r, a = andes_runs[case], SUMMARY["cases"][case]
     data = np.loadtxt(REF / a["csv"], delimiter=",", skiprows=1)
     assert abs(r["nadir"] - a["coi_nadir_hz"]) < 0.05
-    assert abs(r["t_nadir"] - a["t_nadir_s"]) < 0.05 * a["t_nadir_s"]
     assert abs(r["efd"][0] - a["efd0_pu"]) < 1e-4
     err = np.max(np.abs(np.interp(data[:, 0], r["t"], r["efd"]) - data[:, 2]))
     assert err < 0.15 * abs(a["efd_peak_dev_pu"]), err
     if case in EC.IEEEST_INPUT:
         err = np.max(np.abs(np.interp(data[:, 0], r["t"], r["vs"]) - data[:, 4]))
         assert err < 0.1 * abs(a["vs_peak_pu"]), err
+
+
+#: the time of the nadir is not a well-posed comparison where the frequency has two
+#: dips of almost the same depth
+_TWO_DIPS = pytest.mark.xfail(strict=True, reason=(
+    "ESST1A: the COI frequency has two dips 0.2 mHz apart, at 4.20 s and 4.86 s; zigrid's lower one is the first, "
+    "ANDES's the second (the traces agree within 1.2 mHz throughout, Efd within 0.002 pu)"))
+
+
+@pytest.mark.parametrize("case", [pytest.param(c, marks=_TWO_DIPS) if c == "esst1a" else c for c in EC.CASES])
+def test_time_of_nadir_against_andes(andes_runs, case):
+    r, a = andes_runs[case], SUMMARY["cases"][case]
+    assert abs(r["t_nadir"] - a["t_nadir_s"]) < 0.05 * a["t_nadir_s"]
+
+
+def test_esst1a_frequency_trace_against_andes(andes_runs):
+    """Where the time of the nadir is ill-posed (two dips), the whole COI trace."""
+    r, a = andes_runs["esst1a"], SUMMARY["cases"]["esst1a"]
+    data = np.loadtxt(REF / a["csv"], delimiter=",", skiprows=1)
+    assert np.max(np.abs(np.interp(data[:, 0], r["t"], r["f"]) - data[:, 1])) < 0.003
 
 
 # ---------------------------------------------------------------- 4. bad input

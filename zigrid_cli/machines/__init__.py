@@ -29,12 +29,15 @@ from zigrid_cli.machines.models import genrou, two_axis
 from zigrid_cli.machines.stabilizers import ieeest
 from zigrid_cli.registry import Registry
 
+# a model added later is imported after the others: its new columns come last
+from zigrid_cli.machines.exciters import esst1a  # noqa: E402, I001
+
 #: machine models (``machine: {model: ...}``); a unit always has one
 MACHINES = Registry("machine", [genrou, two_axis])
 #: governors (``governor:``; none: constant mechanical torque)
 GOVERNORS = Registry("governor", [tgov1])
 #: exciters (``exciter:``; none: constant field voltage)
-EXCITERS = Registry("exciter", [ieeet1, exdc2, sexs, exst1, esst3a])
+EXCITERS = Registry("exciter", [ieeet1, exdc2, sexs, exst1, esst3a, esst1a])
 #: power-system stabilisers (``stabilizer:``)
 STABILIZERS = Registry("stabilizer", [ieeest])
 

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Independent phasor-domain (RMS) references for zigrid's exciters and stabiliser:
-Kundur's two-area system in ANDES 2.0.0 with SEXS, EXST1, ESST3A, IEEEX1 exciters
-and an IEEEST stabiliser.
+Kundur's two-area system in ANDES 2.0.0 with SEXS, EXST1, ESST3A, IEEEX1, ESST1A
+exciters and an IEEEST stabiliser.
 
 What
 ----
@@ -10,7 +10,14 @@ script (made by ``exciter_cases.py`` from zigrid's kundur.dyr: the EXDC2 records
 replaced by the exciter data of ANDES's own xlsx cases andes/cases/kundur/
 kundur_sexs.xlsx, kundur_exst1.xlsx, kundur_esst3a.xlsx; ``ieeex1`` kundur.dyr's
 EXDC2 data as IEEEX1; ``ieeest`` EXDC2 everywhere plus kundur_ieeest.xlsx's IEEEST
-on G1; ``ieeest_v`` the same with the IEEEST's input code 5, the bus voltage). zigrid reads the very same files with its PSS/E reader.
+on G1; ``ieeest_v`` the same with the IEEEST's input code 5, the bus voltage;
+``esst1a`` IEEE 421.5 typical ST1A data with a field current limiter that is reached,
+see exciter_cases.EXCITERS). zigrid reads the very same files with its PSS/E reader,
+except that ANDES 2.0.0's DYR reader expects the ESST1A CONs in an order of its own
+(andes/io/psse-dyr.yaml: TR VIMAX VIMIN TB TC TB1 TC1 VAMAX VAMIN KA TA ILR KLR VRMAX
+VRMIN KF TF KC, not PSS/E's TR VIMAX VIMIN TC TB TC1 TB1 KA TA VAMAX VAMIN VRMAX VRMIN KC
+KF TF KLR ILR): ANDES is given a re-ordered copy (in a temporary directory), and every
+ESST1A parameter it holds is checked by name against exciter_cases.
 
 GENROU unsaturated (S(1.0) = S(1.2) = 0 in kundur.dyr; asserted), TGOV1 unchanged.
 Loads constant impedance (PQ p2z = q2z = 1). Event: +5 % of the bus-7 load
@@ -23,16 +30,21 @@ initial Efd of G1, its extreme excursion and time) and ``andes_exciters_<case>.c
 (time_s, coi_freq_hz, G1 Efd (exciter vout), G1 terminal voltage, G1 PSS output
 (ieeest), every 0.01 s; post-event rows interpolated between solver points).
 
-How to re-run::
+How to re-run (Python with ``pip install andes==2.0.0``)::
 
-    /tmp/andesvenv/bin/python tests/machines/reference/make_andes_exciters.py
+    /tmp/andesvenv/bin/python tests/machines/reference/make_andes_exciters.py          # every case
+    /tmp/andesvenv/bin/python tests/machines/reference/make_andes_exciters.py esst1a   # only these,
+                                   # the other cases' entries in andes_exciters.json kept as they are
 """
 
+import argparse
 import json
 import os
 import sys
+import tempfile
 
 import numpy as np
+import yaml
 
 import andes
 
@@ -48,7 +60,12 @@ T_EVENT, T_FINAL = 1.0, 10.0
 UNITS = (1, 2, 3, 4)
 H_SYS = {1: 6.5 * 9, 2: 6.5 * 9, 3: 6.175 * 9, 4: 6.175 * 9}
 STEP_BUS, STEP_P, STEP_Q = 7, 0.05 * 11.59, 0.05 * -0.735
-MODEL = {"sexs": "SEXS", "exst1": "EXST1", "esst3a": "ESST3A", "ieeex1": "IEEEX1", "ieeest": "EXDC2", "ieeest_v": "EXDC2"}
+MODEL = {"sexs": "SEXS", "exst1": "EXST1", "esst3a": "ESST3A", "ieeex1": "IEEEX1", "ieeest": "EXDC2",
+         "ieeest_v": "EXDC2", "esst1a": "ESST1A"}
+#: ANDES's ESST1A parameter of each PSS/E name (ICONs UEL, VOS -> UELc, VOSc)
+ANDES_ESST1A = {"UEL": "UELc", "VOS": "VOSc"}
+#: where the re-ordered copies for ANDES go (removed at exit)
+TMP = tempfile.TemporaryDirectory(prefix='andes_exciters_')
 CONFIG = {
     'PQ': dict(pq2z=0, p2p=0.0, p2i=0.0, p2z=1.0, q2q=0.0, q2i=0.0, q2z=1.0),
     'TDS': dict(method='trapezoid', tf=T_FINAL, tstep=H_STEP, fixt=1, shrinkt=0, tol=1e-6, no_tqdm=1, criteria=0),
@@ -56,8 +73,45 @@ CONFIG = {
 }
 
 
+def andes_esst1a_order():
+    """ANDES 2.0.0's ESST1A DYR columns after BUS, ID (andes/io/psse-dyr.yaml)."""
+    with open(os.path.join(os.path.dirname(andes.__file__), 'io', 'psse-dyr.yaml')) as fh:
+        cols = yaml.safe_load(fh)['ESST1A']['inputs']
+    assert cols[:2] == ['BUS', 'ID'] and sorted(cols[2:]) == sorted(EC.ESST1A_NAMES), cols
+    return cols[2:]
+
+
+def andes_dyr_path(case):
+    """The DYR file ANDES reads: ``kundur_<case>.dyr`` itself, except that ESST1A records
+    (PSS/E order, EC.ESST1A_NAMES) are re-ordered into the order ANDES's reader expects."""
+    src = EC.dyr_path(case)
+    if MODEL[case] != 'ESST1A':
+        return src
+    order = andes_esst1a_order()
+    lines = []
+    for bus, model, ident, v in EC.records(open(src).read()):
+        if model == 'ESST1A':
+            named = dict(zip(EC.ESST1A_NAMES, v, strict=True))
+            v = [named[k] for k in order]
+        lines.append(f"{bus} '{model}' {ident} " + " ".join(f"{x:.10g}" for x in v) + " /")
+    path = os.path.join(TMP.name, f'kundur_{case}_andes_order.dyr')
+    with open(path, 'w') as fh:
+        fh.write("\n".join(lines) + "\n")
+    return path
+
+
+def check_params(ss, case):
+    """Every ESST1A parameter ANDES holds is the intended one, by name."""
+    if MODEL[case] != 'ESST1A':
+        return
+    want = dict(zip(EC.ESST1A_NAMES, EC.EXCITERS[case][1], strict=True))
+    for name, val in want.items():
+        got = getattr(ss.ESST1A, ANDES_ESST1A.get(name, name)).v
+        assert np.allclose(got, val, rtol=0, atol=1e-12), (name, got, val)
+
+
 def load(case, vpf7=None):
-    ss = andes.load(EC.RAW, addfile=EC.dyr_path(case), default_config=True, no_output=True, setup=False)
+    ss = andes.load(EC.RAW, addfile=andes_dyr_path(case), default_config=True, no_output=True, setup=False)
     if vpf7 is not None:
         ss.add('Shunt', dict(idx='SH7', u=0, name='Step7', bus=STEP_BUS, Sn=S_BASE, Vn=230.0, fn=F_N,
                              g=STEP_P / vpf7 ** 2, b=-STEP_Q / vpf7 ** 2))
@@ -69,6 +123,7 @@ def load(case, vpf7=None):
             setattr(cfg, k, val)
     assert all(b == 0.0 for b in ss.GENROU.SAT_B.v)
     assert getattr(ss, MODEL[case]).n == 4, case
+    check_params(ss, case)
     assert ss.IEEEST.n == (1 if case in EC.IEEEST_INPUT else 0)
     if case in EC.IEEEST_INPUT:
         assert ss.IEEEST.MODE.v[0] == EC.IEEEST_INPUT[case]
@@ -83,7 +138,14 @@ def run_pf(ss):
 run_tds = andes_tds.run_tds
 
 
-def main():
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    ap.add_argument('cases', nargs='*', metavar='CASE',
+                    help=f'cases to run (default: all of {", ".join(EC.CASES)}); the entries of the '
+                         'other cases in andes_exciters.json are kept as they are')
+    sel = ap.parse_args(argv).cases or list(EC.CASES)
+    if set(sel) - set(EC.CASES):
+        ap.error(f'unknown case(s) {", ".join(sorted(set(sel) - set(EC.CASES)))}; known: {", ".join(EC.CASES)}')
     andes.config_logger(stream_level=40)
     EC.write_all()
     out = dict(description="ANDES phasor-domain references, Kundur with the exciters of ANDES's xlsx cases; "
@@ -92,7 +154,15 @@ def main():
                integration=dict(method='trapezoid', h_s=H_STEP, tf_s=T_FINAL),
                event=dict(t_s=T_EVENT, bus=STEP_BUS, p_pu=STEP_P, q_pu=STEP_Q), cases={})
     grid = np.round(np.arange(0, int(round(T_FINAL / 0.01)) + 1) * 0.01, 10)
-    for case in EC.CASES:
+    json_path = os.path.join(HERE, 'andes_exciters.json')
+    if set(sel) != set(EC.CASES):
+        with open(json_path) as fh:
+            old = json.load(fh)
+        for k in ('andes_version', 'python', 'integration', 'event'):
+            assert old[k] == out[k], (k, old[k], out[k])
+        out['description'] = old['description']
+        out['cases'] = old['cases']
+    for case in [c for c in EC.CASES if c in sel]:
         base = load(case)
         run_pf(base)
         vpf7 = float(base.Bus.v.v[base.Bus.idx.v.index(STEP_BUS)])
@@ -125,7 +195,7 @@ def main():
                    vs_peak_pu=float(vs[np.argmax(np.abs(vs))]), csv=csv)
         out['cases'][case] = res
         print(case, res)
-    with open(os.path.join(HERE, 'andes_exciters.json'), 'w') as fh:
+    with open(json_path, 'w') as fh:
         json.dump(out, fh, indent=2)
 
 
