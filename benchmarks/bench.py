@@ -186,7 +186,7 @@ def calibration_ns() -> float:
 def _user_env(**extra: str) -> dict:
     """The environment of the measured commands: as a user's, with Python's bytecode
     cache on (a sandbox or CI may set PYTHONDONTWRITEBYTECODE; every import then
-    recompiles its source, 0.2-1 s of a short command)."""
+    recompiles its source, docs/benchmarks.md)."""
     env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
     env.update(extra)
     return env

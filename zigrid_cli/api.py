@@ -147,8 +147,7 @@ def run_scenario(rs: ResolvedScenario, out_dir: Path, *, quiet: bool = True, plo
     metrics["scenario_hash"] = resolved["hash"]
     metrics["code_hash"] = SOURCE_HASH
     metrics["scenario"] = sc.name
-    # one text for the file and the Parquet's metadata (dumping it was a tenth of a
-    # short run's main process)
+    # one text for the file and the Parquet's metadata: dumped once (docs/benchmarks.md)
     resolved_text = R.yaml_text(resolved)
     meta = {"zigrid.units": json.dumps({c: TS.column_unit(c) for c in cols}), "zigrid.scenario": resolved_text,
             "zigrid.version": resolved["zigrid_version"]}

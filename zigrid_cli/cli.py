@@ -488,8 +488,9 @@ _FAST_EXIT = ("run",)
 def entry() -> None:
     """The ``zigrid`` console script: :func:`main`, and for ``zigrid run`` an exit
     without the interpreter's teardown (freeing numba's and LLVM's modules and every
-    imported module took 0.3-0.5 s of a 2-3 s short run, after the last file was
-    written). :func:`main` itself exits normally (the tests call it in-process)."""
+    imported module, after the last file was written, is a noticeable part of a short
+    run: docs/benchmarks.md). :func:`main` itself exits normally (the tests call it
+    in-process)."""
     if len(sys.argv) < 2 or sys.argv[1] not in _FAST_EXIT:
         main()
         return

@@ -193,8 +193,8 @@ def limit(Q, m, Y, ud, uq):
     # ``unlikely``: a branch, not a select. Compiled as a function of its own (and
     # inlined by LLVM), LLVM otherwise speculates the division and selects k: then
     # sqrt, divide and select lie on the path of every i* (four calls per unit and
-    # step), where the predicted branch lets k = 1 through at once; the cascaded
-    # loop ran about 25 % slower (see _numba.py). The same operations either way.
+    # step), where the predicted branch lets k = 1 through at once (the cost:
+    # docs/benchmarks.md). The same operations either way.
     if unlikely(mag > imax):
         k = imax / mag
     return k * ud, k * uq

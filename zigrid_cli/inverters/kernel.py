@@ -63,9 +63,8 @@ unit's codes through their registries (``CONTROLS``, ``CONVERTERS``: registry.py
 module without a hook gets the default below.
 
 Compilation: two arguments may be None, and numba then compiles the stages
-without the code they guard (a separate specialisation: with the cascaded code
-merely present the whole time loop ran 1.7 times slower, with or without
-inverters):
+without the code they guard (a separate specialisation: the cascaded code merely
+present slows the whole time loop, with or without inverters; docs/benchmarks.md):
 
 - ``casc`` (the filter capacitors' branches, n x 3, for the output-current
   measurement): None when no unit is cascaded;

@@ -235,8 +235,8 @@ def dat_bytes(rec: Record, ab: list[tuple[float, float]], binary: bool) -> bytes
 
 def rows_text(table: np.ndarray, spec: str, eol: str, block: int = 4096) -> str:
     """A 2-D array as comma-separated lines, each value formatted by ``spec``
-    (``%d``, ``%r``). One ``%`` per block of rows: several times faster than
-    joining the values one by one, in bounded memory."""
+    (``%d``, ``%r``). One ``%`` per block of rows, not a join of the values one by
+    one: far fewer Python operations, in bounded memory."""
     n, m = table.shape
     line = ",".join([spec] * m) + eol
     return "".join((line * len(chunk)) % tuple(chunk.ravel().tolist())
