@@ -7,7 +7,7 @@ Adding an event type: its module (the entry with ``type: Literal[...]``,
 """
 
 from zigrid_cli.events import fault, line_switching, load_step, unit_trip
-from zigrid_cli.events.base import Action, Context, NetworkNeeds
+from zigrid_cli.events.base import Action, Context, Event, NetworkNeeds
 from zigrid_cli.events.fault import FaultEvent
 from zigrid_cli.events.line_switching import LineCloseEvent, LineOpenEvent
 from zigrid_cli.events.load_step import LoadStepEvent
@@ -16,8 +16,6 @@ from zigrid_cli.registry import Registry
 
 #: the event types, by the ``type:`` of a scenario's entry
 EVENTS = Registry("event", [fault, load_step, unit_trip, line_switching], key="type")
-
-Event = FaultEvent | LoadStepEvent | UnitTripEvent | LineOpenEvent | LineCloseEvent
 
 __all__ = ["EVENTS", "Action", "Context", "Event", "FaultEvent", "LineCloseEvent", "LineOpenEvent", "LoadStepEvent",
            "NetworkNeeds", "UnitTripEvent"]

@@ -12,24 +12,24 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Protocol
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from zigrid_cli.solver.grid_network import FaultSpec, LoadStepSpec
+from zigrid_cli.solver.grid_network import NetworkNeeds
 
 #: (time, what the events log says, what it does to the simulation)
 Action = tuple[float, str, Callable[["object"], None]]
 
 
-@dataclass
-class NetworkNeeds:
-    """The devices the network is built with for the events: breakers at both ends
-    of these lines, fault branches, switchable load steps."""
+class Event(Protocol):
+    """A timed event, as the study runs it: the devices it needs and its actions."""
 
-    line_breakers: set[str] = field(default_factory=set)
-    faults: list[FaultSpec] = field(default_factory=list)
-    load_steps: list[LoadStepSpec] = field(default_factory=list)
+    at: float
+
+    def needs(self, grid, req: NetworkNeeds) -> None: ...
+
+    def actions(self, grid) -> list[Action]: ...
 
 
 def line_devices(grid, label: str) -> tuple[str, str]:

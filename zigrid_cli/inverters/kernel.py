@@ -56,7 +56,7 @@ Control timing (``control_sampling``):
   the computation itself is taken as instantaneous.
 
 States are integrated like the synchronous units', with the same predictor-corrector
-(solver/integrate.py over each unit's row: AB2 predict, trapezoidal correct,
+(numerics/integrate.py over each unit's row: AB2 predict, trapezoidal correct,
 evaluate; see machines/kernel.py). The outer law's equations and hooks come from its
 module in ``controls/`` and the converter's from ``converter/``, dispatched on the
 unit's codes through their registries (``CONTROLS``, ``CONVERTERS``: registry.py); a
@@ -90,7 +90,7 @@ from zigrid_cli.inverters.dc_link import V_DC_FLOOR
 from zigrid_cli.inverters.inner import cascaded
 from zigrid_cli.network.columns import E, I
 from zigrid_cli.network.frames import alpha_beta, set_emf_step_average, turned_frame
-from zigrid_cli.solver.integrate import ab2_predict, shift, trapezoid
+from zigrid_cli.numerics.integrate import ab2_predict, shift, trapezoid
 
 #: Q parameters, Y states, F/FP derivatives now/before, YP predicted, W scratch,
 #: B algebraic values, br the bridge branch of each phase, node the bus nodes,

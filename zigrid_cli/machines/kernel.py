@@ -72,7 +72,7 @@ from zigrid_cli.machines.layout import (
 )
 from zigrid_cli.network.columns import I
 from zigrid_cli.network.frames import alpha_beta, set_emf_abc, turned_frame
-from zigrid_cli.solver.integrate import ab2_predict, shift, trapezoid
+from zigrid_cli.numerics.integrate import ab2_predict, shift, trapezoid
 
 #: P parameters, X states, F derivatives at the last step, FP the step before, XP
 #: the predicted states, W scratch, A algebraic values; br the network branch of
@@ -155,7 +155,7 @@ def units_predict(t_new, h, wb, un, d, f, rhs):
     """Predict the states of the units ``un`` at ``t_new``, write each unit's EMF and
     its injection into the network's ``d``, ``f``, ``rhs``.
 
-    The AB2 prediction (solver/integrate.py) runs over every state column of every
+    The AB2 prediction (numerics/integrate.py) runs over every state column of every
     unit in one loop of the flat views (``un.xf`` .. of X, F, FP, XP): a unit's columns its models do not take,
     and all of a unit out of service, have zero derivatives (they are never written;
     a unit's are zeroed when it leaves service, solver/simulation.py), so there the

@@ -35,6 +35,17 @@ class LoadStepSpec:
     q_pu: float
 
 
+@dataclass
+class NetworkNeeds:
+    """What the events ask the network to be built with: breakers at both ends of
+    these lines, fault branches, switchable load steps (each event's ``needs`` adds
+    to it; zigrid_cli/events/)."""
+
+    line_breakers: set[str] = field(default_factory=set)
+    faults: list["FaultSpec"] = field(default_factory=list)
+    load_steps: list[LoadStepSpec] = field(default_factory=list)
+
+
 @dataclass(frozen=True)
 class StudyNetwork:
     net: Network

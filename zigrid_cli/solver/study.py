@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Sequence
+from typing import Any
 from dataclasses import dataclass
 
 import numpy as np
@@ -16,8 +17,7 @@ import numpy as np
 from zigrid_cli.grid.model import Grid
 from zigrid_cli.grid.units import UnitParams
 from zigrid_cli.powerflow.newton import PowerFlowResult, solve_power_flow
-from zigrid_cli.events import Event, NetworkNeeds
-from zigrid_cli.solver.grid_network import StudyNetwork, build_study_network
+from zigrid_cli.solver.grid_network import NetworkNeeds, StudyNetwork, build_study_network
 from zigrid_cli.solver import simulation as SIM
 from zigrid_cli.solver.simulation import Simulation
 from zigrid_cli.solver.verdict import Verdict, judge
@@ -78,7 +78,7 @@ def run_study(
     grid: Grid,
     params: dict[str, UnitParams],
     kinds: dict[str, str],
-    events: Sequence[Event],
+    events: Sequence[Any],  # timed events (zigrid_cli/events/: each has needs() and actions())
     *,
     t_end: float,
     dt: float,

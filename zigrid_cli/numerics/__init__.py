@@ -1,0 +1,1 @@
+"""Numerical methods the model families share (compiled): the units' integrator."""
