@@ -67,6 +67,20 @@ class Columns:
         return tuple(self.index)
 
 
+def export(namespace: dict[str, Any], *arrays: Columns) -> None:
+    """Every column of ``arrays`` a name in ``namespace`` (a layout module's globals),
+    and their widths as ``N_PAR``, ``N_STATE``, ``N_ALG`` (in that order): a family's
+    layout calls it once, after its models have taken their columns. A name in two
+    arrays at two indices is an error."""
+    for cols in arrays:
+        for name, i in cols.index.items():
+            if name in namespace and namespace[name] != i:
+                raise ValueError(f"{namespace.get('__name__')}: column {name} in two arrays")
+            namespace[name] = i
+    for key, cols in zip(("N_PAR", "N_STATE", "N_ALG"), arrays):
+        namespace[key] = cols.size
+
+
 @dataclass(frozen=True)
 class Entry:
     """One registered model: its name (the ``model:`` value), parameter block,

@@ -28,7 +28,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from zigrid_cli.registry import Columns
+from zigrid_cli.registry import Columns, export
 
 #: parameter columns Q[m, :]
 PAR = Columns("Q")
@@ -105,14 +105,8 @@ def finish(**codes: Any) -> None:
     as ``PREFIX_NAME`` (``finish(LIMIT=CURRENT_LIMITS)``: ``LIMIT_NONE``,
     ``LIMIT_CIRCULAR``, ...): called once, after every registered model has taken its
     columns (inverters/__init__.py)."""
-    global N_PAR, N_STATE, N_ALG
     g = globals()
-    for cols in (PAR, STATE, ALG):
-        for name, i in cols.index.items():
-            if name in g and g[name] != i:
-                raise ValueError(f"inverters.layout: column {name} in two arrays")
-            g[name] = i
+    export(g, PAR, STATE, ALG)
     for prefix, registry in codes.items():
         for e in registry.entries():
             g[f"{prefix}_{e.name.upper()}"] = e.code
-    N_PAR, N_STATE, N_ALG = PAR.size, STATE.size, ALG.size

@@ -21,7 +21,7 @@ last (``P[m, NX]``, its Jacobian's size); the others' derivatives stay zero.
 
 from __future__ import annotations
 
-from zigrid_cli.registry import Columns
+from zigrid_cli.registry import Columns, export
 
 #: parameter columns P[m, :]
 PAR = Columns("P")
@@ -53,11 +53,4 @@ N_PAR = N_STATE = N_ALG = 0  # set by finish()
 def finish() -> None:
     """Every column a module-level name, and the array widths: called once, after
     every registered model has taken its columns (machines/__init__.py)."""
-    global N_PAR, N_STATE, N_ALG
-    g = globals()
-    for cols in (PAR, STATE, ALG):
-        for name, i in cols.index.items():
-            if name in g and g[name] != i:
-                raise ValueError(f"machines.layout: column {name} in two arrays")
-            g[name] = i
-    N_PAR, N_STATE, N_ALG = PAR.size, STATE.size, ALG.size
+    export(globals(), PAR, STATE, ALG)
