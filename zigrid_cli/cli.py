@@ -448,13 +448,20 @@ def _stop(signum, frame) -> None:
     its whole process group, killed an interrupted sweep in its cleanup."""
     import signal
 
+    from zigrid_cli import interrupt
+
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    interrupt.request()  # in case the exception below is dropped (zigrid_cli/interrupt.py)
     raise KeyboardInterrupt
 
 
 def main() -> None:
     import signal
+
+    from zigrid_cli import interrupt
+
+    interrupt.clear()
 
     signal.signal(signal.SIGTERM, _stop)
     if signal.getsignal(signal.SIGINT) is signal.default_int_handler:  # not where SIGINT is ignored (nohup, &)

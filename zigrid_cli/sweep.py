@@ -26,6 +26,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from zigrid_cli._numba import SOURCE_HASH
+from zigrid_cli import interrupt
 from zigrid_cli.errors import InputError, ZigridError
 from zigrid_cli.io import results as R
 from zigrid_cli.io.store import folder_bytes, open_store, write_case
@@ -366,6 +367,7 @@ def _dispatch_pool(jobs: list[tuple], workers: int | None, on_result) -> None:
     n = workers or os.cpu_count() or 1
     if n == 1:
         for fn, a in jobs:
+            interrupt.check()  # a stop whose KeyboardInterrupt was dropped (zigrid_cli/interrupt.py)
             result = fn(*a)
             on_result(result)
             # in-process, Ctrl-C inside a run ends that run as "interrupted": end the sweep too

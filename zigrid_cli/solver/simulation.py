@@ -32,6 +32,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
+from zigrid_cli import interrupt
 from zigrid_cli.errors import InputError, SimulationError
 from zigrid_cli.inverters import layout as IL
 from zigrid_cli.inverters.unit import IbrUnit, init_inverters, pack_inverters
@@ -358,6 +359,7 @@ class Simulation:
         """Up to ``n`` steps of ``h``, stopping to open poles that reached a zero."""
         left = n
         while left > 0 and self.status == "running":
+            interrupt.check()  # a stop whose KeyboardInterrupt was dropped (zigrid_cli/interrupt.py)
             t0 = self.t_base + self.k * self.dt if h == self.dt else self.time
             # to the next point of the block grid at most (BLOCK_STEPS: why)
             block = BLOCK_STEPS - self.k % BLOCK_STEPS if h == self.dt else left
