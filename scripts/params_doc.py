@@ -12,7 +12,7 @@ from pathlib import Path
 
 from zigrid_cli.inverters.controls import CONTROLS
 from zigrid_cli.machines.exciters.ieeet1 import Ieeet1Params
-from zigrid_cli.machines import EXCITERS, STABILIZERS
+from zigrid_cli.machines import COMPENSATORS, EXCITERS, STABILIZERS
 from zigrid_cli.schema import params as P
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -94,7 +94,8 @@ def page() -> str:
     # grids: kundur EXDC2, ieee14 ESST3A, EXST1, IEEEST); the defaults shown are the
     # model's or those grids' data
     for block, classes in (("exciter", [c for c in EXCITERS.classes() if c is not Ieeet1Params]),
-                           ("stabilizer", list(STABILIZERS.classes()))):
+                           ("stabilizer", list(STABILIZERS.classes())),
+                           ("compensator", list(COMPENSATORS.classes()))):
         for cls in classes:
             model = cls.model_fields["model"].default
             grid = {"exdc2": "kundur", "esst3a": "ieee14", "exst1": "ieee14", "ieeest": "ieee14"}.get(model)

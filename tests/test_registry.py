@@ -48,9 +48,10 @@ def test_the_schema_takes_the_registered_models():
     assert _union_names(ann["machine"]) == set(MACHINES.names)
     exc = get_args(ann["exciter"])[0]  # Optional[...]: the union first
     assert _union_names(exc) == set(EXCITERS.names)
-    assert {"ieeet1", "exdc2", "ieeex1", "sexs", "exst1", "esst3a", "esst1a", "esdc1a", "esdc2a"} == set(EXCITERS.names)
+    assert {"ieeet1", "exdc2", "ieeex1", "sexs", "exst1", "esst3a", "esst1a", "esdc1a", "esdc2a", "ieeet2",
+            "scrx"} == set(EXCITERS.names)
     assert GOVERNORS.names == ("tgov1", "ieeeg1", "hygov", "gast", "ieesgo")
-    assert STABILIZERS.names == ("ieeest", "st2cut")
+    assert STABILIZERS.names == ("ieeest", "st2cut", "stab2a")
     assert set(EVENTS.names) == {"fault", "load_step", "motor_start", "unit_trip", "line_open", "line_close", "set_point"}
     # one code a module: EXDC2 and IEEEX1 share theirs (one block diagram)
     assert EXCITERS.code("exdc2") == EXCITERS.code("ieeex1") != EXCITERS.code("sexs")

@@ -87,7 +87,7 @@ def test_every_field_has_description_and_unit():
         for k, f in m.model_fields.items():
             assert f.description, f"{m.__name__}.{k}: no description"
             sub = isinstance(f.annotation, type) and issubclass(f.annotation, BaseModel)
-            if m.__name__ in ("UnitParams", "IbrParams", "SgParams") and (sub or k in ("control", "machine", "exciter", "stabilizer", "governor", "source", "sg", "ibr")):
+            if m.__name__ in ("UnitParams", "IbrParams", "SgParams") and (sub or k in ("control", "machine", "exciter", "stabilizer", "governor", "compensator", "source", "sg", "ibr")):
                 continue  # a block: its fields carry the units
             unit = (f.json_schema_extra or {}).get("unit") if isinstance(f.json_schema_extra, dict) else None
             assert unit in UNITS, f"{m.__name__}.{k}: unit {unit!r}"
@@ -108,7 +108,7 @@ def test_params_lists_kinds_and_variants(capsys, monkeypatch):
 @pytest.mark.parametrize("args,words", [
     (["wind"], "unknown kind 'wind' (one of sg, ibr)"),
     (["ibr", "magic"], "unknown control 'magic' for kind ibr (one of dynamic_vsg, vsm, droop, matching, dvoc, grid_following)"),
-    (["sg", "dynamic_vsg"], "unknown machine model 'dynamic_vsg' for kind sg (one of genrou, two_axis)"),
+    (["sg", "dynamic_vsg"], "unknown machine model 'dynamic_vsg' for kind sg (one of genrou, two_axis, gensal)"),
     (["ibr", "vsm", "--format", "xml"], "unknown format 'xml'"),
 ])
 def test_params_bad_input_is_one_line_exit_2(capsys, monkeypatch, args, words):

@@ -65,10 +65,10 @@ from collections import namedtuple
 import numpy as np
 
 from zigrid_cli._numba import jit, jit_inline
-from zigrid_cli.machines import EXCITERS, GOVERNORS, MACHINES, STABILIZERS
+from zigrid_cli.machines import COMPENSATORS, EXCITERS, GOVERNORS, MACHINES, STABILIZERS
 from zigrid_cli.machines.layout import (
     D, DELTA, EFD, EQ1, EXC, GOV, I2H, ID, IN_SERVICE, IQ, IQ_PREV, ITD10, MODEL, NX, OMEGA, PE, PECE, PREF, PSS, QE,
-    SPEEDV, TE_, THETA_C, THETA_D, THETA_N, THETA_S, THETA_T, TM, VF, VS, VT,
+    SPEEDV, TE_, THETA_C, THETA_D, THETA_N, THETA_S, THETA_T, TM, VCMP, VF, VS, VT,
 )
 from zigrid_cli.network.columns import I
 from zigrid_cli.network.frames import alpha_beta, set_emf_abc, turned_frame
@@ -113,6 +113,11 @@ def _no_step_constant(P, m, XP):
 
 
 @jit_inline
+def _uncompensated(P, m, vt, v_d, v_q, i_d, i_q):
+    return vt
+
+
+@jit_inline
 def _no_clamp(*args):
     return None
 
@@ -127,6 +132,7 @@ _stabilizer = STABILIZERS.dispatch("derivs", _no_stabilizer)
 _exciter = EXCITERS.dispatch("derivs", _constant_field)
 _exciter_clamp = EXCITERS.dispatch("clamp", _no_clamp)
 _exciter_step = EXCITERS.dispatch("step_constant", _no_step_constant)
+_compensator = COMPENSATORS.dispatch("voltage", _uncompensated)
 
 
 @jit_inline
@@ -140,9 +146,11 @@ def _derivs(P, m, x, i_d, i_q, v_d, v_q, vt, se, wb, out, A):
     tm = _governor(P[m, GOV], P, m, x, w, out)
     out[m, DELTA] = wb * (w - 1.0)
     out[m, OMEGA] = (tm - te - P[m, D] * (w - 1.0)) * P[m, I2H]
-    # the stabiliser, then the exciter (its output enters the exciter's summing junction)
+    # the stabiliser, then the exciter (its output enters the exciter's summing junction),
+    # which regulates V_t or a compensator's voltage (compensators/)
     vs = _stabilizer(P[m, PSS], P, m, x, w, te, vt, out)
-    efd = _exciter(P[m, EXC], P, m, x, vt, v_d, v_q, i_d, i_q, w, xadifd, vs, se, out)
+    vc = _compensator(P[m, VCMP], P, m, vt, v_d, v_q, i_d, i_q)
+    efd = _exciter(P[m, EXC], P, m, x, vc, v_d, v_q, i_d, i_q, w, xadifd, vs, se, out)
     out[m, EQ1] = (-xadifd + efd) * P[m, ITD10]
     A[m, TE_] = te
     A[m, TM] = tm

@@ -26,7 +26,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from zigrid_cli.errors import InputError
-from zigrid_cli.machines import EXCITERS, GOVERNORS, MACHINES, STABILIZERS
+from zigrid_cli.machines import COMPENSATORS, EXCITERS, GOVERNORS, MACHINES, STABILIZERS
 from zigrid_cli.machines import layout as L
 from zigrid_cli.machines.kernel import Units
 from zigrid_cli.machines.limits import InitLimitError
@@ -37,8 +37,9 @@ MachineParams = MACHINES.params_union()
 ExciterParams = EXCITERS.params_union()
 GovernorParams = GOVERNORS.params_union()
 StabilizerParams = STABILIZERS.params_union()
+CompensatorParams = COMPENSATORS.params_union()
 #: the ``model:`` tags of every block (pydantic puts them in an error's location)
-MODEL_TAGS = MACHINES.names + EXCITERS.names + STABILIZERS.names + GOVERNORS.names
+MODEL_TAGS = MACHINES.names + EXCITERS.names + STABILIZERS.names + GOVERNORS.names + COMPENSATORS.names
 
 
 class SgParams(BaseModel):
@@ -51,11 +52,15 @@ class SgParams(BaseModel):
     governor: GovernorParams | None = Field(default=None, description="the governor (none: constant mechanical torque or power)")
     stabilizer: StabilizerParams | None = Field(default=None, description="the power-system stabiliser, its output "
                                                 "into the exciter's summing junction (none: no stabiliser)")
+    compensator: CompensatorParams | None = Field(default=None, description="the voltage compensator: the exciter "
+                                                  "regulates |V_t + Z_c I_t| (none: the terminal voltage V_t)")
 
     @model_validator(mode="after")
     def _stabilizer_needs_exciter(self) -> "SgParams":
         if self.stabilizer is not None and self.exciter is None:
             raise ValueError("a stabiliser needs an exciter (its output enters the exciter's summing junction)")
+        if self.compensator is not None and self.exciter is None:
+            raise ValueError("a voltage compensator needs an exciter (it sets the voltage the exciter regulates)")
         return self
 
 
@@ -95,7 +100,7 @@ def _models(p: SgParams):
     """The unit's parameter blocks with their registries and the column of their
     model code (the machine first)."""
     blocks = ((MACHINES, p.machine, L.MODEL), (GOVERNORS, p.governor, L.GOV), (EXCITERS, p.exciter, L.EXC),
-              (STABILIZERS, p.stabilizer, L.PSS))
+              (STABILIZERS, p.stabilizer, L.PSS), (COMPENSATORS, p.compensator, L.VCMP))
     return [(reg, blk, col) for reg, blk, col in blocks if blk is not None]
 
 
@@ -150,8 +155,10 @@ def init_units(units: list[SgUnit], un: Units, i_gen: list[complex], v: list[com
         vt = abs(V)
         k_base = s_base_mva / u.rating_mva
         if u.params.exciter is not None:
+            # the voltage the exciter regulates: V_t, or the compensator's
+            vreg = vt if u.params.compensator is None else u.params.compensator.voltage(V, I, k_base)
             try:
-                u.params.exciter.init_states(efd, vt, x, row, v_dq=V * rot, i_dq=i_dq, k_base=k_base)
+                u.params.exciter.init_states(efd, vreg, x, row, v_dq=V * rot, i_dq=i_dq, k_base=k_base)
             except InitLimitError as exc:
                 raise InputError(f"unit {u.name}: {u.params.exciter.model} exciter: {exc}",
                                  field=f"units.{u.name}.params.exciter.{exc.field}") from None

@@ -37,7 +37,7 @@ from zigrid_cli.inverters.controls import CONTROLS
 from zigrid_cli.inverters.unit import IbrParams
 from zigrid_cli.machines.exciters.ieeet1 import Ieeet1Params
 from zigrid_cli.machines.governors.tgov1 import Tgov1Params
-from zigrid_cli.machines import EXCITERS, GOVERNORS, MACHINES, STABILIZERS
+from zigrid_cli.machines import COMPENSATORS, EXCITERS, GOVERNORS, MACHINES, STABILIZERS
 from zigrid_cli.machines.unit import SgParams
 
 #: the unit kinds that take parameters (``off`` takes none)
@@ -363,7 +363,8 @@ def params_schema(kind: str, variant: str | None = None) -> dict:
         props["machine"] = {"type": "object", "description": SgParams.model_fields["machine"].description,
                             "properties": mprops, "additionalProperties": False}
         for b, classes in (("exciter", (Ieeet1Params, *[c for c in EXCITERS.classes() if c is not Ieeet1Params])),
-                           ("governor", GOVERNORS.classes()), ("stabilizer", STABILIZERS.classes())):
+                           ("governor", GOVERNORS.classes()), ("stabilizer", STABILIZERS.classes()),
+                           ("compensator", COMPENSATORS.classes())):
             # the first model's fields give the flat names (IEEET1: the shipped 9-bus exciter)
             props[b] = {"anyOf": [_block_schema(c, SgParams.model_fields[b].description) for c in classes] + [{"type": "null"}],
                         "description": SgParams.model_fields[b].description}

@@ -43,6 +43,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from zigrid_cli._numba import jit_inline
 from zigrid_cli.machines import layout as L
+from zigrid_cli.machines.models.base import MachineParams
 
 K = L.PAR.take("machine", "XD", "XQ", "XD1", "XQ1", "XD2", "XQ2", "XL", "TQ10", "TD20", "TQ20", "ITQ10", "ITD20", "ITQ20", "KD1", "KD2", "KQ1", "KQ2", "CD", "CQ", "GSA", "GSB", "GQD")
 from zigrid_cli.machines.limits import QuadSaturation
@@ -76,21 +77,11 @@ class GenrouSaturation(BaseModel):
         return b * (psi - a) ** 2 / psi if psi > a and b > 0.0 else 0.0
 
 
-class GenrouParams(BaseModel):
+class GenrouParams(MachineParams):
     """GENROU data, per unit on the system base (100 MVA), time constants in s.
     Needs Xd >= X'd > X''d > Xl, Xq >= X'q > X''q > Xl and X''d = X''q."""
 
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     model: Literal["genrou"] = Field(default="genrou", description="machine model", json_schema_extra={"unit": "-"})
-    h_s: float = Field(gt=0, description="inertia constant H, on the system base", json_schema_extra={"unit": "s"})
-    d_pu: float = Field(default=0.0, ge=0, description="damping torque per pu speed deviation", json_schema_extra={"unit": "pu/pu"})
-    ra_pu: float = Field(default=0.0, ge=0, description="stator resistance R_a", json_schema_extra={"unit": "pu"})
-    stator_speed_voltage: bool = Field(
-        default=True, description="speed voltage with the rotor speed; false: at 1 pu, as phasor tools do",
-        json_schema_extra={"unit": "-"},
-    )
-    xd_pu: float = Field(gt=0, description="synchronous reactance Xd", json_schema_extra={"unit": "pu"})
-    xq_pu: float = Field(gt=0, description="synchronous reactance Xq", json_schema_extra={"unit": "pu"})
     xd1_pu: float = Field(gt=0, description="transient reactance X'd", json_schema_extra={"unit": "pu"})
     xq1_pu: float = Field(gt=0, description="transient reactance X'q", json_schema_extra={"unit": "pu"})
     xd2_pu: float = Field(gt=0, description="subtransient reactance X''d (= X''q: the EMT interface)", json_schema_extra={"unit": "pu"})
@@ -119,8 +110,7 @@ class GenrouParams(BaseModel):
         return self.xd2_pu
 
     def pack(self, row: np.ndarray, **_) -> None:
-        row[L.H], row[L.D], row[L.RA] = self.h_s, self.d_pu, self.ra_pu
-        row[L.SPEEDV] = 1.0 if self.stator_speed_voltage else 0.0
+        self.pack_rotor(row)
         row[K.XD], row[K.XQ], row[K.XD1], row[K.XQ1] = self.xd_pu, self.xq_pu, self.xd1_pu, self.xq1_pu
         row[K.XD2], row[K.XQ2], row[K.XL] = self.xd2_pu, self.xq2_pu, self.xl_pu
         row[L.TD10], row[K.TQ10], row[K.TD20], row[K.TQ20] = self.td10_s, self.tq10_s, self.td20_s, self.tq20_s

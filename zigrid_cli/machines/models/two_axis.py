@@ -18,29 +18,20 @@ import cmath
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import Field, model_validator
 
 from zigrid_cli._numba import jit_inline
 from zigrid_cli.machines import layout as L
+from zigrid_cli.machines.models.base import MachineParams
 
 K = L.PAR.take("machine", "XD", "XQ", "XD1", "XQ1", "XD2", "XQ2", "XL", "TQ10", "TD20", "TQ20", "ITQ10")
 
 
-class TwoAxisParams(BaseModel):
+class TwoAxisParams(MachineParams):
     """Two-axis machine data, per unit on the system base (100 MVA), time constants
     in s. Needs Xd >= X'd and Xq >= X'q."""
 
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     model: Literal["two_axis"] = Field(default="two_axis", description="machine model", json_schema_extra={"unit": "-"})
-    h_s: float = Field(gt=0, description="inertia constant H, on the system base", json_schema_extra={"unit": "s"})
-    d_pu: float = Field(default=0.0, ge=0, description="damping torque per pu speed deviation", json_schema_extra={"unit": "pu/pu"})
-    ra_pu: float = Field(default=0.0, ge=0, description="stator resistance R_a", json_schema_extra={"unit": "pu"})
-    stator_speed_voltage: bool = Field(
-        default=True, description="speed voltage with the rotor speed; false: at 1 pu, as phasor tools do",
-        json_schema_extra={"unit": "-"},
-    )
-    xd_pu: float = Field(gt=0, description="synchronous reactance Xd", json_schema_extra={"unit": "pu"})
-    xq_pu: float = Field(gt=0, description="synchronous reactance Xq", json_schema_extra={"unit": "pu"})
     xd1_pu: float = Field(gt=0, description="transient reactance X'd (the EMT interface)", json_schema_extra={"unit": "pu"})
     xq1_pu: float = Field(gt=0, description="transient reactance X'q", json_schema_extra={"unit": "pu"})
     xl_pu: float = Field(default=0.0, ge=0, description="leakage reactance Xl: unused by the model; kept for data sets",
@@ -59,8 +50,7 @@ class TwoAxisParams(BaseModel):
         return self.xd1_pu
 
     def pack(self, row: np.ndarray, **_) -> None:
-        row[L.H], row[L.D], row[L.RA] = self.h_s, self.d_pu, self.ra_pu
-        row[L.SPEEDV] = 1.0 if self.stator_speed_voltage else 0.0
+        self.pack_rotor(row)
         row[K.XD], row[K.XQ], row[K.XD1], row[K.XQ1] = self.xd_pu, self.xq_pu, self.xd1_pu, self.xq1_pu
         row[K.XD2], row[K.XQ2], row[K.XL] = self.xd1_pu, self.xq1_pu, self.xl_pu
         row[L.TD10], row[K.TQ10], row[K.TD20], row[K.TQ20] = self.td10_s, self.tq10_s, 1.0, 1.0

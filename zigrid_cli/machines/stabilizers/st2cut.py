@@ -144,7 +144,7 @@ def _signal(code, w, p, vt):
 
 
 @jit_inline
-def _lag(x, out, m, col, u, it):
+def lag(x, out, m, col, u, it):
     """A lag of unit gain (state ``col``; ``it`` = 1/T, 0: no lag)."""
     if it > 0.0:
         out[m, col] = (u - x[m, col]) * it
@@ -164,8 +164,8 @@ def _lead_lag(x, out, m, col, u, it, lr):
 def derivs(P, m, x, w, te, vt, out):
     """ST2CUT derivatives into ``out[m]``; returns its output V_S."""
     p = te * P[m, K.PSS_KIN]
-    y1 = _lag(x, out, m, S.S1, P[m, K.CK1] * _signal(P[m, K.PSS_IN], w, p, vt), P[m, K.CIT1])
-    y2 = _lag(x, out, m, S.S2, P[m, K.CK2] * _signal(P[m, K.PSS_IN2], w, p, vt), P[m, K.CIT2])
+    y1 = lag(x, out, m, S.S1, P[m, K.CK1] * _signal(P[m, K.PSS_IN], w, p, vt), P[m, K.CIT1])
+    y2 = lag(x, out, m, S.S2, P[m, K.CK2] * _signal(P[m, K.PSS_IN2], w, p, vt), P[m, K.CIT2])
     u = y1 + y2
     # washout T3 s/(1 + s T4), or (T3 = 0) the lag 1/(1 + s T4)
     out[m, S.S3] = (u - x[m, S.S3]) * P[m, K.CIT4]
