@@ -522,7 +522,8 @@ def main() -> None:
         code = app(standalone_mode=False)
         sys.exit(code or 0)
     except ZigridError as exc:
-        typer.echo(f"zigrid: {exc}", err=True)
+        for line in str(exc).splitlines():  # several input errors: one per line (errors.InputErrors)
+            typer.echo(f"zigrid: {line}", err=True)
         sys.exit(exc.exit_code)
     except KeyboardInterrupt:
         typer.echo("zigrid: interrupted", err=True)

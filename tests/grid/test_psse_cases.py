@@ -262,3 +262,37 @@ def test_a_phase_shift_is_refused_by_a_run_at_the_grid_field(tmp_path):
     r = zigrid("run", scen, "--out", tmp_path / "o")
     assert r.returncode == 2 and "grid: grid kundur: transformer T1-5 shifts the phase by 5 deg" in r.stderr, r.stderr
 
+
+
+def test_nordic44_reads_and_its_stored_solution_solves_zigrid_s_network():
+    """Nordic44 (ANDES's nordic44/N44_BC.raw, a PSS/E 33 export): its line-end shunts of
+    negative conductance (GJ < 0 at buses 5401, 5501, 5603) are read, each a warning of
+    the run. ANDES's power flow of this case does not converge (andes_cases/README.md);
+    the reference is the solution the file stores (VM, VA of every bus, PSS/E's): with
+    those voltages zigrid's network must balance every load bus's P and Q. A branch, a
+    transformer or a shunt read wrongly breaks that (the 21.6 MW of bus 5501's negative
+    conductance alone would). The generator buses are not checked: the file's PG are not
+    the dispatch of its stored solution (their P mismatch is 20-65 MW, the swing's 710 MW)."""
+    from zigrid_cli.grid.psse import raw_grid
+    from zigrid_cli.powerflow.ybus import build_ybus
+
+    pg = raw_grid(CASES / "N44_BC.raw")
+    g = pg.grid
+    assert sum("conductance is negative" in n for n in g.notes) == 3
+    assert len(g.buses) == 44 and len(g.units) == 80
+    Y = build_ybus(g)
+    Y = Y.toarray() if hasattr(Y, "toarray") else np.asarray(Y)
+    stored = {r.values["I"]: r.values for r in pg.raw.records["bus"]}
+    ids = [b.id for b in g.buses]
+    v = np.array([stored[b]["VM"] * np.exp(1j * np.radians(stored[b]["VA"])) for b in ids])
+    s = v * np.conj(Y @ v) * g.s_base_mva
+    for ld in g.loads:
+        s[ids.index(ld.bus)] += complex(ld.p_mw, ld.q_mvar)
+    load_buses = [k for k, b in enumerate(ids) if stored[b]["IDE"] == 1]
+    assert len(load_buses) == 26
+    # measured: 0.17 MW and 3.0 Mvar (bus 5101, the only one above 1 Mvar; not explained), within
+    # the stored values' rounding (5 digits of VM, 4 decimals of VA, on a 1000 MVA base)
+    assert max(abs(s[load_buses].real)) < 0.5 and max(abs(s[load_buses].imag)) < 5.0, \
+        (max(abs(s[load_buses].real)), max(abs(s[load_buses].imag)))
+    pf = solve_power_flow(g)
+    assert pf.max_mismatch < 1e-9

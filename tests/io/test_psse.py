@@ -59,12 +59,12 @@ def test_bad_branch_names_line_and_field(tmp_path):
 def test_unknown_dyr_record_exit_2(tmp_path):
     _copy(tmp_path, "kundur")
     lines = (GRIDS / "kundur.dyr").read_text().splitlines(keepends=True)
-    stab2a = "1 'STAB2A' 1 " + " ".join(["0"] * 8) + " /\n"  # a stabiliser zigrid does not have
-    (tmp_path / "kundur.dyr").write_text("".join(lines[:3]) + stab2a + "".join(lines[3:]))
+    esac1a = "1 'ESAC1A' 1 " + " ".join(["0"] * 8) + " /\n"  # an exciter zigrid does not have
+    (tmp_path / "kundur.dyr").write_text("".join(lines[:3]) + esac1a + "".join(lines[3:]))
     scen = write(tmp_path, {"name": "x", "grid": "kundur.raw", "simulation": {"t_end": 0.01}})
     r = zigrid("run", scen, "--out", tmp_path / "o")
     assert r.returncode == 2
-    assert f"{tmp_path / 'kundur.dyr'}:4: STAB2A:" in r.stderr and "is not supported" in r.stderr, r.stderr
+    assert f"{tmp_path / 'kundur.dyr'}:4: ESAC1A:" in r.stderr and "is not supported" in r.stderr, r.stderr
 
 
 def test_opt_in_substitution(tmp_path):

@@ -36,7 +36,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from zigrid_cli.errors import InputError
+from zigrid_cli.errors import Collector, InputError
 
 #: RAW versions read (the REV field of the case identification record)
 RAW_VERSIONS = (32, 33, 34, 35)
@@ -58,8 +58,10 @@ FIELDS: dict[str, list[tuple[str, Any]]] = {
                   ("XT", 0.0), ("GTAP", 1.0), ("STAT", 1), ("RMPCT", 100.0), ("PT", 9999.0), ("PB", -9999.0)],
     "branch": [("I", None), ("J", None), ("CKT", "1"), ("R", 0.0), ("X", None), ("B", 0.0), ("RATEA", 0.0),
                ("RATEB", 0.0), ("RATEC", 0.0), ("GI", 0.0), ("BI", 0.0), ("GJ", 0.0), ("BJ", 0.0), ("ST", 1)],
+    # ... BINIT, then up to eight blocks N1 B1 .. N8 B8 (Nk steps of Bk Mvar each)
     "switched_shunt": [("I", None), ("MODSW", 1), ("ADJM", 0), ("STAT", 1), ("VSWHI", 1.0), ("VSWLO", 1.0),
-                       ("SWREM", 0), ("RMPCT", 100.0), ("RMIDNT", ""), ("BINIT", 0.0)],
+                       ("SWREM", 0), ("RMPCT", 100.0), ("RMIDNT", ""), ("BINIT", 0.0)]
+                      + [f for k in range(1, 9) for f in ((f"N{k}", 0), (f"B{k}", 0.0))],
 }
 # two-winding transformer: four lines
 TRANSFORMER_FIELDS: list[list[tuple[str, Any]]] = [
@@ -111,7 +113,8 @@ FIELDS_V35: dict[str, list[tuple[str, Any]]] = {
     # I ID MODSW ADJM STAT VSWHI VSWLO SWREG NREG RMPCT RMIDNT BINIT S1 N1 B1 ...
     "switched_shunt": [("I", None), ("ID", "1"), ("MODSW", 1), ("ADJM", 0), ("STAT", 1), ("VSWHI", 1.0),
                        ("VSWLO", 1.0), ("SWREG", 0), ("NREG", 0), ("RMPCT", 100.0), ("RMIDNT", ""),
-                       ("BINIT", 0.0)],
+                       ("BINIT", 0.0)]
+                      + [f for k in range(1, 9) for f in ((f"S{k}", 1), (f"N{k}", 0), (f"B{k}", 0.0))],
 }
 
 
@@ -193,6 +196,10 @@ class RawCase:
     title: str
     records: dict[str, list[Record]]
     skipped: dict[str, int]  # section -> number of records skipped
+    #: the records' errors, when read with ``collect`` (the records themselves left out)
+    errors: list[InputError] = field(default_factory=list)
+    #: bus numbers of bus records left out for their errors (their equipment is not checked again)
+    bad_buses: set[int] = field(default_factory=set)
 
 
 def _strip_comment(text: str) -> str:
@@ -274,9 +281,11 @@ def _record(kind: str, spec: list[tuple[str, Any]], toks: list[str | None], line
     return out
 
 
-def read_raw(path: str | Path) -> RawCase:
+def read_raw(path: str | Path, collect: bool = False) -> RawCase:
     """Split a PSS/E RAW file (v32 to v35) into records; unsupported version or
-    equipment: InputError."""
+    equipment: InputError. Every record is read: their errors are raised together at
+    the end, or with ``collect`` returned in ``RawCase.errors`` (the bad records left
+    out) for the caller to report with its own checks."""
     path = Path(path)
     try:
         text = path.read_text(encoding="latin-1")
@@ -328,6 +337,9 @@ def read_raw(path: str | Path) -> RawCase:
     sec = 0
     i = top + 3
     n = len(lines)
+    problems = Collector()  # every record is read; their errors are reported together
+    refused: set[str] = set()
+    bad_buses: set[int] = set()
     while i < n and sec < len(sections):
         ln = i + 1
         raw_line = lines[i]
@@ -354,53 +366,85 @@ def read_raw(path: str | Path) -> RawCase:
                     skipped[kind] = skipped.get(kind, 0) + 1
                 i += 1
                 continue
-        try:
-            toks = split_fields(_strip_comment(raw_line))
-        except ValueError as exc:
-            raise InputError(str(exc), file=path, line=ln) from None
-        if not toks:
-            i += 1
-            continue
         kind = sections[sec]
-        if toks[0] is not None and toks[0].strip() == "0":
-            sec += 1
+        with problems.collect():
+            try:
+                toks = split_fields(_strip_comment(raw_line))
+            except ValueError as exc:
+                i += 1  # the line is unreadable: go on with the next
+                raise InputError(str(exc), file=path, line=ln) from None
+            if not toks:
+                i += 1
+                continue
+            if toks[0] is not None and toks[0].strip() == "0":
+                sec += 1
+                i += 1
+                continue
+            if kind == "transformer":
+                spec, i_next = _transformer_lines(lines, i, path, lay.transformer, lay.three_winding)
+                try:
+                    records[kind].append(_transformer(lines, i, path, spec))
+                finally:
+                    i = i_next  # a bad record: its lines are skipped, not read as records
+                continue
             i += 1
-            continue
-        if kind == "transformer":
-            rec, used = _transformer(lines, i, path, lay.transformer, lay.three_winding)
-            records[kind].append(rec)
-            i += used
-            continue
-        if kind == "switching_device":
-            # a branch of impedance jX and no charging, as PSS/E 33 writes such a device (R = 0,
-            # X = 1e-4 by default); kept with the branches, its own kind naming it in errors
-            v = _record(kind, lay.fields[kind], toks, ln, path)
-            v = {"I": v["I"], "J": v["J"], "CKT": v["CKT"], "R": 0.0, "X": v["X"], "B": 0.0,
-                 **{f"RATE{k}": v[f"RATE{k}"] for k in range(1, 13)}, "GI": 0.0, "BI": 0.0, "GJ": 0.0, "BJ": 0.0,
-                 "ST": v["STAT"]}
-            records["branch"].append(Record(kind, ln, v))
-        elif kind in lay.fields:
-            records[kind].append(Record(kind, ln, _record(kind, lay.fields[kind], toks, ln, path)))
-        elif kind in SKIPPED:
-            skipped[kind] = skipped.get(kind, 0) + 1
-        else:
-            raise InputError(f"{kind.replace('_', ' ')} data is not supported by zigrid (remove the record or "
-                             "model the device otherwise)", file=path, line=ln, field=kind)
-        i += 1
-    return RawCase(path, rev, sbase, freq, title, records, skipped)
+            if kind == "switching_device":
+                # a branch of impedance jX and no charging, as PSS/E 33 writes such a device (R = 0,
+                # X = 1e-4 by default); kept with the branches, its own kind naming it in errors
+                v = _record(kind, lay.fields[kind], toks, ln, path)
+                v = {"I": v["I"], "J": v["J"], "CKT": v["CKT"], "R": 0.0, "X": v["X"], "B": 0.0,
+                     **{f"RATE{k}": v[f"RATE{k}"] for k in range(1, 13)}, "GI": 0.0, "BI": 0.0, "GJ": 0.0,
+                     "BJ": 0.0, "ST": v["STAT"]}
+                records["branch"].append(Record(kind, ln, v))
+            elif kind in lay.fields:
+                try:
+                    records[kind].append(Record(kind, ln, _record(kind, lay.fields[kind], toks, ln, path)))
+                except InputError:
+                    if kind == "bus" and toks[0] is not None and re.fullmatch(r"\s*[+-]?\d+\s*", toks[0]):
+                        bad_buses.add(abs(int(toks[0])))
+                    raise
+            elif kind in SKIPPED:
+                skipped[kind] = skipped.get(kind, 0) + 1
+            elif kind not in refused:  # one error per unsupported section, at its first record
+                refused.add(kind)
+                raise InputError(f"{kind.replace('_', ' ')} data is not supported by zigrid (remove the record or "
+                                 "model the device otherwise)", file=path, line=ln, field=kind)
+    if not collect:
+        problems.check()
+    return RawCase(path, rev, sbase, freq, title, records, skipped, problems.errors, bad_buses)
 
 
-def _transformer(lines: list[str], i: int, path: Path, two: list | None = None,
-                 three: list | None = None) -> tuple[Record, int]:
-    values: dict[str, Any] = {}
-    where: dict[str, int] = {}
-    first = split_fields(_strip_comment(lines[i]))
+def _transformer_lines(lines: list[str], i: int, path: Path, two: list | None = None,
+                       three: list | None = None) -> tuple[list[list[tuple[str, Any]]], int]:
+    """The field layout of the transformer record starting at line index ``i`` (four lines,
+    five for three windings: K != 0) and the index of the line after it."""
+    try:
+        first = split_fields(_strip_comment(lines[i]))
+    except ValueError:
+        first = []
     k_raw = first[2] if len(first) > 2 else None
     try:
         k = int(float(k_raw)) if k_raw not in (None, "") else 0
     except ValueError:
         raise InputError(f"expected a bus number, got {k_raw!r}", file=path, line=i + 1, field="K") from None
-    spec_lines = (three or THREE_WINDING_FIELDS) if k != 0 else (two or TRANSFORMER_FIELDS)
+    spec = (three or THREE_WINDING_FIELDS) if k != 0 else (two or TRANSFORMER_FIELDS)
+    for part in range(1, len(spec)):  # a record cut short by the section's end: resume at the end
+        if i + part >= len(lines) or _ends_section(lines[i + part]):
+            return spec, i + part
+    return spec, i + len(spec)
+
+
+def _ends_section(text: str) -> bool:
+    try:
+        toks = split_fields(_strip_comment(text))
+    except ValueError:
+        return False
+    return (len(toks) == 1 and toks[0] is not None and toks[0].strip() == "0") or text.strip().upper() == "Q"
+
+
+def _transformer(lines: list[str], i: int, path: Path, spec_lines: list[list[tuple[str, Any]]]) -> Record:
+    values: dict[str, Any] = {}
+    where: dict[str, int] = {}
     for part, spec in enumerate(spec_lines):
         ln = i + part + 1
         if i + part >= len(lines):
@@ -409,10 +453,13 @@ def _transformer(lines: list[str], i: int, path: Path, two: list | None = None,
             toks = split_fields(_strip_comment(lines[i + part]))
         except ValueError as exc:
             raise InputError(str(exc), file=path, line=ln) from None
+        if part > 0 and _ends_section(lines[i + part]):
+            raise InputError(f"transformer record cut short ({len(spec_lines)} lines expected, line {ln} ends "
+                             "the section)", file=path, line=ln)
         vals = _record("transformer", spec, toks, ln, path)
         values.update(vals)
         where.update({name: ln for name in vals})
-    return Record("transformer", i + 1, values, where), len(spec_lines)
+    return Record("transformer", i + 1, values, where)
 
 
 # ---------------------------------------------------------------------------- DYR
@@ -462,8 +509,10 @@ def _dyr_tokens(text: str):
             yield cur, ln, q
 
 
-def read_dyr(path: str | Path) -> list[DyrRecord]:
-    """Split a DYR file into records ``BUS 'MODEL' ID values... /``."""
+def read_dyr(path: str | Path, errors: list[InputError] | None = None) -> list[DyrRecord]:
+    """Split a DYR file into records ``BUS 'MODEL' ID values... /``. Every record is
+    read; their errors are raised together at the end, or, given a list ``errors``,
+    appended to it (the bad records left out) for the caller to report with its own."""
     path = Path(path)
     try:
         text = path.read_text(encoding="latin-1")
@@ -471,20 +520,30 @@ def read_dyr(path: str | Path) -> list[DyrRecord]:
         raise InputError(f"cannot read the DYR file: {exc.strerror}", file=path) from None
     out: list[DyrRecord] = []
     cur: list[tuple[str, int, bool]] = []
+    problems = Collector()  # every record is read; their errors are reported together
     try:
         for tok in _dyr_tokens(text):
             if tok[0] == "/" and not tok[2]:
                 if cur:
-                    rec = _dyr_record(cur, path)
-                    if rec is not None:
-                        out.append(rec)
+                    with problems.collect():
+                        rec = _dyr_record(cur, path)
+                        if rec is not None:
+                            out.append(rec)
                 cur = []
             else:
                 cur.append(tok)
     except InputError as exc:
-        raise InputError(exc.message, file=path, line=exc.line) from None
+        if exc.file is not None:  # the bound of reported errors reached
+            raise
+        problems.add(InputError(exc.message, file=path, line=exc.line))
+        cur = []
     if cur:
-        raise InputError("record not ended by '/'", file=path, line=cur[0][1], field=cur[1][0] if len(cur) > 1 else None)
+        problems.add(InputError("record not ended by '/'", file=path, line=cur[0][1],
+                                field=cur[1][0] if len(cur) > 1 else None))
+    if errors is None:
+        problems.check()
+    else:
+        errors.extend(problems.errors)
     return out
 
 
@@ -508,8 +567,16 @@ def _dyr_record(toks: list[tuple[str, int, bool]], path: Path) -> DyrRecord | No
         raise InputError("expected BUS 'MODEL' ID ...", file=path, line=line, field="model")
     model = toks[1][0].strip().upper()
     ident = toks[2][0].strip()
+    try:
+        return DyrRecord(bus, model, ident, _dyr_values(toks[3:], model, bus, path), line)
+    except InputError as exc:
+        exc.bus = bus  # the generator whose record is bad (grid/psse.py: not assembled, no follow-on errors)
+        raise
+
+
+def _dyr_values(toks: list[tuple[str, int, bool]], model: str, bus: int, path: Path) -> list[float]:
     vals: list[float] = []
-    for t, ln, q in toks[3:]:
+    for t, ln, q in toks:
         try:
             x = float(t)
         except ValueError:
@@ -519,4 +586,4 @@ def _dyr_record(toks: list[tuple[str, int, bool]], path: Path) -> DyrRecord | No
             raise InputError(f"{model} record of bus {bus}: expected a finite number, got {t!r}", file=path,
                              line=ln, field=model)
         vals.append(x)
-    return DyrRecord(bus, model, ident, vals, line)
+    return vals

@@ -136,7 +136,9 @@ def solve_power_flow(grid: Grid, tol: float = 1e-12, max_iter: int = 30) -> Powe
         k = kind.copy()
         k[held != 0] = 0
         qs = q_load + np.where(held > 0, q_hi, np.where(held < 0, q_lo, 0.0))
-        v, s, it, worst = _newton(grid, Y, G, B, k, vm, va, p_spec, qs, tol, max_iter, it, history, remote)
+        # a diverging iteration overflows before its mismatch is found non-finite (an error then)
+        with np.errstate(over="ignore", invalid="ignore"):
+            v, s, it, worst = _newton(grid, Y, G, B, k, vm, va, p_spec, qs, tol, max_iter, it, history, remote)
         if not grid.q_limits:
             break
         q_units = s.imag - q_load  # what the units at each bus produce
@@ -211,9 +213,12 @@ def _newton(grid: Grid, Y, G, B, kind, vm, va, p_spec, q_spec, tol: float, max_i
         if worst < tol:
             return v, s, it, worst
         if it - start >= max_iter or not np.isfinite(worst):
-            raise SimulationError(
-                f"power flow of grid {grid.name!r} did not converge in {it - start} iterations (mismatch {worst:.3g} pu)"
-            )
+            k = int(np.argmax(np.where(np.isfinite(mis), np.abs(mis), np.inf)))
+            at = grid.buses[int(pvpq[k] if k < dp.size else pq[k - dp.size])].id
+            exc = SimulationError(f"power flow of grid {grid.name!r} did not converge in {it - start} iterations "
+                                  f"(mismatch {worst:.3g} pu, largest at bus {at})")
+            exc.bus = at  # where a reader of the case points its error (grid/psse.py)
+            raise exc
         # Jacobian blocks from the standard polar expressions.
         ang = va[:, None] - va[None, :]
         cos, sin = np.cos(ang), np.sin(ang)

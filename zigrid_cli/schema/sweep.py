@@ -27,7 +27,7 @@ from typing import Annotated, Any
 
 from pydantic import Field
 
-from zigrid_cli.errors import InputError
+from zigrid_cli.errors import InputError, InputErrors
 from zigrid_cli.io.yaml_loader import LineMap, format_path
 from zigrid_cli.schema.scenario import _Strict
 
@@ -149,6 +149,8 @@ def check_cases(sweep: Sweep, sweep_path: Path, sweep_lines: LineMap, base_path:
         except InputError as exc:
             where = ", ".join(f"{a}={v}" for a, v in labels.items())
             if exc.file != str(base_path):  # another file's error (the grid's) or a command-line option's
+                if isinstance(exc, InputErrors):  # a grid file's several errors: as they are
+                    raise
                 raise InputError(f"case {name} ({where}): {exc.message}", file=exc.file, line=exc.line,
                                  field=exc.field) from None
             path = _doc_path(doc, exc.field)
