@@ -49,10 +49,13 @@ excursion more than the voltage swing.
 and trip_g2 ones were measured with the earlier IEEET1 substitution, whose
 nadirs were within 0.004 Hz of today's.)
 What is left between the two tools is the EMT network itself: its reactances and
-susceptances at the actual 58.7-60.3 Hz (ANDES's network stays at 60 Hz: at 59 Hz
-the series reactances of the heavily loaded ties are 1.7 % lower in zigrid) and
-the stator/network transients. That is named, not proven, as the cause (not
-isolated here: zigrid has no network held at nominal frequency to switch to).
+susceptances at the actual 58.7-60.3 Hz (ANDES's network stays at 60 Hz) and its
+transients. Isolated in tests/grid/test_frequency_excursion.py (docs/validation.md,
+section 7): an independent phasor reference with the network's transients gives
+zigrid's trip-G4 nadir within 0.5 mHz (58.7594 against zigrid's 58.7594 Hz with
+every pole opened at once), and at 60 Hz it gives ANDES's (58.8206 Hz). So the
+criterion against ANDES at 60 Hz cannot hold for this event: the xfail stays, the
+frequency-following reference is the criterion there.
 The EMT runs add the speed voltage on top (0.037-0.054 Hz lower than our own
 phasor-stator runs): their trip nadirs are xfail (strict) for both reasons.
 """
@@ -107,10 +110,9 @@ SPEED_VOLTAGE = (
     "governor-driven recovery lags and the nadir comes later (module docstring)"
 )
 LARGE_SIGNAL = (
-    "trip of G4: large-signal swing (0.65 pu at bus 7); zigrid's voltages run up to 1 % "
-    "above ANDES's at 4-5 s, its constant-Z loads draw 0.3-0.5 pu more and the nadir is "
-    "0.062 Hz lower; small-signal cases agree; cause (EMT network at off-nominal "
-    "frequency, stator transients) named, not isolated (module docstring)"
+    "trip of G4: large-signal swing (0.65 pu at bus 7); the nadir is 0.062 Hz below ANDES's, "
+    "all of it zigrid's EMT network at the actual frequency: a phasor reference with the "
+    "network's transients gives zigrid's nadir within 0.5 mHz (test_frequency_excursion.py)"
 )
 EMT_TRIP = (
     "EMT stator speed voltage (0.037-0.054 Hz below our phasor-stator run) on top of "
