@@ -5,7 +5,8 @@ Every unit a synchronous machine (GENROU or two-axis, IEEE T1 or the documented
 substitutes, TGOV1), no event, 50 µs, 2 s simulated, the time loop only (building
 and the power flow excluded; the minimum of 3 runs, the machine being shared):
 IEEE 9-bus, IEEE 14-bus, Kundur's two-area system, IEEE 39-bus, NPCC 140-bus
-(48 machines), the 39-bus and NPCC with every line whose travel time is at
+(48 machines), the WECC 179-bus PSS/E case (29 machines, 45 series capacitors), the
+39-bus, NPCC and WECC with every line whose travel time is at
 least one step as a Bergeron line (the network then splits at those lines into
 smaller blocks, docs/method.md), and 2, 4 and 8 copies of the 39-bus tied in a
 chain by Bergeron lines (``ieee39x<k>``: the size grows, the blocks do not). Where a block reaches network/factor.py's
@@ -32,7 +33,12 @@ DT, T_SIM, REPEATS = 50e-6, 2.0, 3
 GRIDS = {"ieee9": {}, "ieee14": {}, "kundur": {},
          # the RAW's slack produces less than the spreadsheet's valve minimum (docs/grids.md)
          "ieee39": {"G39": {"kind": "sg", "params": {"governor": {"v_min_pu": 0.0}}}},
-         "npcc": {}}
+         "npcc": {},
+         # the largest PSS/E case users bring that zigrid ships a check of (tests/grid/test_wecc_dynamics.py):
+         # 179 buses, 29 machines, 45 series capacitors; its files under tests/ (wecc.yaml beside this script)
+         "wecc": {}}
+#: grids named by a file beside this script rather than built in
+GRID_FILES = {"wecc": HERE / "wecc.yaml"}
 
 
 def _case(grid: str, units: dict, bergeron: bool):
@@ -41,14 +47,17 @@ def _case(grid: str, units: dict, bergeron: bool):
     from zigrid_cli.solver import Simulation
     from zigrid_cli.solver.grid_network import build_study_network
 
-    doc = {"name": f"scale-{grid}", "grid": grid, "units": units, "events": [],
+    where = str(GRID_FILES.get(grid, grid))
+    doc = {"name": f"scale-{grid}", "grid": where, "units": units, "events": [],
            "simulation": {"t_end": T_SIM, "dt": DT, "output_rate_hz": 1000}}
     if bergeron:
         from zigrid_cli.grid import load_grid
 
-        g = load_grid(grid)
+        g = load_grid(where)
         w = 2 * math.pi * g.frequency_hz
-        doc["lines"] = {ln.label: {"model": "bergeron"} for ln in g.lines if math.sqrt(ln.x_pu * ln.b_pu) / w >= DT}
+        # (not the series capacitors, x < 0: a capacitor, no travel time)
+        doc["lines"] = {ln.label: {"model": "bergeron"} for ln in g.lines
+                        if ln.x_pu > 0 and math.sqrt(ln.x_pu * ln.b_pu) / w >= DT}
     here = HERE / f".scale-{grid}.yaml"
     rs = load_scenario(here, data=doc, lines=_no_lines())
     pf = solve_power_flow(rs.grid)
@@ -252,6 +261,7 @@ def main() -> None:
     res = {g: measure(g, u) for g, u in GRIDS.items()}
     res["ieee39-bergeron"] = measure("ieee39", GRIDS["ieee39"], bergeron=True)
     res["npcc-bergeron"] = measure("npcc", GRIDS["npcc"], bergeron=True)
+    res["wecc-bergeron"] = measure("wecc", GRIDS["wecc"], bergeron=True)
     for c in COPIES:
         res[f"ieee39x{c}"] = measure("ieee39", GRIDS["ieee39"], copies=c)
     for k in list(res):  # the grids with a sparse block, again with dense inverses only
