@@ -3,9 +3,11 @@ three-winding transformers (tests/grid/reference/andes_cases/: ANDES's copies).
 
 - WECC 179-bus (45 series capacitors, branches with X < 0): the power flow against
   ANDES 2.0.0's (reference/make_andes_pf.py): within 3e-6 pu and 1e-3 deg at every
-  bus (measured 1.8e-6 pu, 5.1e-4 deg). The issue's 1e-6 pu / 1e-4 deg is not met:
-  xfail, strict, with the figures. Both tools are 6-7e-6 pu and 1e-3 deg from the
-  solution the file carries (its VM, VA: rounded to 5 and 4 decimals).
+  bus (measured 1.8e-6 pu, 5.1e-4 deg); that remainder is ANDES's regularisation of
+  its power-flow branches (1e-8 pu added to every R and X): with the same added here,
+  within the issue's 1e-6 pu / 1e-4 deg (2.9e-7 pu, 1.7e-5 deg). Both tools are 6-7e-6
+  pu and 1e-3 deg from the solution the file carries (its VM, VA: rounded to 5 and 4
+  decimals).
 - The 9-bus system's three-winding transformer 4-5-6 (wscc9_3wxfr.raw): with its
   winding-3-to-1 impedance changed so that no star branch is zero, the power flow
   equals, to 1e-9, that of the same grid with the transformer written as its delta
@@ -53,11 +55,23 @@ def test_wecc_power_flow_against_andes():
     assert dv < 3e-6 and da < 1e-3, (dv, da)
 
 
-@pytest.mark.xfail(strict=True, reason="1.8e-6 pu and 5.1e-4 deg from ANDES's power flow (the issue asks 1e-6 pu, "
-                   "1e-4 deg); cause not found: the series capacitors are not it (a sign error would be 1e-2), and both "
-                   "tools are 6-7e-6 pu from the file's own rounded solution")
-def test_wecc_power_flow_within_the_issue_s_tolerance():
-    dv, da = _wecc_gaps()
+def test_wecc_power_flow_within_the_issue_s_tolerance_of_andes_s_own_equations():
+    """The 1.8e-6 pu and 5.1e-4 deg that remain above are ANDES's, not the data's: its power-flow
+    line equations take every branch as y = 1/((r + 1e-8) + j (x + 1e-8))
+    (andes/models/line/line.py, ``yhk``: a regularisation against zero impedances), where its
+    own admittance matrix (``Line.build_y``, which zigrid's matches within 1e-13) and the file
+    have r + j x. On WECC's low-impedance branches (68-71: x = 3e-4) and heavily loaded
+    transformers (79-78: 98.5 pu) that moves the flows by a few 1e-6 relative; ANDES's solution
+    leaves a 5.8e-4 pu mismatch in its own Y-bus. With the same 1e-8 added to zigrid's branches
+    the two solutions agree within the issue's 1e-6 pu and 1e-4 deg (measured: 2.9e-7 pu,
+    1.7e-5 deg)."""
+    ref = json.loads((REF / "andes_pf.json").read_text())["cases"]["wecc"]
+    g, _ = load_psse(CASES / "wecc.raw")
+    lines = [ln.model_copy(update={"r_pu": ln.r_pu + 1e-8, "x_pu": ln.x_pu + 1e-8}) for ln in g.lines]
+    trs = [t.model_copy(update={"r_pu": t.r_pu + 1e-8, "x_pu": t.x_pu + 1e-8}) for t in g.transformers]
+    pf = solve_power_flow(g.model_copy(update={"lines": lines, "transformers": trs}))
+    dv = max(abs(abs(pf.bus_v(b)) - vm) for b, vm in zip(ref["buses"], ref["v_pu"]))
+    da = max(abs(np.degrees(np.angle(pf.bus_v(b))) - va) for b, va in zip(ref["buses"], ref["angle_deg"]))
     assert dv < 1e-6 and da < 1e-4, (dv, da)
 
 
