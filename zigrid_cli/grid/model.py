@@ -59,7 +59,8 @@ class Line(_Strict):
 
 
 class Transformer(_Strict):
-    """Two-winding transformer, grounded wye on both sides; the delta phase shift is neglected."""
+    """Two-winding transformer, grounded wye on both sides; with a phase shift of +-30 deg
+    its from side a delta winding (components/transformer.py)."""
 
     from_bus: int = Field(alias="from")
     to_bus: int = Field(alias="to")
@@ -68,7 +69,8 @@ class Transformer(_Strict):
     ratio: float = Field(default=1.0, gt=0, description="off-nominal tap on the from side")
     name: str | None = None
     phase_deg: float = Field(default=0.0, ge=-90, le=90, description="phase shift of the from side's voltage ahead "
-                             "of the to side's (PSS/E's ANG1): in the power flow only, the EMT refuses it",
+                             "of the to side's (PSS/E's ANG1): any angle in the power flow; the EMT takes 0 and +-30 (a delta "
+                             "winding on the from side) and refuses others",
                              json_schema_extra={"unit": "deg"})
 
     @model_serializer(mode="wrap")

@@ -3,7 +3,11 @@
 Sign conventions: a branch's current ``i`` flows from node ``f`` to node ``t``
 through the element; its element voltage is ``u = w_f v_f + w_t v_t - e`` where
 ``e`` is the series EMF (zero unless the branch drives a source). With the default
-weights ``(1, -1)`` that is ``v_f - v_t - e``. Node ``-1`` is ground.
+weights ``(1, -1)`` that is ``v_f - v_t - e``. Node ``-1`` is ground. A winding of a
+transformer with a delta side (components/transformer.py) has a third terminal
+``x`` of weight ``w_x``: ``u = w_f v_f + w_t v_t + w_x v_x``, its current entering
+each terminal times that terminal's weight (a rank-one stamp ``g w w^T`` over three
+nodes, as the two-terminal one over two).
 
 Switches (breaker poles, fault contacts) are branches whose companion row is
 zeroed while they are open: an open switch carries exactly no current and adds
@@ -34,6 +38,8 @@ class Branch:
     wt: float = -1.0
     src: int = -1
     name: str = ""
+    x: int = GROUND  # a third terminal (GROUND: none)
+    wx: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -108,6 +114,9 @@ class Network:
     travelling: list[TravellingWave] = field(default_factory=list)
     #: EMFs that follow a bus voltage's angle (empty: compiled without their stage)
     followers: list[AngleFollower] = field(default_factory=list)
+    #: each branch's third terminal (-1: none) and its weight (0 without one)
+    x: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    wx: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     @property
     def n_nodes(self) -> int:
@@ -207,6 +216,18 @@ class NetworkBuilder:
             src = len(self.emf) - 1
         return self._add(Branch(kind, f, t, r=r, l=l, wf=wf, wt=wt, src=src, name=name), group)
 
+    def winding(self, f: int, t: int, x: int, r: float, l: float, wf: float, wt: float, wx: float,
+                name: str = "", group: str | None = None) -> int:
+        """A series R-L with three terminals: ``w_f v_f + w_t v_t + w_x v_x = R i + L di/dt``
+        (a transformer winding across two nodes of its delta side; no EMF). ``x`` is
+        neither ground nor ``f`` or ``t``."""
+        if r < 0 or l < 0 or (r == 0 and l == 0):
+            raise ValueError(f"{name or 'winding'}: need R >= 0, L >= 0, not both zero")
+        if x < 0 or x in (f, t) or wx == 0.0:
+            raise ValueError(f"{name or 'winding'}: the third terminal must be a node of its own with a weight")
+        kind = KIND_RL if (r > 0 and l > 0) else (KIND_L if l > 0 else KIND_R)
+        return self._add(Branch(kind, f, t, r=r, l=l, wf=wf, wt=wt, name=name, x=x, wx=wx), group)
+
     def travelling_wave(self, k: int, m: int, zc: float, r: float, tau: float, name: str = "",
                         group: str | None = None, line: str = "", field: str = "") -> int:
         """One phase of a Bergeron line between nodes ``k`` and ``m`` (neither ground):
@@ -236,7 +257,7 @@ class NetworkBuilder:
 
     def build(self) -> Network:
         b = self.branches
-        used = {n for br in b for n in (br.f, br.t)} - {GROUND}
+        used = {n for br in b for n in (br.f, br.t, br.x)} - {GROUND}
         dangling = [self.node_names[i] for i in range(len(self.node_names)) if i not in used]
         if dangling:
             raise ValueError(f"nodes with nothing connected: {', '.join(dangling)}")
@@ -263,4 +284,6 @@ class NetworkBuilder:
             frequency_hz=self.frequency_hz,
             travelling=list(self.travelling),
             followers=list(self.followers),
+            x=np.array([br.x for br in b], dtype=np.int64),
+            wx=np.array([br.wx for br in b], dtype=float),
         )

@@ -135,16 +135,33 @@ class Factor:
 def assemble(net: Network, g: np.ndarray) -> np.ndarray:
     n = net.n_nodes
     G = np.zeros((n, n))
+    third = getattr(net, "x", None)  # a network without delta windings may not carry the field
+    third = third if third is not None and third.size else None
     for k in np.flatnonzero(g):
-        f, t, wf, wt = net.f[k], net.t[k], net.wf[k], net.wt[k]
-        if f >= 0:
-            G[f, f] += wf * wf * g[k]
-        if t >= 0:
-            G[t, t] += wt * wt * g[k]
-        if f >= 0 and t >= 0:
-            G[f, t] += wf * wt * g[k]
-            G[t, f] += wf * wt * g[k]
+        stamp(G, net, k, g[k], third)
     return G
+
+
+def stamp(M: np.ndarray, net: Network, k: int, y, third: np.ndarray | None) -> None:
+    """Add branch ``k``'s ``y w w^T`` to the nodal matrix ``M`` (real or complex): its
+    terminals f, t and, where ``third`` gives one (a delta winding), x, each with its
+    weight; ground (-1) left out. Each entry gets one addition per branch, in branch
+    order, whatever the order within the branch."""
+    f, t, wf, wt = net.f[k], net.t[k], net.wf[k], net.wt[k]
+    if f >= 0:
+        M[f, f] += wf * wf * y
+    if t >= 0:
+        M[t, t] += wt * wt * y
+    if f >= 0 and t >= 0:
+        M[f, t] += wf * wt * y
+        M[t, f] += wf * wt * y
+    if third is not None and third[k] >= 0:
+        x, wx = third[k], net.wx[k]
+        M[x, x] += wx * wx * y
+        for n, w in ((f, wf), (t, wt)):
+            if n >= 0:
+                M[x, n] += wx * w * y
+                M[n, x] += wx * w * y
 
 
 def factorise(net: Network, g: np.ndarray, sparse_min: int | None = None, fold: tuple | None = None) -> Factor:

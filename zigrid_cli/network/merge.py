@@ -54,13 +54,17 @@ class MergePlan:
     #: machine behind its series branch, from the far node to ground, with an EMF),
     #: [c[0], c[1]) unit-weight shunts to ground with an EMF, [c[1], c[2]) shunts
     #: without, [c[2], c[3]) series branches with weights (1, -1) and no EMF,
-    #: [c[3], n_comp) everything else.
+    #: [c[3], c[4]) everything else with two terminals, [c[4], n_comp) the branches
+    #: with a third terminal (delta windings).
     classes: np.ndarray
     f: np.ndarray
     t: np.ndarray
     wf: np.ndarray
     wt: np.ndarray
     resistive: np.ndarray  # original branch is a plain resistor
+    #: the third terminal (``ground`` where none) and its weight (0 where none)
+    x: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    wx: np.ndarray = field(default_factory=lambda: np.zeros(0))
     #: folded pairs (see the module docstring), one row each, in the order of the
     #: computational rows [0, classes[0]): the machine branch, its series partner,
     #: the bus node between them, and +1 if the partner's element voltage points
@@ -137,6 +141,8 @@ def plan_merge(net: Network, coef: np.ndarray, keep: set[int], ground: int,
     nb = net.n_branches
     resistive = (net.kind == KIND_R) & (net.src < 0)
     keep = set(keep) | set(int(k) for k in net.switch_branch) | set(int(k) for k in np.flatnonzero(net.src >= 0))
+    third = net.x if net.x.size else np.full(nb, -1, np.int64)
+    weight = net.wx if net.wx.size else np.zeros(nb)
     pairs = _fold_pairs(net, keep, fold)
     partners = {j for _, j, _, _ in pairs}
     machines = {k for k, _, _, _ in pairs}
@@ -149,18 +155,18 @@ def plan_merge(net: Network, coef: np.ndarray, keep: set[int], ground: int,
         if k in keep:
             singles.append([k])
             continue
-        ends = (int(net.f[k]), int(net.t[k]), float(net.wf[k]), float(net.wt[k]))
+        ends = _ends(net, k)
         if resistive[k]:
             continue  # placed below, once the history groups exist
         key = ends + (float(coef[k, 1]), float(coef[k, 3]))
         groups.setdefault(key, []).append(k)
     by_ends: dict[tuple, tuple] = {}
     for key in groups:
-        by_ends.setdefault(key[:4], key)
+        by_ends.setdefault(key[:6], key)
     for k in range(nb):
         if k in keep or not resistive[k]:
             continue
-        ends = (int(net.f[k]), int(net.t[k]), float(net.wf[k]), float(net.wt[k]))
+        ends = _ends(net, k)
         key = by_ends.get(ends)
         if key is None:
             key = ends + ("R",)
@@ -173,6 +179,8 @@ def plan_merge(net: Network, coef: np.ndarray, keep: set[int], ground: int,
         k = m[0]
         if len(m) == 2 and m[1] in partners:
             return -1
+        if third[k] >= 0:
+            return 4
         if net.t[k] < 0 and net.wf[k] == 1.0:
             return 0 if net.src[k] >= 0 else 1
         if net.wf[k] == 1.0 and net.wt[k] == -1.0 and net.src[k] < 0:
@@ -181,7 +189,7 @@ def plan_merge(net: Network, coef: np.ndarray, keep: set[int], ground: int,
 
     members.sort(key=lambda m: (klass(m), m[0]))
     members = folded + members  # in the order of ``pairs``
-    counts = np.bincount([klass(m) + 1 for m in members], minlength=5)
+    counts = np.bincount([klass(m) + 1 for m in members], minlength=6)
     comp_of = np.empty(nb, dtype=np.int64)
     for c, m in enumerate(members):
         comp_of[m] = c
@@ -193,12 +201,14 @@ def plan_merge(net: Network, coef: np.ndarray, keep: set[int], ground: int,
     plan = MergePlan(
         comp_of=comp_of,
         n_comp=len(members),
-        classes=np.cumsum(counts)[:4].astype(np.int64),
+        classes=np.cumsum(counts)[:5].astype(np.int64),
         f=f,
         t=gmap(net.t[first]),
         wf=net.wf[first].copy(),
         wt=net.wt[first].copy(),
         resistive=resistive,
+        x=gmap(third[first]),
+        wx=weight[first].copy(),
         fold_machine=np.array([p[0] for p in pairs], dtype=np.int64),
         fold_partner=np.array([p[1] for p in pairs], dtype=np.int64),
         fold_node=np.array([p[2] for p in pairs], dtype=np.int64),
@@ -212,6 +222,12 @@ def plan_merge(net: Network, coef: np.ndarray, keep: set[int], ground: int,
     return plan
 
 
+def _ends(net: Network, k: int) -> tuple:
+    """A branch's terminals and weights (the third terminal -1, weight 0 where none)."""
+    x = (int(net.x[k]), float(net.wx[k])) if net.x.size else (-1, 0.0)
+    return (int(net.f[k]), int(net.t[k]), float(net.wf[k]), float(net.wt[k])) + x
+
+
 def _fold_pairs(net: Network, keep: set[int], fold: Sequence[Sequence[int]]) -> list[tuple[int, int, int, int]]:
     """(machine branch, partner, bus node, far node) of the branches of ``fold`` that
     can be folded, a group (a unit's phases) all or none: each a shunt from its bus to
@@ -223,8 +239,9 @@ def _fold_pairs(net: Network, keep: set[int], fold: Sequence[Sequence[int]]) -> 
         return []
     ends = {int(x) for tw in net.travelling for x in (tw.k, tw.m)}
     at: dict[int, list[int]] = {}
+    third = net.x if net.x.size else np.full(net.n_branches, -1, np.int64)
     for k in range(net.n_branches):
-        for n in (int(net.f[k]), int(net.t[k])):
+        for n in (int(net.f[k]), int(net.t[k]), int(third[k])):
             if n >= 0:
                 at.setdefault(n, []).append(k)
 
@@ -233,7 +250,7 @@ def _fold_pairs(net: Network, keep: set[int], fold: Sequence[Sequence[int]]) -> 
         if net.t[k] >= 0 or net.wf[k] != 1.0 or n < 0 or n in ends or len(at.get(n, [])) != 2:
             return None
         j = next(b for b in at[n] if b != k)
-        if j in keep or net.kind[j] == KIND_C:
+        if j in keep or net.kind[j] == KIND_C or third[j] >= 0:  # not behind a delta winding
             return None
         # the bus side's weight must be the one of a current into the bus (-1 at t, 1 at f);
         # the far side's (an off-nominal tap) becomes the folded row's weight

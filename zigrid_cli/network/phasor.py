@@ -24,6 +24,7 @@ from zigrid_cli.errors import SimulationError
 from zigrid_cli.network.bergeron import two_port
 from zigrid_cli.network.builder import Network
 from zigrid_cli.network.companion import discrete_admittance
+from zigrid_cli.network.factor import stamp
 
 
 @dataclass(frozen=True)
@@ -45,19 +46,16 @@ def steady_state(net: Network, coef: np.ndarray, omega: float, dt: float) -> Ste
     e = np.zeros(net.n_branches, dtype=complex)
     has = net.src >= 0
     e[has] = net.emf[net.src[has]]
+    third = net.x if net.x.size else None
     for k in range(net.n_branches):
         if y[k] == 0:
             continue
-        f, t, wf, wt = net.f[k], net.t[k], net.wf[k], net.wt[k]
-        if f >= 0:
-            Y[f, f] += wf * wf * y[k]
-            rhs[f] += wf * y[k] * e[k]
+        stamp(Y, net, k, y[k], third)
+        f, t = net.f[k], net.t[k]
+        if f >= 0:  # a series EMF's injection (a delta winding has none)
+            rhs[f] += net.wf[k] * y[k] * e[k]
         if t >= 0:
-            Y[t, t] += wt * wt * y[k]
-            rhs[t] += wt * y[k] * e[k]
-        if f >= 0 and t >= 0:
-            Y[f, t] += wf * wt * y[k]
-            Y[t, f] += wf * wt * y[k]
+            rhs[t] += net.wt[k] * y[k] * e[k]
     ports = []
     for tw in net.travelling:
         yp = two_port(tw.zc, tw.r, tw.tau, dt, omega)
@@ -74,6 +72,8 @@ def steady_state(net: Network, coef: np.ndarray, omega: float, dt: float) -> Ste
     vf = np.where(net.f >= 0, v[np.maximum(net.f, 0)], 0.0)
     vt = np.where(net.t >= 0, v[np.maximum(net.t, 0)], 0.0)
     u = net.wf * vf + net.wt * vt - e
+    if net.x.size:
+        u = u + net.wx * np.where(net.x >= 0, v[np.maximum(net.x, 0)], 0.0)
     tw_i = np.zeros((len(ports), 2), dtype=complex)
     for j, (tw, yp) in enumerate(zip(net.travelling, ports)):
         tw_i[j] = yp @ np.array([v[tw.k], v[tw.m]])

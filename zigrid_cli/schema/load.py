@@ -222,10 +222,10 @@ def load_scenario(
     grid = _without_off_units(grid, kinds, lambda n, m: fail(("units", n, "kind"), m))
 
     for tr in grid.transformers:
-        if tr.phase_deg != 0.0:  # components/transformer.py: the EMT has no phase shifter
+        if tr.phase_deg != 0.0 and abs(abs(tr.phase_deg) - 30.0) > 1e-9:  # components/transformer.py
             fail(("grid",), f"grid {grid.name}: transformer {tr.label} shifts the phase by {tr.phase_deg:g} deg "
-                 "(PSS/E's ANG1): the power flow reads it, zigrid's EMT has no phase-shifting transformer (set ANG1 "
-                 "to 0 to run the case)")
+                 "(PSS/E's ANG1): the power flow reads it, zigrid's EMT has the +-30 deg of a delta winding but no "
+                 "phase-shifting transformer (set ANG1 to 0 or +-30 to run the case)")
     warnings: list[str] = conv_warnings
     warnings.extend(f"grid {grid.name}: {n}" for n in grid.notes)  # what reading the grid changed in it
     events: list[Any] = []

@@ -83,7 +83,9 @@ def assemble(net: Network, dt: float, *, keep_apart: Iterable[int] = (), fold: S
     d[:, C.WF], d[:, C.WT] = plan.wf, plan.wt
     sec = np.zeros((plan.n_fold, C.S_N_COL))
     sec[:, : C.S_N_COEF] = plan.section_coefficients(coef)
-    br = K.Branches(d, plan.f, plan.t, plan.classes, sec, plan.fold_node.copy())
+    c3 = int(plan.classes[4])  # the rows with a third terminal (delta windings) come last
+    br = K.Branches(d, plan.f, plan.t, plan.classes, sec, plan.fold_node.copy(), plan.x[c3:].copy(),
+                    plan.wx[c3:].copy())
     has = net.src >= 0
     sine = np.flatnonzero(has & ~np.isin(net.src, np.flatnonzero(net.emf_driven)))
     phasors = net.emf[net.src[sine]]

@@ -66,8 +66,9 @@ from zigrid_cli.network.follower import followers_emf, followers_track
 #: loops need no test for ground; cls: boundaries of the branch classes (see
 #: network.merge.MergePlan.classes); s: the section rows of the folded branches
 #: (the first cls[0] rows of d; columns ``S_*``), sn: the bus node of each, which
-#: the solve does not see and the update writes.
-Branches = namedtuple("Branches", "d f t cls s sn")
+#: the solve does not see and the update writes; xn, xw: the third terminal and its
+#: weight of each row from cls[4] on (delta windings), empty without them.
+Branches = namedtuple("Branches", "d f t cls s sn xn xw")
 #: Sinusoidal EMFs: branch index and phasor parts, e(t) = ec cos(w t) - es sin(w t).
 Emfs = namedtuple("Emfs", "branch ec es")
 #: Switch poles. branch: the branch index; pending: 1 while an open-at-current-zero
@@ -347,9 +348,10 @@ def _use_rule(be, d, s):
 
 
 @jit_inline
-def _history(f, t, d, s, rh):
+def _history(f, t, d, s, rh, c3, xn, xw):
     """h = a i + b u for every branch (a folded one: from its sections), and its
-    injection into ``rh``."""
+    injection into ``rh`` (the rows from ``c3`` on also at their third terminal
+    ``xn`` with weight ``xw``)."""
     for n in range(rh.size):
         rh[n] = 0.0
     for k in range(f.size):
@@ -357,6 +359,8 @@ def _history(f, t, d, s, rh):
         d[k, H] = hk
         rh[f[k]] -= d[k, WF] * hk
         rh[t[k]] -= d[k, WT] * hk
+    for j in range(xn.size):
+        rh[xn[j]] -= xw[j] * d[c3 + j, H]
     for k in range(s.shape[0]):  # folded rows (their A, B are zero): each section's own history
         ht = s[k, S_AT] * d[k, I] + s[k, S_BT] * s[k, S_UT]
         hm = s[k, S_AM] * d[k, I] + s[k, S_BM] * (d[k, U] - s[k, S_UT])
@@ -384,14 +388,14 @@ def _sources(t_new, omega, eb, ec, es, f, t, d, rhs):
 
 
 @jit_inline
-def _update(cls, f, t, d, s, sn, v, rh):
+def _update(cls, f, t, d, s, sn, xn, xw, v, rh):
     """u, i from the solved v; the next step's history h' = a i + b u and its
     injection ``rh`` in the same pass (``rh`` is the next step's
     right-hand side: the solve is done with it). One loop per branch class, each
     with only the operations its class needs. The indices are taken unsigned
     (``np.uint64``, the same values): numba then does not test each one for a
     negative index to wrap around."""
-    cf, c0, c1, c2 = cls[0], cls[1], cls[2], cls[3]
+    cf, c0, c1, c2, c3 = cls[0], cls[1], cls[2], cls[3], cls[4]
     for n in range(rh.size):
         rh[n] = 0.0
     for kk in range(cf):  # folded: a machine (EMF behind R-L) behind its series branch
@@ -444,7 +448,7 @@ def _update(cls, f, t, d, s, sn, v, rh):
         d[k, H] = hk
         rh[fk] -= hk
         rh[tk] += hk
-    for kk in range(c2, f.size):  # anything else
+    for kk in range(c2, c3):  # anything else with two terminals
         k = np.uint64(kk)
         fk = np.uint64(f[k])
         tk = np.uint64(t[k])
@@ -456,6 +460,20 @@ def _update(cls, f, t, d, s, sn, v, rh):
         d[k, H] = hk
         rh[fk] -= d[k, WF] * hk
         rh[tk] -= d[k, WT] * hk
+    for j in range(xn.size):  # three terminals (delta windings; no EMF)
+        k = np.uint64(c3 + j)
+        fk = np.uint64(f[k])
+        tk = np.uint64(t[k])
+        xk = np.uint64(xn[j])
+        uk = d[k, WF] * v[fk] + d[k, WT] * v[tk] + xw[j] * v[xk]
+        ik = d[k, G] * uk + d[k, H]
+        d[k, U] = uk
+        d[k, I] = ik
+        hk = d[k, A] * ik + d[k, B] * uk
+        d[k, H] = hk
+        rh[fk] -= d[k, WF] * hk
+        rh[tk] -= d[k, WT] * hk
+        rh[xk] -= xw[j] * hk
 
 
 @jit_inline
@@ -558,7 +576,7 @@ def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec
     # unpacked once here (with reference counting, taking an array out of a tuple in
     # the loop cost an atomic pair per array per step; without it, as compiled now,
     # a field of ``un`` or ``iv`` is a plain load, so those stay tuples that may be None)
-    d, f, t, cls, sec, sn = br
+    d, f, t, cls, sec, sn, xn, xw = br
     eb, ec, es = emf
     (size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf, sparse, perm_ptr, perm_r, perm_c, row_ptr,
      l_ptr, l_idx, l_val, u_ptr, u_idx, u_val, u_dinv) = sol
@@ -567,7 +585,7 @@ def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec
     c_from, ct, cx, cnodes, cbranches, cemfs, crow = cap
     # Coefficients may have changed since the last call (a switching): history afresh.
     _use_rule(cda > 0, d, sec)
-    _history(f, t, d, sec, rhs)
+    _history(f, t, d, sec, rhs, cls[4], xn, xw)
     n_nodes = v.size - 1
     for s in range(n_steps):
         t_start = t0 + s * dt
@@ -603,7 +621,7 @@ def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec
                 _tw_store(t_b, tw.node, tw.y, tw.bt, tw.buf, tw.head, tw.cur, tw.ih, v)
             if damped and last and cda == 0:
                 _use_rule(False, d, sec)  # the next step's history is trapezoidal again
-            _update(cls, f, t, d, sec, sn, v, rhs)
+            _update(cls, f, t, d, sec, sn, xn, xw, v, rhs)
             if un is not None:
                 units_correct(h, omega, un, d, v)
             if iv is not None:

@@ -180,6 +180,8 @@ def _node_parts(sim):
     for k in np.flatnonzero(g):
         if net.f[k] >= 0 and net.t[k] >= 0:
             parent[find(int(net.f[k]))] = find(int(net.t[k]))
+        if net.x.size and net.x[k] >= 0 and net.f[k] >= 0:
+            parent[find(int(net.x[k]))] = find(int(net.f[k]))
     for tw in net.travelling:  # a Bergeron line shares no matrix entry between its ends, but connects them
         parent[find(int(tw.k))] = find(int(tw.m))
     return find
