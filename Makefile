@@ -73,6 +73,7 @@ validate: $(STAMP)
 bench: $(STAMP)
 	$(PY) benchmarks/bench.py
 	$(PY) benchmarks/grid_scaling.py
+	$(PY) benchmarks/small_signal.py
 
 clean:
 	rm -rf $(VENV) .pytest_cache

@@ -63,6 +63,42 @@ def ninebus_limit_event(alpha_min: float | None = None):
     return float(p.max()), float(p[-1]) * 100.0, float(r.sim.inverter_alg("G3", L.ALPHA).max())
 
 
+def filter_mode_against_cp(c_ps=(0.0, 0.1, 0.2, 0.25, 0.3, 0.5), dts=(50e-6, 20e-6)):
+    """The 3-IBR 9-bus's least damped mode above 1 kHz, linearised from the EMT model
+    itself (``zigrid modes``, analysis/modes.py) for each voltage-PI gain c_P and
+    step: rows of (c_P, dt, its frequency in the phases Hz, σ of its positive- and
+    negative-sequence members 1/s, [(state, share)] of its three largest
+    participants, the control states' total share)."""
+    import copy
+
+    from zigrid_cli.analysis.modes import analyse
+    from zigrid_cli.grid import load_grid
+    from zigrid_cli.grid.units import load_unit_params
+    from zigrid_cli.solver.study import prepare_study
+
+    g = load_grid("ieee9")
+    base = load_unit_params(g)
+    kinds = {n: "ibr" for n in ("G1", "G2", "G3")}
+    rows = []
+    for dt in dts:
+        for c_p in c_ps:
+            params = copy.deepcopy(base)
+            for n in kinds:
+                params[n].ibr.c_p = c_p
+            _, _, sim = prepare_study(g, params, kinds, [], t_end=1.0, dt=dt, record_every=10**9)
+            ms = analyse(sim, fmax=3000.0)
+            # G3's resonance in the phases shows as a pair in the dq frame: its positive-
+            # sequence member at f - f_n, its negative-sequence member at f + f_n
+            hi = sorted((k for k in range(len(ms)) if ms.kind(k) == "oscillatory" and ms.freq_hz[k] > 1000),
+                        key=lambda k: ms.damping_ratio[k])[:2]
+            pos, neg = sorted(hi, key=lambda k: ms.freq_hz[k])
+            info = ms.mono.info
+            control = float(ms.participation[pos][info.family == "inverter"].sum())
+            rows.append((c_p, dt, float(ms.freq_hz[pos] + ms.freq_hz[neg]) / 2, float(ms.sigma[pos]),
+                         float(ms.sigma[neg]), ms.participation_by(pos, "state")[:3], control))
+    return rows
+
+
 def main() -> None:
     d = DynamicVsgParams()
     lines = []
@@ -93,6 +129,15 @@ def main() -> None:
                          f"{fmt_ev(e)} | {z:.3f} | {fmt_ev(slowest(ev)[0])}{stable} |")
     p_peak, p_end_mw, a_peak = ninebus_limit_event()
     p_peak0, p_end0_mw, _ = ninebus_limit_event(0.0)
+    cp_rows = filter_mode_against_cp()
+    at50 = {r[0]: r for r in cp_rows if r[1] == 50e-6}
+    at20 = {r[0]: r for r in cp_rows if r[1] == 20e-6}
+    slope = (at50[0.5][3] - at50[0.0][3]) / 0.5
+    cross = -at50[0.0][3] / slope
+    parts = ", ".join(f"{n} {p:.0%}" for n, p in at50[0.5][5])
+    cp_table = "\n".join(
+        f"   | {c_p:g} | {dt * 1e6:g} | {f:.1f} | {sp:+.2f} | {sn:+.2f} | {', '.join(f'{n} {p:.0%}' for n, p in pp)} |"
+        f" {ctl:.2%} |" for c_p, dt, f, sp, sn, pp, ctl in cp_rows)
     OUT.parent.mkdir(exist_ok=True)
     OUT.write_text(f"""# Dynamic VSG: how the defaults were chosen
 
@@ -129,9 +174,32 @@ c_ω = {d.c_omega} pu/pu, τ_γ = {d.tau_gamma} s; voltage PI c_P = 0.2, c_I = 2
    and damping do not sweep the whole range there.
 6. **c_P = 0.2**: with c_P = 0.5 a 1.4 kHz oscillation grows in the 3-IBR 9-bus
    EMT system, with Δt = 50 and 20 µs alike; with c_P ≤ 0.2 it does not
-   (`tests/inverters/test_voltage_pi.py`). Its mechanism is not analysed (the loop gain of the filtered voltage at 1.4 kHz is
-   small, so the measurement path alone does not explain it); the phasor model
-   below cannot have it.
+   (`tests/inverters/test_voltage_pi.py`). `zigrid modes` finds it
+   ([small-signal.md](small-signal.md); the table below). It is the LC
+   resonance of G3's filter: the capacitor against the bridge reactor and the
+   step-up transformer, at {at50[0.5][2]:.0f} Hz in the phases (in the dq frame a pair:
+   its positive-sequence member {at50[0.5][2] - 60:.0f} Hz, its negative-sequence one
+   {at50[0.5][2] + 60:.0f} Hz). At c_P = 0.5 its participants are {parts} (`G3 cf`:
+   the filter capacitor, `G3`: the bridge branch); the
+   control's states take {at50[0.5][6]:.2%} of it. The decay rate of its
+   positive-sequence member is linear in c_P: from {at50[0.0][3]:+.2f} /s at c_P = 0
+   (the resistances' damping) by {slope:+.2f} /s per unit of c_P, so it crosses zero
+   at c_P = {cross:.2f}. That is a small feedback on a lightly damped resonance.
+   The PI's proportional path feeds the measured terminal voltage, through the
+   5 ms lag (at 1.4 kHz a gain of 0.02 and a lag of 90°), back to the bridge EMF's
+   magnitude. The sign and the linear growth are consistent with a voltage fed
+   back in quadrature acting on the resonance as a negative series resistance,
+   proportional to c_P; the resistances' damping is small enough for a small gain
+   to cancel it. The frequency hardly moves with c_P. It moves with the step,
+   {at50[0.5][2]:.0f} Hz at 50 µs and {at20[0.5][2]:.0f} Hz at 20 µs: the trapezoidal rule's
+   warping of one analog resonance near 1455 Hz. The phasor model below cannot have
+   this mode, nor can any phasor tool. c_P = 0.2 keeps a margin of
+   {-at50[0.2][3]:.2f} /s.
+
+   | c_P | Δt (µs) | f in the phases (Hz) | σ, positive sequence (1/s) | σ, negative sequence (1/s) | largest participants | control states |
+   |---|---|---|---|---|---|---|
+{cp_table}
+
 7. **Why α_min > 0 by default.** With α_min = 0 (isochronous units), on a bus
    that stays at 60 Hz there is no attracting point on P_max: the equilibria are
    every P ≤ P_max with γ = 0, and the unit stops wherever its angle drift ends —

@@ -419,6 +419,55 @@ def params_cmd(
                "where it sets them, else the model's")
 
 
+@app.command("modes")
+def modes_cmd(
+    scenario: Path = typer.Argument(..., help="scenario YAML, or a built-in name (zigrid scenarios)"),
+    out: Optional[Path] = typer.Option(None, "--out", help="output folder (default results/<scenario name>-modes/)"),
+    at: Optional[float] = typer.Option(None, "--at", min=0.0, help="linearise at this time of the run, s (it must be steady there; default: the power-flow start)"),
+    fmax: Optional[float] = typer.Option(None, "--fmax", min=0.0, help="report the modes up to this frequency, Hz (default 0.1/dt)"),
+    dt: Optional[float] = typer.Option(None, "--dt", help="network step, s (overrides the file)"),
+    show: int = typer.Option(10, "--show", min=0, help="modes printed, least damped first"),
+    no_plots: bool = typer.Option(False, "--no-plots", help="skip the PNG figures"),
+) -> None:
+    """Modes of the scenario's EMT model: Floquet multipliers of its step map over
+    whole cycles, their frequencies, damping ratios and participation factors.
+
+    Example: zigrid modes scenarios/paper/3ibr-loadstep.yaml --out results/3ibr-modes
+    """
+    from zigrid_cli.configs import scenario_path
+    from zigrid_cli.schema.load import load_scenario
+    from zigrid_cli import compiling, small_signal
+
+    scenario = scenario_path(scenario)
+    rs = load_scenario(scenario, dt=dt)
+    for w in rs.warnings:
+        _warn(w)
+    out_dir = out or Path("results") / f"{rs.name}-modes"
+    if out_dir.exists() and not out_dir.is_dir():
+        raise InputError("exists and is not a folder", file=out_dir, field="--out")
+    compiling.install(lambda m: typer.echo(f"zigrid: {m}", err=True))
+    f_top = small_signal.default_fmax(rs.scenario.simulation.dt) if fmax is None else fmax
+    try:
+        ms = small_signal.modes(rs, at=at, fmax=f_top)
+    except SimulationError as exc:  # not steady, or not linearisable: the option or the grid is at fault
+        raise InputError(str(exc), field="--at" if "steady" in str(exc) else "grid") from None
+    small_signal.write_modes(ms, out_dir, rs.name, at=at, fmax=f_top, plot=not no_plots)
+    m = ms.mono
+    typer.echo(f"{rs.name}: {m.matrix.shape[0]} states, {m.cycles} cycle(s) of {m.steps} steps at "
+               f"{m.dt * 1e6:g} us from t = {m.t0_s:g} s, linearised in {m.wall_s:.2f} s; "
+               f"{len(ms)} modes up to {f_top:g} Hz -> {out_dir}")
+    shown = [k for k in range(len(ms)) if ms.kind(k) != "numerical"][:show]
+    if shown:
+        typer.echo(f"{'f Hz':>10} {'zeta':>8} {'sigma 1/s':>10}  participation")
+    for k in shown:
+        top = ", ".join(f"{n} {p:.0%}" for n, p in ms.participation_by(k, "state")[:3])
+        tag = {"zero": " (zero: free angle)"}.get(ms.kind(k), "")
+        typer.echo(f"{ms.freq_hz[k]:>10.4g} {ms.damping_ratio[k]:>8.4f} {ms.sigma[k]:>10.4g}  {top}{tag}")
+    unstable = ms.unstable()
+    if unstable:
+        typer.echo(f"zigrid: {len(unstable)} unstable mode(s): the operating point is not small-signal stable", err=True)
+
+
 @app.command("steady-state")
 def steady_state(
     grid: str = typer.Argument("ieee9", help="built-in grid name or path to a grid YAML"),

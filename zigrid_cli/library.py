@@ -36,7 +36,7 @@ from zigrid_cli.errors import InputError
 if TYPE_CHECKING:  # pandas is optional: imported when a table is made (_pandas)
     import pandas as pd
 
-__all__ = ["Run", "run", "load_run", "run_sweep", "load_sweep"]
+__all__ = ["Run", "run", "load_run", "run_sweep", "load_sweep", "modes"]
 
 #: the file name a scenario given as a dict stands under (in the current folder,
 #: where its relative grid path starts); its errors name no file
@@ -227,6 +227,31 @@ def run(scenario: str | os.PathLike | Mapping, *, out: str | os.PathLike | None 
     if folder is not None:
         write_run(result, folder, plot=plots)
     return _from_result(result, folder)
+
+
+def modes(scenario: str | os.PathLike | Mapping, *, at: float | None = None, fmax: float | None = None,
+          dt: float | None = None, out: str | os.PathLike | None = None, plots: bool = False):
+    """The modes of a scenario's EMT model (``zigrid modes``, from Python): a
+    :class:`~zigrid_cli.analysis.modes.ModeSet`, least damped first, with numpy arrays
+    (``freq_hz``, ``damping_ratio``, ``exponent``, ``participation``) and ``frame()``
+    (a pandas DataFrame). ``at`` (s): linearise at that time of the run (it must be
+    steady there), default the power-flow start; ``fmax`` (Hz): the modes up to it
+    (default 0.1/dt); ``dt`` overrides the scenario's step. Nothing is written
+    unless ``out`` (a folder) is given: then ``modes.json`` and ``modes.parquet``,
+    and with ``plots`` the figures (docs/small-signal.md)."""
+    from zigrid_cli import small_signal
+
+    rs = _resolve(scenario, None, dt, None)
+    folder = None if out is None else Path(out)
+    if plots and folder is None:
+        raise InputError("the figures are drawn into the analysis' folder: give out as well", field="plots")
+    for w in rs.warnings:
+        warnings.warn(f"zigrid: {w}", UserWarning, stacklevel=2)
+    f_top = small_signal.default_fmax(rs.scenario.simulation.dt) if fmax is None else fmax
+    ms = small_signal.modes(rs, at=at, fmax=f_top)
+    if folder is not None:
+        small_signal.write_modes(ms, folder, rs.name, at=at, fmax=f_top, plot=plots)
+    return ms
 
 
 def _from_result(result, folder: Path | None) -> Run:

@@ -96,6 +96,18 @@ from zigrid_cli.numerics.integrate import ab2_predict, shift, trapezoid
 #: B algebraic values, br the bridge branch of each phase, node the bus nodes,
 #: hp[0] the previous step.
 Inverters = namedtuple("Inverters", "Q Y F FP YP W B br node hp")
+#: What carries from one step to the next (analysis/floquet.py; solver/kernel.py's
+#: BRANCH_STEP_STATE says how): the states, their derivatives and predictions, and the
+#: algebraic values but the clocks (the sampled control's instants, the voltage PI's hold
+#: timer, the frame's time and steps to its next exact evaluation), the flags (in service,
+#: on a current limit, clipping) and the running integrals of the outputs, which a small
+#: perturbation about a steady state does not move or which grow without bound. State columns no model of a unit takes stay as they are
+#: and the analysis drops them (an inert column).
+INVERTER_STEP_STATE = {
+    "Y": None, "F": None, "FP": None, "YP": None, "W": None,
+    "B": tuple(c for c in range(L.N_ALG) if c not in (L.T_NEXT, L.T_LAST, L.HOLD, L.TH_T, L.TH_N, L.ON, L.LIMITED,
+                                                       L.SAT, L.OVERMOD, L.E_DC, L.E_P, L.E_Q)),
+}
 
 
 @jit_inline

@@ -70,6 +70,7 @@ from zigrid_cli.machines.layout import (
     D, DELTA, EFD, EQ1, EXC, GOV, I2H, ID, IN_SERVICE, IQ, IQ_PREV, ITD10, MODEL, NX, OMEGA, PE, PECE, PREF, PSS, QE,
     SPEEDV, TE_, THETA_C, THETA_D, THETA_N, THETA_S, THETA_T, TM, VCMP, VF, VS, VT,
 )
+from zigrid_cli.machines.layout import N_ALG as ML_N_ALG
 from zigrid_cli.network.columns import I
 from zigrid_cli.network.frames import alpha_beta, set_emf_abc, turned_frame
 from zigrid_cli.numerics.integrate import ab2_predict, shift, trapezoid
@@ -80,6 +81,15 @@ from zigrid_cli.numerics.integrate import ab2_predict, shift, trapezoid
 #: xf, ff, fpf, xpf, wf: X, F, FP, XP, W as flat views of the same memory (the state
 #: updates of every unit in one loop, below).
 Units = namedtuple("Units", "P X F FP XP W A br node hp xf ff fpf xpf wf")
+#: What carries from one step to the next (analysis/floquet.py; solver/kernel.py's
+#: BRANCH_STEP_STATE says how): the states, their derivatives and predictions, and the
+#: algebraic values but the clocks (the time and step count of the rotor angle's exact
+#: evaluation) and the in-service flag. A unit's state columns past its models' last
+#: (``P[m, NX]``) are never touched and are left out.
+UNIT_STEP_STATE = {
+    "X": "used", "F": "used", "FP": "used", "XP": "used", "W": "used",
+    "A": tuple(c for c in range(ML_N_ALG) if c not in (THETA_T, THETA_N, IN_SERVICE)),
+}
 
 
 @jit_inline

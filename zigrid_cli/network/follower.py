@@ -56,6 +56,10 @@ from zigrid_cli.network.frames import alpha_beta, set_emf_abc
 #: motor's EMF behind its branch (re, im: E' third order, E'' fifth), its slip and, fifth
 #: order, its E' (re, im)
 Followers = namedtuple("Followers", "br node E theta0 itf psi Z zs")
+#: What carries from one step to the next (analysis/floquet.py; solver/kernel.py's
+#: BRANCH_STEP_STATE says how): the EMF phasors (a ZIP load rewrites its own), the
+#: followed angles and the ZIP loads' and motors' states.
+FOLLOWER_STEP_STATE = {"E": None, "psi": None, "zs": None}
 
 #: columns of ``Followers.Z`` (Z_ON: 0 an angle follower, ZIP_ON a ZIP load, MOTOR_ON a motor)
 Z_ON, Z_V0, Z_X, Z_VBRK, Z_ITV, Z_PI, Z_PP, Z_PZ, Z_QI, Z_QP, Z_QZ, Z_KPF, Z_KQF, Z_NQ = range(14)

@@ -98,6 +98,15 @@ Travelling = namedtuple("Travelling", "node y hh tau bt buf head cur ih")
 
 STATUS_DONE, STATUS_SWITCH, STATUS_DIVERGED = 0, 1, 2
 
+#: What carries from one step to the next, which analysis/floquet.py linearises the step map
+#: over: per named-tuple field, None (every entry) or the columns of its last axis. Of the
+#: branch rows: the EMF, current, voltage and history (the coefficients and weights are data);
+#: of the folded rows' sections: their voltage and histories; of the solve: its right-hand
+#: side and node voltages. Entries that a step overwrites before it reads them are found as
+#: such by the analysis (a zero column), so the declaration may be generous, never short.
+BRANCH_STEP_STATE = {"d": (E, I, U, H), "s": (S_UT, S_HT, S_HM)}
+SOLVE_STEP_STATE = {"rhs": None, "v": None}
+
 
 @jit_inline
 def _row_sums3(a, b, val, idx, buf, y0, r):

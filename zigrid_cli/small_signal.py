@@ -1,0 +1,113 @@
+"""Small-signal analysis of a scenario, from its own compiled EMT model: the Python
+API of ``zigrid modes`` (and ``zigrid scan``), and the files they write.
+
+    from zigrid_cli.schema.load import load_scenario
+    from zigrid_cli import small_signal
+
+    rs = load_scenario("scenarios/paper/3ibr-loadstep.yaml")
+    ms = small_signal.modes(rs)            # about the power-flow start
+    ms.frame()                             # a pandas DataFrame, least damped first
+    ms.participation_by(0, "state")        # [(state, share)] of the least damped mode
+
+The linearisation is of the same equations, step, sampling and integration rule
+as the scenario's time-domain run (analysis/floquet.py, analysis/modes.py;
+docs/small-signal.md).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from zigrid_cli.analysis.modes import ModeSet, analyse
+from zigrid_cli.errors import InputError, SimulationError
+from zigrid_cli.io import results as R
+from zigrid_cli.schema.load import ResolvedScenario
+from zigrid_cli.solver.simulation import Simulation
+from zigrid_cli.solver.study import prepare_study, run_study
+
+#: the default upper frequency of the reported modes, as a fraction of 1/h: the
+#: trapezoidal rule's frequency warping, tan(πfh)/(πfh) − 1, is 3.4 % there
+FMAX_STEP_FRACTION = 0.1
+
+
+def steady_simulation(rs: ResolvedScenario, at: float | None = None) -> Simulation:
+    """The scenario's simulation at its power-flow start, or at time ``at`` (s) of its
+    run, its events up to then applied."""
+    sc = rs.scenario.simulation
+    try:
+        if at is None or at <= 0.0:
+            _, _, sim = prepare_study(rs.grid, rs.params, rs.kinds, rs.events, t_end=sc.dt, dt=sc.dt,
+                                      record_every=10**9, protection=rs.protection)
+            return sim
+        if at > sc.t_end:
+            raise InputError(f"{at:g} s is past the scenario's end, {sc.t_end:g} s", field="--at")
+        res = run_study(rs.grid, rs.params, rs.kinds, rs.events, t_end=at, dt=sc.dt, record_every=10**9,
+                        capture_cycles=0, protection=rs.protection)
+    except InputError as exc:
+        raise rs.locate(exc) from None
+    if res.sim.status != "running":
+        raise SimulationError(f"the run {res.sim.status} before t = {at:g} s: no steady state to linearise about")
+    return res.sim
+
+
+def default_fmax(dt: float) -> float:
+    return FMAX_STEP_FRACTION / dt
+
+
+def modes(rs: ResolvedScenario, *, at: float | None = None, fmax: float | None = None) -> ModeSet:
+    """The modes of the scenario's EMT model about its power-flow start (or its state
+    at ``at`` s), up to ``fmax`` Hz (default 0.1/h), least damped first."""
+    sim = steady_simulation(rs, at)
+    return analyse(sim, fmax=default_fmax(sim.dt) if fmax is None else fmax)
+
+
+def modes_summary(ms: ModeSet, name: str, at: float | None, fmax: float) -> dict:
+    """What ``modes.json`` holds."""
+    m = ms.mono
+    return {
+        "scenario": name,
+        "linearised_at_s": m.t0_s,
+        "requested_at_s": at,
+        "dt_s": m.dt,
+        "cycles": m.cycles,
+        "steps": m.steps,
+        "period_s": m.period_s,
+        "states": int(m.matrix.shape[0]),
+        "states_removed": int(m.removed),
+        "steady_residual": m.residual,
+        "fmax_hz": fmax,
+        "wall_s": m.wall_s,
+        "frequency_frame": "synchronous dq0 (a mode at f shows at f_n ± f in the phase quantities)",
+        "modes": ms.rows(top=5),
+    }
+
+
+def write_modes(ms: ModeSet, out_dir: Path, name: str, *, at: float | None, fmax: float, plot: bool = True) -> None:
+    """``modes.parquet``, then ``modes.json`` (written last of the data: it marks a
+    finished analysis), then the figures (``plots/modes.png``, ``plots/participation.png``)."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    table = ms.table()
+    meta = {"zigrid.scenario": name, "zigrid.period_s": repr(ms.mono.period_s)}
+    R.write_parquet(out_dir / "modes.parquet", {c: table[c].combine_chunks() for c in table.column_names}, meta)
+    R.write_json(out_dir / "modes.json", _clean(modes_summary(ms, name, at, fmax)))
+    if plot:
+        from zigrid_cli.report import mode_plots
+
+        title = f"{name}: modes of the EMT model at t = {ms.mono.t0_s:g} s"
+        mode_plots.eigenvalue_map(ms, title, out_dir / "plots" / "modes.png")
+        mode_plots.participation_bars(ms, title, out_dir / "plots" / "participation.png")
+
+
+def _clean(obj):
+    if isinstance(obj, dict):
+        return {k: _clean(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_clean(v) for v in obj]
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    if isinstance(obj, np.generic):
+        return _clean(obj.item())
+    return obj
