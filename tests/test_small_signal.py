@@ -96,3 +96,30 @@ def test_package_api_takes_a_dict_and_writes_on_request(tmp_path):
     assert not list(tmp_path.iterdir())
     zg.modes(doc, fmax=3.0, out=tmp_path / "m")
     assert sorted(p.name for p in (tmp_path / "m").iterdir()) == ["modes.json", "modes.parquet"]
+
+
+def test_scan_command_writes_its_files(tmp_path):
+    out = tmp_path / "s"
+    r = zigrid("scan", "paper/3ibr-loadstep", "--bus", "3", "--unit", "G3", "--points", "6", "--out", out, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert "return ratio Z_grid Y_G3: nearest to -1 at" in r.stdout
+    table = pq.read_table(out / "scan.parquet")
+    assert table.num_rows == 6
+    assert {"freq_hz", "z_bus_dd_re", "y_unit_qq_im", "z_grid_dq_re", "loop_eig1_re"} <= set(table.column_names)
+    meta = table.schema.metadata
+    assert meta[b"zigrid.unit"] == b"G3" and meta[b"zigrid.method"] == b"linear model"
+    assert (out / "plots" / "bode.png").exists() and (out / "plots" / "nyquist.png").exists()
+
+
+@pytest.mark.parametrize("args,words", [
+    (["--bus", "42"], "--bus: no bus 42"),
+    (["--bus", "3", "--unit", "G9"], "--unit: no unit 'G9'"),
+    (["--bus", "3", "--unit", "G1"], "--unit: unit G1 is not at bus 3"),
+    (["--bus", "3", "--fmin", "10", "--fmax", "5"], "--fmin"),
+    (["--bus", "3", "--fmax", "20000"], "below 1/(2 dt)"),
+])
+def test_scan_bad_options_exit_2(tmp_path, args, words):
+    r = zigrid("scan", "paper/3ibr-loadstep", *args, "--out", tmp_path / "s", cwd=tmp_path)
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert words in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert not (tmp_path / "s").exists()

@@ -12,7 +12,7 @@ Package map (each layer only imports the ones above it):
 - ``analysis``    beside the core: ringdown fits, phasor linearisations, and the modes of
                   the EMT model itself (``floquet``, ``modes``; docs/small-signal.md)
 - ``library``     the Python API: ``zigrid_cli.run``, ``load_run``, ``run_sweep``,
-                  ``load_sweep``, ``Run``, ``modes`` (docs/python-api.md), re-exported here on
+                  ``load_sweep``, ``Run``, ``modes``, ``scan`` (docs/python-api.md), re-exported here on
                   first use, so that ``import zigrid_cli`` imports nothing heavy
 """
 
@@ -30,7 +30,7 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 del _os, _var
 
 #: the Python API (zigrid_cli/library.py), imported on first access by __getattr__
-_LIBRARY = ("Run", "run", "load_run", "run_sweep", "load_sweep", "modes")
+_LIBRARY = ("Run", "run", "load_run", "run_sweep", "load_sweep", "modes", "scan")
 
 
 def __getattr__(name: str):

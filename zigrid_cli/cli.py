@@ -468,6 +468,54 @@ def modes_cmd(
         typer.echo(f"zigrid: {len(unstable)} unstable mode(s): the operating point is not small-signal stable", err=True)
 
 
+@app.command("scan")
+def scan_cmd(
+    scenario: Path = typer.Argument(..., help="scenario YAML, or a built-in name (zigrid scenarios)"),
+    bus: int = typer.Option(..., "--bus", help="the bus to scan from"),
+    unit: Optional[str] = typer.Option(None, "--unit", help="a unit at that bus: its admittance and the rest of the grid's impedance too"),
+    out: Optional[Path] = typer.Option(None, "--out", help="output folder (default results/<scenario name>-scan-<bus>/)"),
+    fmin: float = typer.Option(1.0, "--fmin", min=0.0, help="lowest frequency, Hz (dq frame)"),
+    fmax: float = typer.Option(2000.0, "--fmax", min=0.0, help="highest frequency, Hz (dq frame)"),
+    points: int = typer.Option(60, "--points", min=1, help="frequencies, log-spaced"),
+    method: str = typer.Option("linear", "--method", help="linear (the linear model of the step map) or injection (the time domain)"),
+    dt: Optional[float] = typer.Option(None, "--dt", help="network step, s (overrides the file)"),
+    no_plots: bool = typer.Option(False, "--no-plots", help="skip the PNG figures"),
+) -> None:
+    """dq impedance of the grid seen from a bus, and a unit's admittance, over
+    frequency: from the linear model of the EMT step map, or by injection.
+
+    Example: zigrid scan scenarios/paper/3ibr-loadstep.yaml --bus 3 --unit G3
+    """
+    from zigrid_cli.configs import scenario_path
+    from zigrid_cli.schema.load import load_scenario
+    from zigrid_cli import compiling, small_signal
+
+    scenario = scenario_path(scenario)
+    rs = load_scenario(scenario, dt=dt)
+    for w in rs.warnings:
+        _warn(w)
+    if not fmax > fmin > 0:
+        raise InputError(f"needs 0 < --fmin < --fmax (got {fmin:g}, {fmax:g})", field="--fmin")
+    out_dir = out or Path("results") / f"{rs.name}-scan-{bus}"
+    if out_dir.exists() and not out_dir.is_dir():
+        raise InputError("exists and is not a folder", file=out_dir, field="--out")
+    compiling.install(lambda m: typer.echo(f"zigrid: {m}", err=True))
+    t0 = time.perf_counter()
+    try:
+        sc = small_signal.scan(rs, bus, unit=unit, fmin=fmin, fmax=fmax, points=points, method=method)
+    except SimulationError as exc:
+        raise InputError(str(exc), field="--at" if "steady" in str(exc) else "grid") from None
+    small_signal.write_scan(sc, out_dir, rs.name, plot=not no_plots)
+    what = f"bus {bus}" + (f", unit {unit}" if unit else "")
+    typer.echo(f"{rs.name}: {what}, {points} frequencies {fmin:g}-{fmax:g} Hz ({sc.method}) in "
+               f"{time.perf_counter() - t0:.2f} s -> {out_dir}")
+    if sc.y_unit is not None:
+        lam = sc.loop_eigenvalues()
+        k = np.unravel_index(int(np.argmin(np.abs(lam + 1.0))), lam.shape)
+        typer.echo(f"return ratio Z_grid Y_{unit}: nearest to -1 at {sc.freq_hz[k[0]]:.4g} Hz, "
+                   f"distance {abs(lam[k] + 1.0):.3g}")
+
+
 @app.command("steady-state")
 def steady_state(
     grid: str = typer.Argument("ieee9", help="built-in grid name or path to a grid YAML"),

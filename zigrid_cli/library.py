@@ -36,7 +36,7 @@ from zigrid_cli.errors import InputError
 if TYPE_CHECKING:  # pandas is optional: imported when a table is made (_pandas)
     import pandas as pd
 
-__all__ = ["Run", "run", "load_run", "run_sweep", "load_sweep", "modes"]
+__all__ = ["Run", "run", "load_run", "run_sweep", "load_sweep", "modes", "scan"]
 
 #: the file name a scenario given as a dict stands under (in the current folder,
 #: where its relative grid path starts); its errors name no file
@@ -252,6 +252,26 @@ def modes(scenario: str | os.PathLike | Mapping, *, at: float | None = None, fma
     if folder is not None:
         small_signal.write_modes(ms, folder, rs.name, at=at, fmax=f_top, plot=plots)
     return ms
+
+
+def scan(scenario: str | os.PathLike | Mapping, bus: int, *, unit: str | None = None, freq_hz=None,
+         fmin: float = 1.0, fmax: float = 2000.0, points: int = 60, method: str = "linear", dt: float | None = None,
+         out: str | os.PathLike | None = None, plots: bool = False):
+    """An impedance scan of a scenario's EMT model (``zigrid scan``, from Python): a
+    :class:`~zigrid_cli.analysis.scan.Scan` with ``freq_hz`` and the (F, 2, 2) complex
+    dq matrices ``z_bus`` and, with ``unit``, ``y_unit`` and ``z_grid``;
+    ``frame()``-like columns by ``small_signal.scan_columns``. ``method``: ``linear``
+    (the linear model of the step map) or ``injection`` (the time domain). Nothing is
+    written unless ``out`` is given (``scan.parquet``; the figures with ``plots``)."""
+    from zigrid_cli import small_signal
+
+    rs = _resolve(scenario, None, dt, None)
+    if plots and out is None:
+        raise InputError("the figures are drawn into the scan's folder: give out as well", field="plots")
+    sc = small_signal.scan(rs, bus, unit=unit, freq_hz=freq_hz, fmin=fmin, fmax=fmax, points=points, method=method)
+    if out is not None:
+        small_signal.write_scan(sc, Path(out), rs.name, plot=plots)
+    return sc
 
 
 def _from_result(result, folder: Path | None) -> Run:

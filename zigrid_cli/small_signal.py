@@ -10,8 +10,8 @@ API of ``zigrid modes`` (and ``zigrid scan``), and the files they write.
     ms.participation_by(0, "state")        # [(state, share)] of the least damped mode
 
 The linearisation is of the same equations, step, sampling and integration rule
-as the scenario's time-domain run (analysis/floquet.py, analysis/modes.py;
-docs/small-signal.md).
+as the scenario's time-domain run (analysis/floquet.py, analysis/modes.py,
+analysis/scan.py; docs/small-signal.md).
 """
 
 from __future__ import annotations
@@ -111,3 +111,84 @@ def _clean(obj):
     if isinstance(obj, np.generic):
         return _clean(obj.item())
     return obj
+
+
+def scan_simulation(rs: ResolvedScenario, bus: int, at: float | None = None) -> Simulation:
+    """The scenario's simulation with a current injection at ``bus`` and every bus in
+    the network matrix (machines not folded with their transformers), at its
+    power-flow start or at ``at`` s."""
+    sc = rs.scenario.simulation
+    if bus not in {b.id for b in rs.grid.buses}:
+        raise InputError(f"no bus {bus} in grid {rs.grid.name}", field="--bus")
+    try:
+        if at is None or at <= 0.0:
+            _, _, sim = prepare_study(rs.grid, rs.params, rs.kinds, rs.events, t_end=sc.dt, dt=sc.dt,
+                                      record_every=10**9, protection=rs.protection, fold_units=False,
+                                      injections=[bus])
+            return sim
+        if at > sc.t_end:
+            raise InputError(f"{at:g} s is past the scenario's end, {sc.t_end:g} s", field="--at")
+        raise InputError("a scan at a time of the run is not available yet: scan the power-flow start", field="--at")
+    except InputError as exc:
+        raise rs.locate(exc) from None
+
+
+def scan(rs: ResolvedScenario, bus: int, *, unit: str | None = None, freq_hz=None, fmin: float = 1.0,
+         fmax: float = 2000.0, points: int = 60, method: str = "linear"):
+    """The dq impedance seen from ``bus`` (and with ``unit`` its admittance and the
+    rest of the grid's impedance) over ``freq_hz`` (default ``points`` log-spaced from
+    ``fmin`` to ``fmax`` Hz), from the linear model (``method="linear"``) or by
+    injection in the time domain (``"injection"``): analysis/scan.py."""
+    from zigrid_cli.analysis import scan as S
+
+    if unit is not None and unit not in {u.name for u in rs.grid.units}:
+        raise rs.locate(InputError(f"no unit {unit!r} in grid {rs.grid.name}", field="--unit"))
+    if unit is not None and next(u for u in rs.grid.units if u.name == unit).bus != bus:
+        raise rs.locate(InputError(f"unit {unit} is not at bus {bus}", field="--unit"))
+    f = np.geomspace(fmin, fmax, points) if freq_hz is None else np.asarray(freq_hz, dtype=float)
+    if np.any(f <= 0) or np.any(f >= 0.5 / rs.scenario.simulation.dt):
+        raise InputError(f"frequencies must be above 0 and below 1/(2 dt) = {0.5 / rs.scenario.simulation.dt:g} Hz",
+                         field="--fmax")
+    sim = scan_simulation(rs, bus)
+    if method == "linear":
+        return S.linear_scan(sim, bus, unit, f)
+    if method == "injection":
+        return S.injection_scan(sim, bus, unit, f)
+    raise InputError(f"method {method!r}: linear or injection", field="--method")
+
+
+def scan_columns(sc) -> dict[str, np.ndarray]:
+    """What ``scan.parquet`` holds: the frequency, then per matrix (z_bus, and with a
+    unit y_unit, z_grid, and the return ratio's eigenvalues) each entry's real and
+    imaginary parts (dq axes; pu on the system base)."""
+    cols: dict[str, np.ndarray] = {"freq_hz": sc.freq_hz}
+    for name in ("z_bus", "y_unit", "z_grid"):
+        m = getattr(sc, name)
+        if m is None:
+            continue
+        for i, a in enumerate("dq"):
+            for j, b in enumerate("dq"):
+                cols[f"{name}_{a}{b}_re"] = m[:, i, j].real
+                cols[f"{name}_{a}{b}_im"] = m[:, i, j].imag
+    if sc.y_unit is not None:
+        lam = np.sort_complex(sc.loop_eigenvalues())
+        for k in range(2):
+            cols[f"loop_eig{k + 1}_re"] = lam[:, k].real
+            cols[f"loop_eig{k + 1}_im"] = lam[:, k].imag
+    return cols
+
+
+def write_scan(sc, out_dir: Path, name: str, *, plot: bool = True) -> None:
+    """``scan.parquet`` (written last of the data), then ``plots/bode.png`` and, with a
+    unit, ``plots/nyquist.png``."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    meta = {"zigrid.scenario": name, "zigrid.bus": str(sc.bus), "zigrid.unit": sc.unit or "",
+            "zigrid.method": sc.method, "zigrid.frame": "synchronous dq (Park, amplitude-invariant); pu on the system base"}
+    R.write_parquet(out_dir / "scan.parquet", scan_columns(sc), meta)
+    if plot:
+        from zigrid_cli.report import scan_plots
+
+        title = f"{name}: bus {sc.bus}" + (f", unit {sc.unit}" if sc.unit else "") + f" ({sc.method})"
+        scan_plots.bode(sc, title, out_dir / "plots" / "bode.png")
+        if sc.y_unit is not None:
+            scan_plots.nyquist(sc, title, out_dir / "plots" / "nyquist.png")

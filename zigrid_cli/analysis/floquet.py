@@ -113,6 +113,8 @@ class Monodromy:
     #: the kept states' positions in the map's state vector, and the map (for the trajectories)
     keep: np.ndarray = field(repr=False)
     step_map: "StepMap" = field(repr=False)
+    #: Ψ over every declared state (an impedance scan's forced response needs the held ones)
+    full: np.ndarray = field(default=None, repr=False)
 
     @property
     def period_s(self) -> float:
@@ -383,7 +385,7 @@ def monodromy(sim: Simulation, *, cycles: int | None = None, eps: float = EPS,
             "frequency, as after a load step without secondary control, is not periodic at the rated "
             "frequency: linearise before the event)")
     return Monodromy(J[np.ix_(keep, keep)], sm.info.take(keep), steps, sim.dt, cycles, t0, residual,
-                     n - keep.size, time.perf_counter() - w0, keep, sm)
+                     n - keep.size, time.perf_counter() - w0, keep, sm, J)
 
 
 def _active(J: np.ndarray) -> np.ndarray:

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from zigrid_cli.components import GRID_SECTIONS, Breaker, ConstantImpedanceLoad, Fault, VoltageSource
+from zigrid_cli.components.injection import CurrentInjection
 from zigrid_cli.components.motor_load import build_motor
 from zigrid_cli.errors import SimulationError
 from zigrid_cli.inverters.unit import IbrUnit
@@ -71,6 +72,8 @@ class NetworkNeeds:
     load_steps: list[LoadStepSpec] = field(default_factory=list)
     load_sheds: list[LoadShedSpec] = field(default_factory=list)
     motor_starts: list[MotorStartSpec] = field(default_factory=list)
+    #: buses where an impedance scan injects its current (components/injection.py)
+    injections: set[int] = field(default_factory=set)
 
 
 @dataclass(frozen=True)
@@ -113,9 +116,11 @@ def build_study_network(
     load_steps: tuple[LoadStepSpec, ...] = (),
     load_sheds: tuple[LoadShedSpec, ...] = (),
     motor_starts: tuple[MotorStartSpec, ...] = (),
+    injections: tuple[int, ...] = (),
 ) -> StudyNetwork:
     """``kinds``: per unit ``"sg"`` (synchronous machine), ``"ibr"`` (grid-forming
-    inverter) or ``"source"`` (ideal EMF behind an impedance)."""
+    inverter) or ``"source"`` (ideal EMF behind an impedance). ``injections``: the
+    buses of an impedance scan's current injections."""
     spec: dict[str, tuple[str, object]] = {}
     for u in grid.units:
         kind = kinds.get(u.name, "sg")
@@ -132,10 +137,11 @@ def build_study_network(
             spec[u.name] = ("source", p.source)
         else:
             raise SimulationError(f"unit {u.name}: unknown kind {kind!r}")
-    return _build(grid, pf, spec, line_breakers, faults, load_steps, load_sheds, motor_starts)
+    return _build(grid, pf, spec, line_breakers, faults, load_steps, load_sheds, motor_starts, injections)
 
 
-def _build(grid, pf, spec, line_breakers, faults, load_steps, load_sheds=(), motor_starts=()) -> StudyNetwork:
+def _build(grid, pf, spec, line_breakers, faults, load_steps, load_sheds=(), motor_starts=(),
+           injections=()) -> StudyNetwork:
     nb = NetworkBuilder(frequency_hz=grid.frequency_hz)
     for bus in grid.buses:
         nb.add_bus(bus.id)
@@ -193,4 +199,6 @@ def _build(grid, pf, spec, line_breakers, faults, load_steps, load_sheds=(), mot
         else:
             inner = ctx.built[fs.line]
             Fault(fs.name, inner[fs.location], fs.phases, fs.r_pu).build(nb)
+    for bus in injections:
+        CurrentInjection(bus).build(nb)
     return StudyNetwork(nb.build(), units, inverters)

@@ -86,6 +86,8 @@ def prepare_study(
     record_every: int = 1,
     record_branches: Sequence[str] = (),
     protection: Any = None,
+    fold_units: bool = True,
+    injections: Sequence[int] = (),
 ) -> tuple[PowerFlowResult, StudyNetwork, Simulation]:
     """Everything a run does before its first step, in order: the power flow, the
     network with the devices the events need, its assembly and steady state, every
@@ -93,7 +95,10 @@ def prepare_study(
     a run would refuse at its start is refused there (an
     :class:`~zigrid_cli.errors.InputError` naming the unit's field). A grid that
     cannot start at all (its power flow does not converge, its network is singular)
-    is bad input too: an InputError on the scenario's ``grid``."""
+    is bad input too: an InputError on the scenario's ``grid``. ``fold_units``:
+    Simulation's (False keeps every machine's bus in the network matrix, where an
+    impedance scan injects); ``injections``: the buses of an impedance scan's
+    current injections (components/injection.py)."""
     try:
         pf = solve_power_flow(grid)
         req = NetworkNeeds()
@@ -103,9 +108,11 @@ def prepare_study(
             grid, pf, params, kinds,
             line_breakers=tuple(sorted(req.line_breakers)), faults=tuple(req.faults), load_steps=tuple(req.load_steps),
             load_sheds=tuple(req.load_sheds), motor_starts=tuple(req.motor_starts),
+            injections=tuple(sorted(set(injections) | req.injections)),
         )
         sim = Simulation(study.net, dt, t_max=t_end, record_every=record_every, units=study.units,
-                         inverters=study.inverters, s_base_mva=grid.s_base_mva, record_branches=record_branches)
+                         inverters=study.inverters, s_base_mva=grid.s_base_mva, record_branches=record_branches,
+                         fold_units=fold_units)
     except SimulationError as exc:
         raise InputError(f"grid {grid.name} cannot start: {exc}", field="grid") from None
     return pf, study, sim
