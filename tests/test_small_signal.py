@@ -123,3 +123,12 @@ def test_scan_bad_options_exit_2(tmp_path, args, words):
     assert r.returncode == 2, r.stdout + r.stderr
     assert words in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
     assert not (tmp_path / "s").exists()
+
+
+def test_switching_model_is_not_linearised_but_scanned_by_injection(tmp_path):
+    r = zigrid("modes", "paper/3ibr-switching-loadstep", "--out", tmp_path / "m", cwd=tmp_path)
+    assert r.returncode == 2 and "the switching converter model is not linearised" in r.stderr
+    r = zigrid("scan", "paper/3ibr-switching-loadstep", "--bus", "3", "--unit", "G3", "--method", "injection",
+               "--fmin", "200", "--fmax", "400", "--points", "2", "--settle", "0.05", "--no-plots", "--out", tmp_path / "s", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert pq.read_table(tmp_path / "s" / "scan.parquet").num_rows == 2

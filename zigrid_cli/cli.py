@@ -478,6 +478,7 @@ def scan_cmd(
     fmax: float = typer.Option(2000.0, "--fmax", min=0.0, help="highest frequency, Hz (dq frame)"),
     points: int = typer.Option(60, "--points", min=1, help="frequencies, log-spaced"),
     method: str = typer.Option("linear", "--method", help="linear (the linear model of the step map) or injection (the time domain)"),
+    settle: Optional[float] = typer.Option(None, "--settle", min=0.0, help="injection: each run's settling before its measurement, s (default 1)"),
     dt: Optional[float] = typer.Option(None, "--dt", help="network step, s (overrides the file)"),
     no_plots: bool = typer.Option(False, "--no-plots", help="skip the PNG figures"),
 ) -> None:
@@ -502,7 +503,8 @@ def scan_cmd(
     compiling.install(lambda m: typer.echo(f"zigrid: {m}", err=True))
     t0 = time.perf_counter()
     try:
-        sc = small_signal.scan(rs, bus, unit=unit, fmin=fmin, fmax=fmax, points=points, method=method)
+        sc = small_signal.scan(rs, bus, unit=unit, fmin=fmin, fmax=fmax, points=points, method=method,
+                               settle_s=settle)
     except SimulationError as exc:
         raise InputError(str(exc), field="--at" if "steady" in str(exc) else "grid") from None
     small_signal.write_scan(sc, out_dir, rs.name, plot=not no_plots)

@@ -134,11 +134,12 @@ def scan_simulation(rs: ResolvedScenario, bus: int, at: float | None = None) -> 
 
 
 def scan(rs: ResolvedScenario, bus: int, *, unit: str | None = None, freq_hz=None, fmin: float = 1.0,
-         fmax: float = 2000.0, points: int = 60, method: str = "linear"):
+         fmax: float = 2000.0, points: int = 60, method: str = "linear", settle_s: float | None = None):
     """The dq impedance seen from ``bus`` (and with ``unit`` its admittance and the
     rest of the grid's impedance) over ``freq_hz`` (default ``points`` log-spaced from
     ``fmin`` to ``fmax`` Hz), from the linear model (``method="linear"``) or by
-    injection in the time domain (``"injection"``): analysis/scan.py."""
+    injection in the time domain (``"injection"``, each run settling ``settle_s``,
+    default analysis/scan.SETTLE_S): analysis/scan.py."""
     from zigrid_cli.analysis import scan as S
 
     if unit is not None and unit not in {u.name for u in rs.grid.units}:
@@ -153,7 +154,7 @@ def scan(rs: ResolvedScenario, bus: int, *, unit: str | None = None, freq_hz=Non
     if method == "linear":
         return S.linear_scan(sim, bus, unit, f)
     if method == "injection":
-        return S.injection_scan(sim, bus, unit, f)
+        return S.injection_scan(sim, bus, unit, f, settle_s=S.SETTLE_S if settle_s is None else settle_s)
     raise InputError(f"method {method!r}: linear or injection", field="--method")
 
 

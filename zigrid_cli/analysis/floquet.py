@@ -355,6 +355,14 @@ def monodromy(sim: Simulation, *, cycles: int | None = None, eps: float = EPS,
     import time
 
     w0 = time.perf_counter()
+    from zigrid_cli.inverters import CONVERTERS
+
+    pwm = [u.name for u in sim.inverters if getattr(CONVERTERS.entry(u.params.model).module, "PWM", False)]
+    if pwm:
+        # a bridge that switches is a discontinuous map of the state: a difference across an edge means nothing
+        raise SimulationError(f"{', '.join(pwm)}: the switching converter model is not linearised (its bridge's edges "
+                              "make the step map discontinuous); use the averaged model (--inverter-model averaged), "
+                              "or zigrid scan --method injection")
     if cycles is None:
         cycles, steps = horizon(sim)
     else:
