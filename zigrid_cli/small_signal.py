@@ -172,7 +172,7 @@ def scan_columns(sc) -> dict[str, np.ndarray]:
                 cols[f"{name}_{a}{b}_re"] = m[:, i, j].real
                 cols[f"{name}_{a}{b}_im"] = m[:, i, j].imag
     if sc.y_unit is not None:
-        lam = np.sort_complex(sc.loop_eigenvalues())
+        lam = sc.loop_eigenvalues()
         for k in range(2):
             cols[f"loop_eig{k + 1}_re"] = lam[:, k].real
             cols[f"loop_eig{k + 1}_im"] = lam[:, k].imag

@@ -90,12 +90,19 @@ class Scan:
         return np.linalg.det(np.eye(2)[None] + self.z_grid @ self.y_unit)
 
     def loop_eigenvalues(self) -> np.ndarray:
-        """(F, 2) eigenvalues of the return ratio Z_grid Y_unit (the generalized
+        """(F, 2) eigenvalues of the return ratio Z_grid Y_unit, each locus followed
+        by continuity over the frequencies (the generalized
         Nyquist criterion: the interconnection is stable when, with both sides stable
         on their own, their loci do not encircle −1)."""
         if self.y_unit is None:
             raise ValueError("a scan without a unit has no return ratio")
-        return np.linalg.eigvals(self.z_grid @ self.y_unit)
+        lam = np.linalg.eigvals(self.z_grid @ self.y_unit)
+        # each locus followed from one frequency to the next (eigvals orders them anyhow)
+        for k in range(1, lam.shape[0]):
+            if abs(lam[k, 0] - lam[k - 1, 1]) + abs(lam[k, 1] - lam[k - 1, 0]) < \
+                    abs(lam[k, 0] - lam[k - 1, 0]) + abs(lam[k, 1] - lam[k - 1, 1]):
+                lam[k] = lam[k, ::-1]
+        return lam
 
 
 class _Probe:

@@ -3,7 +3,7 @@
 - ``bode.png``: magnitude and phase of the dd, dq and qq entries of Z_bus, and with
   a unit of Y_unit and Z_grid, against frequency (dq frame, log axes).
 - ``nyquist.png``: the eigenvalues of the return ratio Z_grid Y_unit over the scan,
-  with the critical point −1 (the generalized Nyquist criterion).
+  with the critical point −1 (the generalized Nyquist criterion); whole, and near −1.
 """
 
 from __future__ import annotations
@@ -39,16 +39,22 @@ def bode(sc, title: str, path: Path) -> Path:
 
 def nyquist(sc, title: str, path: Path) -> Path:
     lam = sc.loop_eigenvalues()
-    fig, ax = subplots(1, 1, figsize=(5.5, 5.0))
-    for k in range(lam.shape[1]):
-        ax.plot(lam[:, k].real, lam[:, k].imag, ".-", ms=3, lw=0.8, label=f"eigenvalue {k + 1}")
-        ax.plot(lam[:, k].real, -lam[:, k].imag, ":", lw=0.6, color="0.6")
-    ax.plot([-1.0], [0.0], "rx", ms=9, label="−1")
-    ax.set_xlabel("Re")
-    ax.set_ylabel("Im")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    ax.set_title("return ratio Z_grid · Y_unit (dotted: negative frequencies)", fontsize=9)
+    fig, axes = subplots(1, 2, figsize=(10.5, 5.0))
+    for ax, zoom in zip(axes, (False, True)):
+        for k in range(lam.shape[1]):
+            ax.plot(lam[:, k].real, lam[:, k].imag, ".-", ms=3, lw=0.8, label=f"eigenvalue {k + 1}")
+            ax.plot(lam[:, k].real, -lam[:, k].imag, ":", lw=0.6, color="0.6")
+        ax.plot([-1.0], [0.0], "rx", ms=9, label="−1")
+        ax.set_xlabel("Re")
+        ax.set_ylabel("Im")
+        ax.grid(alpha=0.3)
+        if zoom:
+            ax.set_xlim(-3.0, 1.0)
+            ax.set_ylim(-2.0, 2.0)
+            ax.set_title("near −1", fontsize=9)
+        else:
+            ax.legend(fontsize=8)
+            ax.set_title("return ratio Z_grid · Y_unit (dotted: negative frequencies)", fontsize=9)
     fig.suptitle(title, fontsize=10)
     save(fig, path)
     return path
