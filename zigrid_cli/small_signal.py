@@ -16,12 +16,12 @@ analysis/scan.py; docs/small-signal.md).
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import numpy as np
 
 from zigrid_cli.analysis.modes import ModeSet, analyse
+from zigrid_cli.api import _clean
 from zigrid_cli.errors import InputError, SimulationError
 from zigrid_cli.io import results as R
 from zigrid_cli.schema.load import ResolvedScenario
@@ -92,25 +92,13 @@ def write_modes(ms: ModeSet, out_dir: Path, name: str, *, at: float | None, fmax
     table = ms.table()
     meta = {"zigrid.scenario": name, "zigrid.period_s": repr(ms.mono.period_s)}
     R.write_parquet(out_dir / "modes.parquet", {c: table[c].combine_chunks() for c in table.column_names}, meta)
-    R.write_json(out_dir / "modes.json", _clean(modes_summary(ms, name, at, fmax)))
+    R.write_json(out_dir / "modes.json", _clean(modes_summary(ms, name, at, fmax)))  # NaN as null, numpy as Python
     if plot:
         from zigrid_cli.report import mode_plots
 
         title = f"{name}: modes of the EMT model at t = {ms.mono.t0_s:g} s"
         mode_plots.eigenvalue_map(ms, title, out_dir / "plots" / "modes.png")
         mode_plots.participation_bars(ms, title, out_dir / "plots" / "participation.png")
-
-
-def _clean(obj):
-    if isinstance(obj, dict):
-        return {k: _clean(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_clean(v) for v in obj]
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    if isinstance(obj, np.generic):
-        return _clean(obj.item())
-    return obj
 
 
 def scan_simulation(rs: ResolvedScenario, bus: int, at: float | None = None) -> Simulation:
