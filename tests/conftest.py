@@ -68,6 +68,12 @@ SLOW = {
     "tests/report/test_overlay.py::test_plot_of_a_sweep_draws_every_case": "12 / 11 s",
     "tests/schema/test_resolved_rerun.py::test_resolved_file_reruns_bit_for_bit": "9 / 16 s",
     "tests/io/test_store.py::test_a_sweep_into_a_file_url_writes_what_a_folder_sweep_writes": "11 / 11 s",
+    # issue 31: scans stepped from Python (injection, the Nyquist sweeps), the CLI's modes and scans
+    "tests/analysis/test_scan.py::test_linear_model_against_injection": "43 s warm",
+    "tests/analysis/test_scan.py::test_nyquist_predicts_the_time_domain": "50 s warm (two cases)",
+    "tests/test_small_signal.py::test_switching_model_is_not_linearised_but_scanned_by_injection": "19 s warm",
+    "tests/test_small_signal.py::test_modes_command_writes_its_files": "15 s warm",
+    "tests/test_small_signal.py::test_scan_command_writes_its_files": "11 s warm",
 }
 
 
