@@ -74,6 +74,7 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench.py
 	$(PY) benchmarks/grid_scaling.py
 	$(PY) benchmarks/small_signal.py
+	$(PY) benchmarks/substep.py
 
 clean:
 	rm -rf $(VENV) .pytest_cache

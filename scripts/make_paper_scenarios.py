@@ -4,7 +4,9 @@ all-SG files and the mixes of matrix.yaml: one file per mix and event, so that
 The ``-switching`` mixes run the same inverters with the switching converter
 (5 kHz carrier, control sampled at half the carrier period) at a 5 us step, the
 largest whose fundamental and ripple errors stay below 0.5 %
-(tests/inverters/converter/test_edges.py).
+(tests/inverters/converter/test_edges.py). The ``-substep`` mixes run the same
+switching units the paper's way: in a 2 us substep, the grid at 50 us
+(docs/substep.md).
 
 The ``1gfl2sg`` and ``2gfl1sg`` mixes (not the paper's) put grid-following units
 (``control: grid_following``) where the paper's mixes have grid-forming ones; a
@@ -32,6 +34,8 @@ HEADER = """# Paper, sec. IV: {mix_text}; event as in sg3-{event}.yaml.
 # inner control 'direct' (the paper's: V_set and theta_set to the modulator).
 """
 SWITCHING = {"inverter_model": "switching", "dt": 5.0e-6}
+#: the paper's way (its RTDS runs): the switching units in a 2 us substep of a 50 us step
+SUBSTEP = {"inverter_model": "switching", "dt": 50.0e-6}
 #: grid-following variants of the paper's inverter mixes (averaged converter only)
 GFL_MIXES = {"1gfl2sg": ("G1",), "2gfl1sg": ("G1", "G2")}
 GFL_HEADER = """# Not the paper's: {mix_text}; event as in sg3-{event}.yaml.
@@ -61,6 +65,13 @@ def main() -> None:
             out.write_text(HEADER.format(mix_text=text, event=event,
                                          converter="switching converter (5 kHz carrier, control sampled at half its period)")
                            + yaml.safe_dump(sw, sort_keys=False, default_flow_style=None))
+            sub = dict(sc, name=f"{mix}-substep-{event}",
+                       simulation={**sc["simulation"], **SUBSTEP, "substep": {"dt": 2.0e-6, "units": list(ibrs)}})
+            out = PAPER / f"{mix}-substep-{event}.yaml"
+            out.write_text(HEADER.format(mix_text=text, event=event,
+                                         converter="switching converter (5 kHz carrier, control sampled at half its period)"
+                                                   " in a 2 us substep, the grid at 50 us (the paper's way; docs/substep.md)")
+                           + yaml.safe_dump(sub, sort_keys=False, default_flow_style=None))
         for mix, gfls in GFL_MIXES.items():
             sc = dict(base)
             sc["name"] = f"{mix}-{event}"

@@ -29,6 +29,10 @@ from zigrid_cli.powerflow import solve_power_flow
 #: 38-43 s warm, 84 s cold on quiet cores (Makefile, test-fast). An entry that no
 #: longer names a test is reported as a warning.
 SLOW = {
+    # the paper's switching matrix twice: single rate at 5 us, in a 2 us substep
+    "tests/solver/test_substep_matrix.py": "40 s (15 cells, each twice; warm)",
+    # 2 us single-rate runs against the substep
+    "tests/solver/test_substep.py": "35 s (10 tests; warm)",
     # sweeps through process pools: interrupt, resume, figures per case, compare
     "tests/test_sweep_compare.py": "164 / 148 s",
     # a real Dask scheduler and workers

@@ -82,7 +82,7 @@ if NO_JIT:
     def jit(fn: Callable[..., Any]) -> Callable[..., Any]:
         return fn
 
-    jit_inline = jit_inline_py = jit
+    jit_inline = jit_inline_py = jit_call = jit
 
     def unlikely(cond: bool) -> bool:
         return cond
@@ -114,6 +114,14 @@ else:
 
     def jit_inline_py(fn: Callable[..., Any]) -> Callable[..., Any]:
         return numba.njit(forceinline=True, **_OPTIONS)(fn)
+
+    def jit_call(fn: Callable[..., Any]) -> Callable[..., Any]:
+        """A stage the loop calls rather than inlines (the substep's k steps: its own
+        function, so that its inner loop is optimised on its own, whatever the main step
+        around it holds; one call per main step)."""
+        d = numba.njit(no_cpython_wrapper=True, no_cfunc_wrapper=True, **_OPTIONS)(fn)
+        d.__class__ = _KernelOnly
+        return d
 
     from llvmlite import ir as _ir
     from numba.core import types as _types

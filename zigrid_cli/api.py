@@ -116,6 +116,9 @@ class RunResult:
     unit_names: list[str]
     buses: list[int]
     wall_s: float
+    #: waveforms_substep.parquet's columns (simulation.substep.waveforms), else None
+    substep_waveforms: dict[str, np.ndarray] | None = None
+    substep_waveform_meta: dict[str, str] | None = None
 
 
 def compute_run(rs: ResolvedScenario, *, quiet: bool = True) -> RunResult:
@@ -139,7 +142,8 @@ def compute_run(rs: ResolvedScenario, *, quiet: bool = True) -> RunResult:
     t0 = time.perf_counter()
     res = run_study(rs.grid, rs.params, rs.kinds, rs.events, t_end=sim_cfg.t_end, dt=dt, record_every=every_out,
                     record_branches=unit_branches, waveform_every=waveform_every(sim_cfg) if sim_cfg.waveforms else 0,
-                    progress=prog, protection=rs.protection)
+                    progress=prog, protection=rs.protection, substep=rs.substep,
+                    substep_waveforms=bool(sim_cfg.substep is not None and sim_cfg.substep.waveforms))
     wall = time.perf_counter() - t0
     prog.done()
     sim = res.sim
@@ -192,11 +196,17 @@ def compute_run(rs: ResolvedScenario, *, quiet: bool = True) -> RunResult:
                  "zigrid.waveforms": json.dumps({"every_steps": res.waveforms.every, "dt_s": dt,
                                                  "rate_hz": 1.0 / (res.waveforms.every * dt),
                                                  "dtype": sim_cfg.waveform_dtype})}
+    scols = smeta = None
+    if sim_cfg.substep is not None and sim_cfg.substep.waveforms:
+        scols = TS.substep_waveform_columns(sim, rs.grid, sim_cfg.waveform_dtype)
+        smeta = {"zigrid.units": json.dumps({c: TS.waveform_column_unit(c) for c in scols}),
+                 "zigrid.waveforms": json.dumps({"dt_s": sim_cfg.substep.dt, "rate_hz": 1.0 / sim_cfg.substep.dt,
+                                                 "dtype": sim_cfg.waveform_dtype})}
     log = [f"{t:.9f}\t{what}" for t, what in sorted(res.applied + sim.events, key=lambda e: e[0])]
     log.append(f"{sim.time:.9f}\trun {status}: {res.verdict.reason}")
     metrics["events_applied"] = [{"t_s": t, "action": a} for t, a in res.applied]
     return RunResult(rs, cols, metrics, {c: TS.column_unit(c) for c in cols}, resolved, resolved_text, log,
-                     list(res.applied), wcols, wmeta, unit_names, buses, wall)
+                     list(res.applied), wcols, wmeta, unit_names, buses, wall, scols, smeta)
 
 
 def clean_metrics(metrics: dict) -> dict:
@@ -219,6 +229,9 @@ def write_run(result: RunResult, out_dir: Path, *, plot: bool = True) -> None:
     if result.waveforms is not None:
         R.write_parquet(out_dir / "waveforms.parquet", result.waveforms,
                         {**(result.waveform_meta or {}), "zigrid.scenario": resolved_text})
+    if result.substep_waveforms is not None:
+        R.write_parquet(out_dir / "waveforms_substep.parquet", result.substep_waveforms,
+                        {**(result.substep_waveform_meta or {}), "zigrid.scenario": resolved_text})
     R.write_text(out_dir / "events.log", "\n".join(result.log) + "\n")
     R.write_text(out_dir / "scenario.resolved.yaml", resolved_text)
     R.write_json(out_dir / "metrics.json", _clean(metrics))

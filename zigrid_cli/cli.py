@@ -129,7 +129,7 @@ def check_start(rs) -> None:
     try:
         # the recorder sized for a few rows: its size refuses nothing
         prepare_study(rs.grid, rs.params, rs.kinds, rs.events, t_end=sim.t_end, dt=sim.dt,
-                      record_every=max(1, int(sim.t_end / sim.dt)), protection=rs.protection)
+                      record_every=max(1, int(sim.t_end / sim.dt)), protection=rs.protection, substep=rs.substep)
     except InputError as exc:
         raise rs.locate(exc) from None
 

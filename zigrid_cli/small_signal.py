@@ -37,6 +37,7 @@ def steady_simulation(rs: ResolvedScenario, at: float | None = None) -> Simulati
     """The scenario's simulation at its power-flow start, or at time ``at`` (s) of its
     run, its events up to then applied."""
     sc = rs.scenario.simulation
+    _single_rate(rs)
     try:
         if at is None or at <= 0.0:
             _, _, sim = prepare_study(rs.grid, rs.params, rs.kinds, rs.events, t_end=sc.dt, dt=sc.dt,
@@ -51,6 +52,14 @@ def steady_simulation(rs: ResolvedScenario, at: float | None = None) -> Simulati
     if res.sim.status != "running":
         raise SimulationError(f"the run {res.sim.status} before t = {at:g} s: no steady state to linearise about")
     return res.sim
+
+
+def _single_rate(rs: ResolvedScenario) -> None:
+    """The analyses linearise one step map: a substep run (two rates) is refused."""
+    if rs.substep is not None:
+        raise rs.locate(InputError("small-signal analysis of a run with a substep is not available: remove "
+                                   "simulation.substep (the units' models are the same at one step)",
+                                   field="simulation.substep"))
 
 
 def default_fmax(dt: float) -> float:
@@ -106,6 +115,7 @@ def scan_simulation(rs: ResolvedScenario, bus: int, at: float | None = None) -> 
     the network matrix (machines not folded with their transformers), at its
     power-flow start or at ``at`` s."""
     sc = rs.scenario.simulation
+    _single_rate(rs)
     if bus not in {b.id for b in rs.grid.buses}:
         raise InputError(f"no bus {bus} in grid {rs.grid.name}", field="--bus")
     try:

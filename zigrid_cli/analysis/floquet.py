@@ -445,7 +445,7 @@ class Channels:
                             i=np.zeros((2,) + rec.i.shape[1:]), ux=np.zeros((2,) + rec.ux.shape[1:]),
                             ua=np.zeros((2,) + rec.ua.shape[1:]), ix=np.zeros((2,) + rec.ix.shape[1:]),
                             ia=np.zeros((2,) + rec.ia.shape[1:]), fz=np.zeros((2,) + rec.fz.shape[1:]),
-                            row=np.zeros(1, np.int64))
+                            vi=np.zeros((2,) + rec.vi.shape[1:]), row=np.zeros(1, np.int64))
 
     def recorder(self, rec, steps: int):
         rows = steps + 2
@@ -455,7 +455,8 @@ class Channels:
             every=1, t=np.zeros(rows), v=np.zeros((rows, rec.v.shape[1])), i=np.zeros((rows, nb)),
             branches=self.branch_rows.reshape(-1), ux=np.zeros((rows, nu, ML.N_STATE)),
             ua=np.zeros((rows, nu, ML.N_ALG)), ix=np.zeros((rows, ni, IL.N_STATE)), ia=np.zeros((rows, ni, IL.N_ALG)),
-            fz=np.zeros((rows,) + rec.fz.shape[1:]), row=np.zeros(1, np.int64))
+            fz=np.zeros((rows,) + rec.fz.shape[1:]), vi=np.zeros((rows,) + rec.vi.shape[1:]),
+            row=np.zeros(1, np.int64))
 
     def read(self, rec, steps: int) -> np.ndarray:
         """The channels (complex: the space vectors) at steps 1..M of the run just made

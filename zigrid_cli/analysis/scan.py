@@ -219,7 +219,8 @@ def _free(sm, x: np.ndarray, probe: _Probe) -> np.ndarray:
                              ua=np.zeros((sm.steps + 2,) + sim.rec.ua.shape[1:]),
                              ix=np.zeros((sm.steps + 2,) + sim.rec.ix.shape[1:]),
                              ia=np.zeros((sm.steps + 2,) + sim.rec.ia.shape[1:]),
-                             fz=np.zeros((sm.steps + 2,) + sim.rec.fz.shape[1:]), row=np.zeros(1, np.int64))
+                             fz=np.zeros((sm.steps + 2,) + sim.rec.fz.shape[1:]),
+                             vi=np.zeros((sm.steps + 2,) + sim.rec.vi.shape[1:]), row=np.zeros(1, np.int64))
     sm._go(x, None, rec)
     sm.restore()
     n = int(rec.row[0])

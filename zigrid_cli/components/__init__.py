@@ -32,6 +32,7 @@ from zigrid_cli.components.line_pi import LinePi
 from zigrid_cli.components.load import ConstantImpedanceLoad
 from zigrid_cli.components.rlc import Capacitor, Inductor, Resistor, SeriesRL
 from zigrid_cli.components.source import VoltageSource
+from zigrid_cli.components.substep_interface import SubstepInterface
 from zigrid_cli.components.transformer import Transformer
 from zigrid_cli.registry import Registry
 
@@ -46,13 +47,24 @@ def _by_model(registry: Registry) -> Callable[[Any, Any], Any]:
     return component
 
 
+def _transformer(item: Any, ctx: Any) -> Any:
+    """A transformer, or the substep interface it becomes where a unit behind it runs
+    in a substep (components/substep_interface.py)."""
+    sub = ctx.interfaces.get(item.label)
+    if sub is None:
+        return Transformer.from_grid(item, ctx)
+    tau, bus, unit = sub
+    return SubstepInterface(item.label, item.from_bus, item.to_bus, item.r_pu, item.x_pu, item.ratio, tau, bus, unit)
+
+
 #: The grid's sections in build order: (field of :class:`~zigrid_cli.grid.Grid`,
 #: the component an item of it becomes).
 GRID_SECTIONS: tuple[tuple[str, Callable[[Any, Any], Any]], ...] = (
     ("lines", _by_model(LINE_MODELS)),
-    ("transformers", Transformer.from_grid),
+    ("transformers", _transformer),
     ("loads", _by_model(LOAD_MODELS)),
 )
 
 __all__ = ["Breaker", "Capacitor", "ConstantImpedanceLoad", "Fault", "GRID_SECTIONS", "Inductor", "LINE_MODELS",
-           "LOAD_MODELS", "LineBergeron", "LinePi", "Resistor", "SeriesRL", "Transformer", "VoltageSource"]
+           "LOAD_MODELS", "LineBergeron", "LinePi", "Resistor", "SeriesRL", "SubstepInterface", "Transformer",
+           "VoltageSource"]

@@ -23,3 +23,6 @@ class GridContext:
     #: bus -> the share of its loads (P > 0) left in them when load-shedding relays hold the
     #: rest behind their own breakers (solver/grid_network.py, LoadShedSpec)
     load_scale: dict[int, float] = field(default_factory=dict)
+    #: transformer label -> (travel time s, the unit's bus, the unit): the transformers built
+    #: as substep interfaces (components/substep_interface.py)
+    interfaces: dict[str, tuple[float, int, str]] = field(default_factory=dict)

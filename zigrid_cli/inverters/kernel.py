@@ -94,7 +94,8 @@ from zigrid_cli.numerics.integrate import ab2_predict, shift, trapezoid
 
 #: Q parameters, Y states, F/FP derivatives now/before, YP predicted, W scratch,
 #: B algebraic values, br the bridge branch of each phase, node the bus nodes,
-#: hp[0] the previous step.
+#: hp[r] the previous step of the units at rate r (0: the main step, 1: the substep;
+#: ``Q[m, RATE]``; before the first step, the nominal one).
 Inverters = namedtuple("Inverters", "Q Y F FP YP W B br node hp")
 #: What carries from one step to the next (analysis/floquet.py; solver/kernel.py's
 #: BRANCH_STEP_STATE says how): the states, their derivatives and predictions, and the
@@ -297,12 +298,13 @@ def _sample(t, h, wb, Q, m, Y, F, FP, YP, W, B, casc):
 
 
 @jit_inline
-def inverters_predict(t_a, t_b, h, bh, wb, iv, d, f, rhs, casc, conv):
-    """Write the bridge EMFs of the step [t_a, t_b] of the inverters ``iv`` and their
-    injections (controls at every step: predict their states at t_b first)."""
+def inverters_predict(t_a, t_b, h, bh, wb, iv, d, f, rhs, casc, conv, rate):
+    """Write the bridge EMFs of the step [t_a, t_b] of the inverters ``iv`` that run at
+    ``rate`` (0 the main step, 1 the substep) and their injections (controls at every
+    step: predict their states at t_b first)."""
     Q, Y, F, FP, YP, W, B, ibr, hp = iv.Q, iv.Y, iv.F, iv.FP, iv.YP, iv.W, iv.B, iv.br, iv.hp
     for m in range(Q.shape[0]):
-        if B[m, L.ON] == 0.0:
+        if B[m, L.ON] == 0.0 or Q[m, L.RATE] != rate:
             continue
         k0, k1, k2 = ibr[m, 0], ibr[m, 1], ibr[m, 2]
         vdc = 1.0
@@ -310,7 +312,7 @@ def inverters_predict(t_a, t_b, h, bh, wb, iv, d, f, rhs, casc, conv):
             vdc = max(B[m, L.VDC], V_DC_FLOOR)
             B[m, L.EP_A], B[m, L.EP_B], B[m, L.EP_C] = d[k0, E], d[k1, E], d[k2, E]
         if conv is None or Q[m, L.SAMPLING] == L.SAMPLING_STEP:
-            _predict_states(Q, m, Y, F, FP, YP, h, hp[0])
+            _predict_states(Q, m, Y, F, FP, YP, h, hp[rate])
             if casc is None:
                 th_set = _derivs(Q, m, YP, wb, W, B, casc)  # θ_set and the outputs at the predicted states
             else:
@@ -409,13 +411,13 @@ def _dc_side(Q, m, B, ibr, d, h):
 
 
 @jit_inline
-def inverters_correct(t_b, h, wb, iv, d, v, casc, conv):
+def inverters_correct(t_b, h, wb, iv, d, v, casc, conv, rate):
     """Measure P, Q, V with the solved network, advance the DC side and correct the
-    control states of the inverters ``iv`` (every step, or at the control's sampling
-    instants)."""
+    control states of the inverters ``iv`` that run at ``rate`` (every step, or at the
+    control's sampling instants)."""
     Q, Y, F, FP, YP, W, B, ibr, inode, hp = iv.Q, iv.Y, iv.F, iv.FP, iv.YP, iv.W, iv.B, iv.br, iv.node, iv.hp
     for m in range(Q.shape[0]):
-        if B[m, L.ON] == 0.0:
+        if B[m, L.ON] == 0.0 or Q[m, L.RATE] != rate:
             continue
         _measure(Q, m, B, ibr, inode, d, v, h, casc, conv is not None and Q[m, L.SAMPLING] != L.SAMPLING_STEP)
         if conv is not None:
@@ -425,4 +427,4 @@ def inverters_correct(t_b, h, wb, iv, d, v, casc, conv):
                     _sample(t_b, h, wb, Q, m, Y, F, FP, YP, W, B, casc)
                 continue
         _correct_states(Q, m, Y, F, FP, YP, W, B, wb, h, casc)
-    hp[0] = h
+    hp[rate] = h

@@ -57,6 +57,9 @@ QMAX, = PAR.take("unit", "QMAX")
 #: 1: the law does not read the filtered P and Q (controls/base.py READS_PQ), whose states
 #: the kernel then leaves alone
 NO_PQF, = PAR.take("unit", "NO_PQF")
+#: the rate the unit runs at: 0 the main step, 1 the substep (solver/substep.py); the
+#: kernel's stages of each rate take only their units
+RATE, = PAR.take("unit", "RATE")
 
 # States (XI: the voltage PI's integrator; for dVOC the oscillator's voltage magnitude); the
 # controls take their own (W, GAMMA), the cascaded inner control its integrators

@@ -142,8 +142,11 @@ class IbrUnit:
         return IbrUnit(name, bus, params, tuple(ks), nodes, emf, sr, tuple(caps))  # type: ignore[arg-type]
 
 
-def pack_inverters(units: list[IbrUnit], comp_of: np.ndarray, s_base_mva: float, dt: float) -> Inverters:
+def pack_inverters(units: list[IbrUnit], comp_of: np.ndarray, s_base_mva: float, dt: float,
+                   substep: tuple[float, frozenset[str]] | None = None) -> Inverters:
+    """``substep``: the substep (s) and the units that run at it (solver/substep.py)."""
     n = len(units)
+    h_sub, fast = substep if substep is not None else (dt, frozenset())
     Q = np.zeros((n, L.N_PAR))
     for m, u in enumerate(units):
         p = u.params
@@ -167,13 +170,14 @@ def pack_inverters(units: list[IbrUnit], comp_of: np.ndarray, s_base_mva: float,
         Q[m, L.XF], Q[m, L.BF], Q[m, L.RF] = p.filter.x_pu, p.filter.b_pu, p.filter.r_pu
         p.converter.pack(Q[m], p.model)
         p.dc_link.pack(Q[m])
+        Q[m, L.RATE] = 1.0 if u.name in fast else 0.0
     br = np.array([[comp_of[k] for k in u.branches] for u in units], dtype=np.int64).reshape(n, 3)
     node = np.array([list(u.nodes) for u in units], dtype=np.int64).reshape(n, 3)
     B = np.zeros((n, L.N_ALG))
     B[:, L.ON] = 1.0
     B[:, L.VDC] = 1.0
     z = lambda: np.zeros((n, L.N_STATE))  # noqa: E731
-    return Inverters(Q, z(), z(), z(), z(), z(), B, br, node, np.array([dt]))
+    return Inverters(Q, z(), z(), z(), z(), z(), B, br, node, np.array([dt, h_sub]))
 
 
 def init_inverters(units: list[IbrUnit], iv: Inverters, i_out: list[complex], v: list[complex],
@@ -200,7 +204,7 @@ def _init_converter(m: int, u: IbrUnit, iv: Inverters, i_out: complex, wb: float
         # product of the step means of the EMF and the current, kernel._dc_side); a control whose
         # frequency follows the DC voltage turns a DC mismatch into a frequency error (matching:
         # k_θ ε / k_dc), so it starts from this one
-        p_bridge = steady(p_bridge, Q[m], wb, float(iv.hp[0]))
+        p_bridge = steady(p_bridge, Q[m], wb, float(iv.hp[int(Q[m, L.RATE])]))
     Q[m, L.PDC] = p_bridge
     B[m, L.IDC] = B[m, L.ISRC] = p_bridge  # at v_dc = 1
     ts = Q[m, L.TS]
@@ -249,7 +253,8 @@ def _init_control(m: int, u: IbrUnit, iv: Inverters, i_out: complex, v: complex,
     B[m, L.I_PH] = abs(i_out) / u.sr  # the peak over a cycle (the instantaneous max varies by 13 %)
     _check_limit(u, Q[m], abs(i_out) / u.sr)
     B[m, L.IMAG_F] = abs(i_out) / u.sr
-    inner.init(Q[m], Y[m], B[m], ref, v, i_out, i_cap, u.emf, u.sr, wb, float(iv.hp[0]))  # hp[0]: the run's step
+    # hp[rate]: the unit's own step (the run's, or its substep)
+    inner.init(Q[m], Y[m], B[m], ref, v, i_out, i_cap, u.emf, u.sr, wb, float(iv.hp[int(Q[m, L.RATE])]))
     B[m, L.FREQ_PU] = 1.0
     u.params.control.init_run(Q[m], wb)
     Q[m, L.NO_PQF] = 0.0 if u.params.control.READS_PQ else 1.0

@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from zigrid_cli.network.companion import KIND_C, KIND_L, KIND_R, KIND_RL
+from zigrid_cli.network.interface import InterfaceLink, end_conductance
 
 GROUND = -1
 PHASES = ("a", "b", "c")
@@ -117,6 +118,8 @@ class Network:
     #: each branch's third terminal (-1: none) and its weight (0 without one)
     x: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     wx: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    #: substep interface links, one per phase (network/interface.py; empty: single rate)
+    interfaces: list[InterfaceLink] = field(default_factory=list)
 
     @property
     def n_nodes(self) -> int:
@@ -149,6 +152,7 @@ class NetworkBuilder:
     bus_nodes: dict[int, tuple[int, int, int]] = field(default_factory=dict)
     travelling: list[TravellingWave] = field(default_factory=list)
     followers: list[AngleFollower] = field(default_factory=list)
+    interfaces: list[InterfaceLink] = field(default_factory=list)
 
     # -- nodes
     def add_node(self, name: str) -> int:
@@ -243,6 +247,20 @@ class NetworkBuilder:
         self.travelling.append(TravellingWave(name, k, m, zc, r, tau, line, field))
         return len(self.travelling) - 1
 
+    def interface_link(self, link: InterfaceLink, group: str | None = None) -> int:
+        """One phase of a substep interface (network/interface.py): its two end
+        conductances to ground as resistors, and the link itself; returns its index in
+        ``interfaces``."""
+        if link.k < 0 or link.m < 0 or link.k == link.m:
+            raise ValueError(f"{link.name}: needs two distinct nodes, got {link.k} and {link.m}")
+        if not (link.zc > 0 and link.tau > 0 and link.r >= 0 and link.wk > 0 and link.wm > 0):
+            raise ValueError(f"{link.name}: need Z_c > 0, tau > 0, R >= 0 and positive weights")
+        gk, gm = end_conductance(link)
+        self.resistor(link.k, GROUND, 1.0 / gk, name=f"{link.name}.gk", group=group)
+        self.resistor(link.m, GROUND, 1.0 / gm, name=f"{link.name}.gm", group=group)
+        self.interfaces.append(link)
+        return len(self.interfaces) - 1
+
     def switch(self, f: int, t: int, r_on: float, closed: bool, device: str, name: str = "") -> int:
         """A switch pole of its own: ``r_on`` while closed, open circuit while open."""
         k = self.resistor(f, t, r_on, name=name, group=device)
@@ -284,6 +302,7 @@ class NetworkBuilder:
             frequency_hz=self.frequency_hz,
             travelling=list(self.travelling),
             followers=list(self.followers),
+            interfaces=list(self.interfaces),
             x=np.array([br.x for br in b], dtype=np.int64),
             wx=np.array([br.wx for br in b], dtype=float),
         )

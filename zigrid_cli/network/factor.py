@@ -164,13 +164,16 @@ def stamp(M: np.ndarray, net: Network, k: int, y, third: np.ndarray | None) -> N
                 M[n, x] += wx * w * y
 
 
-def factorise(net: Network, g: np.ndarray, sparse_min: int | None = None, fold: tuple | None = None) -> Factor:
+def factorise(net: Network, g: np.ndarray, sparse_min: int | None = None, fold: tuple | None = None,
+              nodes: np.ndarray | None = None) -> Factor:
     """Invert (or, from ``sparse_min`` nodes, default ``SPARSE_MIN_SIZE``, factorise
     sparsely) each connected block of ``G``; a block with no path to ground is an error.
 
     ``fold``: ``(nodes, far, g_fold)`` of the folded branches (network/merge.py): the
     original branches of each pair are given zero in ``g``, each pair is a shunt of
-    ``g_fold`` at its far node, and its bus node is left out of the matrix."""
+    ``g_fold`` at its far node, and its bus node is left out of the matrix. ``nodes``:
+    only the blocks of these nodes (a substep run factorises its two rates apart; no
+    branch joins a node of the set to one outside it)."""
     sparse_min = SPARSE_MIN_SIZE if sparse_min is None else sparse_min
     G = assemble(net, g)
     keep = np.arange(net.n_nodes)
@@ -178,6 +181,8 @@ def factorise(net: Network, g: np.ndarray, sparse_min: int | None = None, fold: 
         drop, far, gf = fold
         np.add.at(G, (far, far), gf)
         keep = np.setdiff1d(keep, drop)
+    if nodes is not None:
+        keep = np.intersect1d(keep, nodes)
     Gk = G[np.ix_(keep, keep)]
     ncomp, labels = components(Gk != 0.0)
     # Group the blocks by their matrix, bit for bit.

@@ -13,7 +13,9 @@ does a third less work. Switches, EMF branches and any branch whose own current
 is recorded are kept apart. Computational branches are ordered shunts first
 (``t`` = ground, ``w_f`` = 1; with an EMF, then without), then plain series
 branches, then the rest, so the kernel runs a loop per class with only the
-operations that class needs.
+operations that class needs. In a substep run the branches of the substep
+(solver/substep.py) come after all the others, in the same classes of their own
+(``sub_classes``), so that each rate's rows are one contiguous range.
 
 A synchronous machine's interface branch (an EMF behind R-L, bus to ground) whose
 bus has nothing else but one plain series branch (the unit's step-up
@@ -73,6 +75,10 @@ class MergePlan:
     fold_partner: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     fold_node: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     fold_sign: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    #: rows [0, n_main) run at the main step, [n_main, n_comp) in the substep, with their
+    #: class boundaries ``sub_classes`` counted from n_main (``classes`` are the main rows')
+    n_main: int = -1
+    sub_classes: np.ndarray = field(default_factory=lambda: np.zeros(5, np.int64))
 
     @property
     def n_fold(self) -> int:
@@ -132,12 +138,14 @@ class MergePlan:
 
 
 def plan_merge(net: Network, coef: np.ndarray, keep: set[int], ground: int,
-               fold: Sequence[Sequence[int]] = ()) -> MergePlan:
+               fold: Sequence[Sequence[int]] = (), sub: set[int] | None = None) -> MergePlan:
     """``coef``: nominal rows of the original branches; ``keep``: branches never merged;
     ``ground``: the node index that stands for ground in the computational arrays;
     ``fold``: machine interface branches that may be folded with their bus's one
     series branch (module docstring), in groups folded all or none (a unit's phases:
-    a partial fold would give the phases different matrices, no longer one inverse)."""
+    a partial fold would give the phases different matrices, no longer one inverse);
+    ``sub``: the branches of a substep, whose rows come last."""
+    sub = sub or set()
     nb = net.n_branches
     resistive = (net.kind == KIND_R) & (net.src < 0)
     keep = set(keep) | set(int(k) for k in net.switch_branch) | set(int(k) for k in np.flatnonzero(net.src >= 0))
@@ -187,9 +195,12 @@ def plan_merge(net: Network, coef: np.ndarray, keep: set[int], ground: int,
             return 2
         return 3
 
-    members.sort(key=lambda m: (klass(m), m[0]))
+    members.sort(key=lambda m: (m[0] in sub, klass(m), m[0]))
     members = folded + members  # in the order of ``pairs``
-    counts = np.bincount([klass(m) + 1 for m in members], minlength=6)
+    counts = np.bincount([klass(m) + 1 for m in members if m[0] not in sub], minlength=6)
+    sub_counts = np.bincount([klass(m) + 1 for m in members if m[0] in sub], minlength=6)
+    if any(m[0] in sub and any(k not in sub for k in m) for m in members):
+        raise ValueError("a computational branch mixes substep and main-step branches")
     comp_of = np.empty(nb, dtype=np.int64)
     for c, m in enumerate(members):
         comp_of[m] = c
@@ -213,6 +224,8 @@ def plan_merge(net: Network, coef: np.ndarray, keep: set[int], ground: int,
         fold_partner=np.array([p[1] for p in pairs], dtype=np.int64),
         fold_node=np.array([p[2] for p in pairs], dtype=np.int64),
         fold_sign=np.array([1.0 if net.t[p[1]] == p[2] else -1.0 for p in pairs]),
+        n_main=int(counts.sum()),
+        sub_classes=np.cumsum(sub_counts)[:5].astype(np.int64),
     )
     # the folded rows' weight: u = w v_far - e, w the partner's far-side weight, signed as
     # u_T (far node to bus); the ground end unused

@@ -11,7 +11,10 @@ differ by O((w dt)^2), the method's own error).
 
 A Bergeron line phase (network/bergeron.py) enters with the discrete two-port of
 its interpolated delay; its conductances to ground are ordinary branches, so only
-the history part (the two-port less ``1/Z`` on the diagonal) is added here.
+the history part (the two-port less ``1/Z`` on the diagonal) is added here. A
+substep interface link (network/interface.py) likewise, with its exact delay (one
+main step, a whole number of steps on either side); the branches of a substep run
+at their own step (``branch_dt``).
 """
 
 from __future__ import annotations
@@ -25,6 +28,7 @@ from zigrid_cli.network.bergeron import two_port
 from zigrid_cli.network.builder import Network
 from zigrid_cli.network.companion import discrete_admittance
 from zigrid_cli.network.factor import stamp
+from zigrid_cli.network.interface import end_conductance, node_two_port
 
 
 @dataclass(frozen=True)
@@ -34,11 +38,15 @@ class SteadyState:
     u: np.ndarray  # branch element voltage phasors
     #: per Bergeron line phase, the end currents into the line (i_km, i_mk)
     tw_i: np.ndarray = field(default_factory=lambda: np.zeros((0, 2), dtype=complex))
+    #: per substep interface link phase, the port currents (i_km, i_mk)
+    link_i: np.ndarray = field(default_factory=lambda: np.zeros((0, 2), dtype=complex))
 
 
-def steady_state(net: Network, coef: np.ndarray, omega: float, dt: float) -> SteadyState:
-    """``coef`` rows of zero (open switches) are branches out of service."""
-    y = discrete_admittance(coef, omega, dt)
+def steady_state(net: Network, coef: np.ndarray, omega: float, dt: float,
+                 branch_dt: np.ndarray | None = None) -> SteadyState:
+    """``coef`` rows of zero (open switches) are branches out of service; ``branch_dt``:
+    each branch's step where they differ (a substep run), else ``dt`` for all."""
+    y = discrete_admittance(coef, omega, dt if branch_dt is None else branch_dt)
     y[coef[:, 0] == 0.0] = 0.0
     n = net.n_nodes
     Y = np.zeros((n, n), dtype=complex)
@@ -65,6 +73,15 @@ def steady_state(net: Network, coef: np.ndarray, omega: float, dt: float) -> Ste
         Y[tw.m, tw.m] += yp[1, 1] - g
         Y[tw.k, tw.m] += yp[0, 1]
         Y[tw.m, tw.k] += yp[1, 0]
+    nodal = []
+    for ln in net.interfaces:
+        yn = node_two_port(ln, omega)
+        nodal.append(yn)
+        gk, gm = end_conductance(ln)
+        Y[ln.k, ln.k] += yn[0, 0] - gk
+        Y[ln.m, ln.m] += yn[1, 1] - gm
+        Y[ln.k, ln.m] += yn[0, 1]
+        Y[ln.m, ln.k] += yn[1, 0]
     try:
         v = np.linalg.solve(Y, rhs)
     except np.linalg.LinAlgError:
@@ -77,4 +94,7 @@ def steady_state(net: Network, coef: np.ndarray, omega: float, dt: float) -> Ste
     tw_i = np.zeros((len(ports), 2), dtype=complex)
     for j, (tw, yp) in enumerate(zip(net.travelling, ports)):
         tw_i[j] = yp @ np.array([v[tw.k], v[tw.m]])
-    return SteadyState(v=v, i=y * u, u=u, tw_i=tw_i)
+    link_i = np.zeros((len(nodal), 2), dtype=complex)
+    for j, ln in enumerate(net.interfaces):  # the port currents: node currents / weights
+        link_i[j] = two_port(ln.zc, ln.r, ln.tau, ln.tau, omega) @ np.array([ln.wk * v[ln.k], ln.wm * v[ln.m]])
+    return SteadyState(v=v, i=y * u, u=u, tw_i=tw_i, link_i=link_i)

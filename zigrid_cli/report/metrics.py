@@ -384,9 +384,8 @@ def converter_metrics(sim, s_base_mva: float) -> dict[str, dict]:
     from zigrid_cli.report.harmonics import fundamental, fundamental_power, thd
 
     out: dict[str, dict] = {}
-    t, x = sim.captured()
-    n = len(sim.inverters)
     for m, u in enumerate(sim.inverters):
+        t, v, i_br, _ = sim.captured_inverter(m)
         ia = sim.rec.ia[: sim.n_rows, m]
         row = {
             "model": u.params.model,
@@ -400,8 +399,7 @@ def converter_metrics(sim, s_base_mva: float) -> dict[str, dict]:
         }
         on = ia[-1, IL.ON] > 0
         if on and t.size > 3:
-            v = x[:, 3 * m: 3 * m + 3]
-            i_out = -x[:, 3 * n + 3 * m: 3 * n + 3 * m + 3]  # out of the bridge, into the bus
+            i_out = -i_br  # out of the bridge, into the bus
             vp, _ = fundamental(t, v, sim.omega)
             ip, _ = fundamental(t, i_out, sim.omega)
             b_sys = u.params.filter.b_pu * u.sr  # the filter capacitor at the bus, system base

@@ -1,7 +1,10 @@
 """The columns of ``timeseries.parquet`` (the user contract; README), from a finished run.
 
 Units in the names; per unit on the system base unless the name says otherwise;
-bus voltages are positive-sequence RMS over a one-cycle window (``measure.positive_sequence_rms``);
+bus voltages are positive-sequence RMS over a one-cycle window (``measure.positive_sequence_rms``)
+of the phase voltages averaged over each output interval (``Simulation.bus_v_mean``: what
+sampling at the output rate would alias, a switching bridge's ripple, is averaged out first;
+they lag by half an output interval), and the bus PLL frequencies run on the same means;
 a unit's current ``<U>_i_pu`` is on its own rating. A tripped unit has P, Q and I
 zero and frequency NaN (its rotor is no longer simulated) from the trip on.
 
@@ -127,7 +130,7 @@ def build(result, every: int = 1) -> dict[str, np.ndarray]:
             cols[f"{u.name}_limited"] = np.where(on, ia[:, m, IL.LIMITED], 0.0)
     ts = float(np.median(np.diff(t))) if t.size > 1 else sim.dt
     for bus in grid.buses:
-        abc = sim.bus_v(bus.id)[rows]
+        abc = sim.bus_v_mean(bus.id, rows)  # means over each row's interval: nothing aliased
         vm = positive_sequence_rms(abc, t, sim.omega)
         cols[f"bus{bus.id}_v_pu"] = vm
         cols[f"bus{bus.id}_v_kv"] = vm * bus.v_base_kv
@@ -304,6 +307,27 @@ def waveform_columns(wave, sim, grid, channels: Sequence[str], branches: Sequenc
                 cols[name] = -wave.i[:, list(branches).index(f"{u.name}.{ph}")] * ib
     if dtype != "float64":
         cols = {k: (v if k == "time_s" else v.astype(dtype)) for k, v in cols.items()}
+    return cols
+
+
+def substep_waveform_columns(sim, grid, dtype: str = "float64") -> dict[str, np.ndarray]:
+    """The columns of ``waveforms_substep.parquet``: ``time_s`` and, per unit in the
+    substep, its bus voltages ``<U>_v<a|b|c>_kv`` (kV phase to ground) and its bridge
+    currents ``<U>_i<a|b|c>_ka`` (kA into the bus) at every substep (as in
+    ``waveforms.parquet``)."""
+    t, units = sim.substep_waveforms()
+    cols: dict[str, np.ndarray] = {"time_s": np.asarray(t, dtype=np.float64)}
+    bus_of = {u.name: u.bus for u in grid.units}
+    kv = {b.id: b.v_base_kv for b in grid.buses}
+    for name, (v, i) in units.items():
+        k = kv[bus_of[name]]
+        ib = grid.s_base_mva / (np.sqrt(3) * k) * np.sqrt(2)  # kA per unit, peak
+        for p, ph in enumerate("abc"):
+            cols[f"{name}_v{ph}_kv"] = v[:, p] * (np.sqrt(2.0 / 3.0) * k)
+        for p, ph in enumerate("abc"):
+            cols[f"{name}_i{ph}_ka"] = i[:, p] * ib
+    if dtype != "float64":
+        cols = {c: (x if c == "time_s" else x.astype(dtype)) for c, x in cols.items()}
     return cols
 
 

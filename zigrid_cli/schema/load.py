@@ -55,6 +55,14 @@ class ResolvedScenario:
     def name(self) -> str:
         return self.scenario.name
 
+    @property
+    def substep(self) -> tuple[int, tuple[str, ...]] | None:
+        """``(k, units)``: the units that run in a substep of dt / k (simulation.substep), or None."""
+        sub = self.scenario.simulation.substep
+        if sub is None:
+            return None
+        return int(round(self.scenario.simulation.dt / sub.dt)), tuple(sub.units)
+
     def locate(self, exc: InputError) -> InputError:
         """``exc`` (raised where the scenario's file is not known, e.g. a unit's
         initialisation naming ``units.G1.params.p_max_mw``) as an error at this
@@ -78,6 +86,8 @@ class ResolvedScenario:
         body = self.scenario.model_dump(mode="json")
         if body.get("protection") is None:
             body.pop("protection", None)  # no block: the hash of every scenario without one is unchanged
+        if body.get("simulation", {}).get("substep", 0) is None:
+            body["simulation"].pop("substep")  # likewise
         if not body.get("loads"):
             body.pop("loads", None)  # likewise
         body["units"] = {
@@ -187,9 +197,10 @@ def load_scenario(
         # the grid data's kind when the scenario names none: an inverter-only parameter set is kind ibr
         kinds.setdefault(n, "ibr" if params[n].sg is None and params[n].ibr is not None else "sg")
     conv_warnings: list[str] = []
+    fast = _check_substep(sc, grid, names, kinds, fail, conv_warnings)
     for n in names:
         if kinds[n] == "ibr":
-            params[n] = _resolve_converter(n, params[n], sc, dt, fail, conv_warnings)
+            params[n] = _resolve_converter(n, params[n], sc, dt, fail, conv_warnings, n in fast)
             ctl = params[n].ibr.control.control
             if ctl in NEEDS_DC_CAPACITOR and params[n].ibr.dc_link.kind != "capacitor":
                 fail(("units", n, "params", "dc_link", "kind"),
@@ -391,14 +402,57 @@ def _check_waveforms(sim: S.Simulation, grid: Grid, fail, warnings: list[str]) -
                         f"cut it with {', '.join(cut)}")
 
 
+def _check_substep(sc: S.Scenario, grid: Grid, names: list[str], kinds: dict[str, str], fail,
+                   warnings: list[str]) -> set[str]:
+    """The units of ``simulation.substep`` (empty without one), each checked: an
+    inverter in service behind a transformer it can interface through, once; the
+    substep a whole fraction of the step."""
+    from zigrid_cli.components.substep_interface import interface_transformer
+
+    sub = sc.simulation.substep
+    if sub is None:
+        return set()
+    dt = sc.simulation.dt
+    k = dt / sub.dt
+    if abs(k - round(k)) > 1e-9 * k or round(k) < 1:
+        n = max(1, math.ceil(k))
+        fail(("simulation", "substep", "dt"), f"the substep {sub.dt:g} s does not divide the step dt = {dt:g} s "
+             f"into a whole number of substeps (dt / substep = {k:.6g}); try substep dt: {dt / n:.6g} "
+             f"({n} substeps a step)")
+    seen: set[str] = set()
+    for i, n in enumerate(sub.units):
+        loc = ("simulation", "substep", "units", i)
+        if n not in names:
+            fail(loc, f"unknown unit {n} (grid {grid.name} has {', '.join(names)})")
+        if n in seen:
+            fail(loc, f"unit {n} is named twice")
+        seen.add(n)
+        if kinds.get(n) != "ibr":
+            fail(loc, f"unit {n} is kind {kinds.get(n)}: only inverter units (kind ibr) run in a substep")
+        tr = interface_transformer(grid, n)
+        if isinstance(tr, str):
+            fail(loc, tr)
+    if sub.waveforms:
+        from zigrid_cli.report.timeseries import waveform_size_bytes
+
+        samples = int(math.floor(sc.simulation.t_end / sub.dt + 1e-9)) + 1
+        size = waveform_size_bytes(samples, 6 * len(sub.units), sc.simulation.waveform_dtype)
+        if size > WAVEFORM_WARN_BYTES:
+            warnings.append(f"simulation.substep.waveforms: waveforms_substep.parquet will be about {size / 1e9:.1f} GB "
+                            f"before compression ({samples} samples x {6 * len(sub.units)} channels); cut it with a "
+                            "shorter t_end, fewer units or waveform_dtype: float32")
+    return seen
+
+
 def _resolve_converter(name: str, p: UnitParams, sc: S.Scenario, dt_override: float | None, fail,
-                       warnings: list[str]) -> UnitParams:
+                       warnings: list[str], in_substep: bool = False) -> UnitParams:
     """Fill in the unit's converter model from the scenario and check that the step
-    resolves its carrier (a switching bridge or a sampled control)."""
+    (the substep for a unit in it) resolves its carrier (a switching bridge or a
+    sampled control)."""
     conv = p.ibr.converter
     model = conv.model or sc.simulation.inverter_model
     sampling = conv.sampling(model)
-    dt = sc.simulation.dt
+    dt = sc.simulation.substep.dt if in_substep else sc.simulation.dt
     mod = CONVERTERS.entry(model).module
     why = getattr(mod, "NEEDS_FILTER_CAPACITOR", None)
     if why and p.ibr.filter.b_pu <= 0:
@@ -409,7 +463,10 @@ def _resolve_converter(name: str, p: UnitParams, sc: S.Scenario, dt_override: fl
         what = f"the {model} model" if pwm else f"control_sampling {sampling}"
         if dt > dt_max * (1 + 1e-9):
             msg = (f"{dt:g} s is too coarse for {name}'s {conv.f_sw_hz:g} Hz carrier ({what}): at most "
-                   f"1/(20 f_sw) = {dt_max:g} s; try dt: {_nice_step(dt_max, conv)}")
+                   f"1/(20 f_sw) = {dt_max:g} s; try dt: {_nice_step(dt_max, conv)}"
+                   + ("" if in_substep else ", or run the unit in a substep (simulation.substep, docs/substep.md)"))
+            if in_substep:
+                fail(("simulation", "substep", "dt"), msg.replace("try dt:", "try substep dt:"))
             if dt_override is not None:
                 raise InputError(msg, field="--dt")
             fail(("simulation", "dt"), msg)

@@ -50,6 +50,22 @@ class UnitChoice(_Strict):
 Event = EVENTS.params_union()
 
 
+class Substep(_Strict):
+    """Units in a substep (docs/substep.md): their bridges, filters and the unit side of
+    their step-up transformers at ``dt``, the rest of the network at the main step,
+    joined through each transformer's leakage as a travelling-wave link of one main
+    step."""
+
+    dt: float = Field(gt=0, description="the substep: the network step divided by a whole number",
+                      json_schema_extra={"unit": "s"})
+    units: list[Annotated[str, Field(min_length=1)]] = Field(
+        min_length=1, description="the inverter units that run in the substep; each behind a step-up transformer "
+                                  "that is the only other element on its bus")
+    waveforms: bool = Field(
+        default=False, description="also write waveforms_substep.parquet: these units' bus voltages and bridge "
+                                   "currents at every substep (docs/outputs.md)")
+
+
 class Simulation(_Strict):
     t_end: float = Field(default=10.0, gt=0, le=3600, json_schema_extra={"unit": "s"})
     dt: float = Field(default=50e-6, gt=0, le=1e-3, description="network step", json_schema_extra={"unit": "s"})
@@ -75,6 +91,9 @@ class Simulation(_Strict):
         description="storage of the waveform values (computed in float64, then cast): float32 halves the file "
                     "(7 significant digits); time_s stays float64",
     )
+    substep: Substep | None = Field(
+        default=None, description="units that run in a substep of the network step (the paper's RTDS way: "
+                                  "{dt: 2e-6, units: [G1, G2]}); none by default")
     waveform_channels: list[Annotated[str, Field(min_length=1)]] = Field(
         default=["bus_voltages", "unit_currents"], min_length=1,
         description="the channels of waveforms.parquet: groups (bus_voltages: bus<k>_v<a|b|c>_kv, kV phase to "

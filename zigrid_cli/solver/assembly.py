@@ -39,6 +39,7 @@ from zigrid_cli.network.follower import M_RS, MOTOR_ON, N_Z, N_ZS, ZIP_ON, Follo
 from zigrid_cli.network.merge import MergePlan, plan_merge
 from zigrid_cli.network.phasor import SteadyState, steady_state
 from zigrid_cli.solver import kernel as K
+from zigrid_cli.solver import substep as SS
 
 #: Ring-buffer slots of the Bergeron lines beyond 2 tau/dt: room for the extra
 #: stored steps (shortened steps, half steps after a switching) within one travel
@@ -63,29 +64,75 @@ class Assembly:
     fl: Followers | None  # None without angle followers
     v: np.ndarray  # node voltages at t = 0, per unit (the last entry is ground)
     steady: SteadyState | None  # None for a de-energised start
+    #: the substep's rows (a Branches over rows [plan.n_main, n_comp) of ``br.d``) and its
+    #: interface links, None in a single-rate run (solver/substep.py)
+    sub_br: K.Branches | None = None
+    link: SS.Link | None = None
+
+
+@dataclass(frozen=True)
+class SubstepPlan:
+    """What runs in the substep: ``k`` substeps per main step, the original branches
+    and the nodes of the substep (solver/substep.py)."""
+
+    k: int
+    branches: frozenset[int]
+    nodes: np.ndarray
+
+    @staticmethod
+    def of(net: Network, k: int, nodes: Iterable[int]) -> "SubstepPlan":
+        """The substep of the units at ``nodes``: every branch with a terminal there;
+        none may have one elsewhere but ground (the interface links join the rates)."""
+        ns = {int(n) for n in nodes}
+        third = net.x if net.x.size else np.full(net.n_branches, -1, np.int64)
+        br = set()
+        for b in range(net.n_branches):
+            ends = {int(net.f[b]), int(net.t[b]), int(third[b])} - {-1}
+            if ends & ns:
+                if not ends <= ns:
+                    raise SimulationError(f"branch {net.branch_names[b]} joins a substep node to the main network: "
+                                          "only the interface links may")
+                br.add(b)
+        return SubstepPlan(int(k), frozenset(br), np.array(sorted(ns), np.int64))
+
+
+def step_coefficients(net: Network, dt: float, sub: SubstepPlan | None) -> np.ndarray:
+    """The nominal companion rows at ``dt``, the substep's branches at ``dt / k``."""
+    coef = coefficients(net.kind, net.r, net.l, net.c, dt)
+    if sub is not None and sub.branches:
+        rows = np.array(sorted(sub.branches), np.int64)
+        coef[rows] = coefficients(net.kind, net.r, net.l, net.c, dt / sub.k)[rows]
+    return coef
 
 
 def assemble(net: Network, dt: float, *, keep_apart: Iterable[int] = (), fold: Sequence[Sequence[int]] = (),
-             steady: bool = True) -> Assembly:
+             steady: bool = True, sub: SubstepPlan | None = None) -> Assembly:
     """``keep_apart``: original branches never merged with others; ``fold``: machine
     interface branches (a unit's phases a group) that may be folded with their bus's
     one series branch; ``steady``: start every branch at the discrete periodic
-    steady state (False: de-energised)."""
+    steady state (False: de-energised); ``sub``: the substep, None for a single rate."""
     omega = 2 * math.pi * net.frequency_hz
-    nominal = coefficients(net.kind, net.r, net.l, net.c, dt)
+    nominal = step_coefficients(net, dt, sub)
     coef = nominal.copy()
     coef[net.switch_branch[net.switch_closed0 == 0]] = 0.0
     n = net.n_nodes
-    plan = plan_merge(net, nominal, set(keep_apart), ground=n, fold=fold)
+    plan = plan_merge(net, nominal, set(keep_apart), ground=n, fold=fold,
+                      sub=set(sub.branches) if sub is not None else None)
     cmap = plan.comp_of
     d = np.zeros((plan.n_comp, C.N_COL))
     d[:, [C.G, C.A_TR, C.B_TR, C.A_BE, C.B_BE]] = plan.coefficients(coef)
     d[:, C.WF], d[:, C.WT] = plan.wf, plan.wt
     sec = np.zeros((plan.n_fold, C.S_N_COL))
     sec[:, : C.S_N_COEF] = plan.section_coefficients(coef)
+    nm = plan.n_main
     c3 = int(plan.classes[4])  # the rows with a third terminal (delta windings) come last
-    br = K.Branches(d, plan.f, plan.t, plan.classes, sec, plan.fold_node.copy(), plan.x[c3:].copy(),
-                    plan.wx[c3:].copy())
+    br = K.Branches(d, plan.f[:nm], plan.t[:nm], plan.classes, sec, plan.fold_node.copy(), plan.x[c3:nm].copy(),
+                    plan.wx[c3:nm].copy())
+    sub_br = None
+    if sub is not None:
+        s3 = nm + int(plan.sub_classes[4])
+        sub_br = K.Branches(d[nm:], plan.f[nm:], plan.t[nm:], plan.sub_classes, np.zeros((0, C.S_N_COL)),
+                            np.zeros(0, np.int64), plan.x[s3:].copy(), plan.wx[s3:].copy())
     has = net.src >= 0
     sine = np.flatnonzero(has & ~np.isin(net.src, np.flatnonzero(net.emf_driven)))
     phasors = net.emf[net.src[sine]]
@@ -97,11 +144,16 @@ def assemble(net: Network, dt: float, *, keep_apart: Iterable[int] = (), fold: S
     v = np.zeros(n + 1)
     tw = _travelling(net, dt)
     fl = _followers(net, cmap)
+    link = _links(net, dt, sub) if sub is not None else None
     ss = None
     if steady:
         if omega == 0.0 and np.any(net.kind == KIND_L):
             raise SimulationError("a steady start needs a frequency > 0 (a DC network with inductors has no steady state to start from)")
-        ss = steady_state(net, coef, omega, dt)
+        branch_dt = None
+        if sub is not None:
+            branch_dt = np.full(net.n_branches, float(dt))
+            branch_dt[sorted(sub.branches)] = dt / sub.k
+        ss = steady_state(net, coef, omega, dt, branch_dt)
         d[:, C.I] = plan.sum_current(ss.i.real)
         d[:, C.U] = plan.element_voltage(ss.u.real)
         sec[:, C.S_UT] = plan.partner_voltage(ss.u.real)
@@ -120,7 +172,42 @@ def assemble(net: Network, dt: float, *, keep_apart: Iterable[int] = (), fold: S
                 cols = (ss.v[line.k], ss.tw_i[j, 0], ss.v[line.m], ss.tw_i[j, 1])
                 for q, x in enumerate(cols):
                     tw.buf[:, 4 * j + q] = (x * zn).real
-    return Assembly(net, float(dt), omega, nominal, plan, br, emf, sw, tw, fl, v, ss)
+        if link is not None:  # the links' past: each end's port values at its own steps
+            for bt, buf, h, side, w in ((link.bm, link.am, dt, 1, link.wm), (link.bs, link.as_, dt / sub.k, 0, link.wk)):
+                S = bt.size
+                zn = np.exp(1j * omega * h * (np.arange(S) - (S - 1)))
+                for j, ln in enumerate(net.interfaces):
+                    node = ln.m if side else ln.k
+                    buf[:, 2 * j] = (w[j] * ss.v[node] * zn).real
+                    buf[:, 2 * j + 1] = (ss.link_i[j, side] * zn).real
+    return Assembly(net, float(dt), omega, nominal, plan, br, emf, sw, tw, fl, v, ss, sub_br, link)
+
+
+def _links(net: Network, dt: float, sub: SubstepPlan) -> SS.Link:
+    """The interface links' kernel data: each end's ring buffer of its port values,
+    ``2 + RING_MARGIN`` main steps and ``2 k + RING_MARGIN`` substeps (one travel time
+    of each, and the extra slots of shortened and half steps)."""
+    links = net.interfaces
+    if not links:
+        raise SimulationError("a substep without interface links")
+    for ln in links:
+        if not math.isclose(ln.tau, dt, rel_tol=1e-12):
+            raise SimulationError(f"{ln.name}: the interface's travel time {ln.tau:g} s is not the main step {dt:g} s")
+    L = len(links)
+    node = np.array([[ln.k, ln.m] for ln in links], dtype=np.int64).ravel()
+    y = np.array([1.0 / (ln.zc + ln.r / 4) for ln in links])
+    q = np.array([(ln.zc - ln.r / 4) / (ln.zc + ln.r / 4) for ln in links])
+    sm, ss_ = 2 + RING_MARGIN, 2 * sub.k + RING_MARGIN
+    bm = (np.arange(sm) - (sm - 1)) * dt
+    bs = (np.arange(ss_) - (ss_ - 1)) * (dt / sub.k)
+    # every cursor starts at the slot of t = -tau, at or before its first look (one reads a
+    # ring first only after the other end has stored into it: not at the slot written next)
+    cm = lambda: np.full(1, sm - 2, np.int64)  # noqa: E731
+    cs = lambda: np.full(1, ss_ - 1 - sub.k, np.int64)  # noqa: E731
+    return SS.Link(node, np.array([ln.wk for ln in links]), np.array([ln.wm for ln in links]), y, q,
+                   np.array([ln.tau for ln in links]), bm, np.zeros((sm, 2 * L)), np.array([sm - 1, 0], np.int64),
+                   bs, np.zeros((ss_, 2 * L)), np.array([ss_ - 1, 0], np.int64), cm(), cs(), cs(), cm(),
+                   np.zeros(2 * L), np.zeros(L))
 
 
 def _followers(net: Network, cmap: np.ndarray) -> Followers | None:

@@ -18,6 +18,7 @@ from typing import Any
 from zigrid_cli.components import GRID_SECTIONS, Breaker, ConstantImpedanceLoad, Fault, VoltageSource
 from zigrid_cli.components.injection import CurrentInjection
 from zigrid_cli.components.motor_load import build_motor
+from zigrid_cli.components.substep_interface import interface_transformer
 from zigrid_cli.errors import SimulationError
 from zigrid_cli.inverters.unit import IbrUnit
 from zigrid_cli.machines.unit import SgUnit
@@ -117,10 +118,13 @@ def build_study_network(
     load_sheds: tuple[LoadShedSpec, ...] = (),
     motor_starts: tuple[MotorStartSpec, ...] = (),
     injections: tuple[int, ...] = (),
+    substep: dict[str, float] | None = None,
 ) -> StudyNetwork:
     """``kinds``: per unit ``"sg"`` (synchronous machine), ``"ibr"`` (grid-forming
     inverter) or ``"source"`` (ideal EMF behind an impedance). ``injections``: the
-    buses of an impedance scan's current injections."""
+    buses of an impedance scan's current injections. ``substep``: inverter units that
+    run in a substep, each with its interface's travel time (the main step, s): their
+    step-up transformers are built as interface links (components/substep_interface.py)."""
     spec: dict[str, tuple[str, object]] = {}
     for u in grid.units:
         kind = kinds.get(u.name, "sg")
@@ -137,15 +141,28 @@ def build_study_network(
             spec[u.name] = ("source", p.source)
         else:
             raise SimulationError(f"unit {u.name}: unknown kind {kind!r}")
-    return _build(grid, pf, spec, line_breakers, faults, load_steps, load_sheds, motor_starts, injections)
+    return _build(grid, pf, spec, line_breakers, faults, load_steps, load_sheds, motor_starts, injections, substep or {})
 
 
 def _build(grid, pf, spec, line_breakers, faults, load_steps, load_sheds=(), motor_starts=(),
-           injections=()) -> StudyNetwork:
+           injections=(), substep=None) -> StudyNetwork:
     nb = NetworkBuilder(frequency_hz=grid.frequency_hz)
     for bus in grid.buses:
         nb.add_bus(bus.id)
     ctx = GridContext(grid, pf)
+    for name, tau in (substep or {}).items():
+        if spec[name][0] != "ibr":
+            raise SimulationError(f"unit {name}: only inverter units run in a substep")
+        tr = interface_transformer(grid, name)
+        if isinstance(tr, str):
+            raise SimulationError(tr)
+        bus = next(u.bus for u in grid.units if u.name == name)
+        busy = [f.bus for f in faults if f.bus == bus] + [x.bus for x in (*load_steps, *load_sheds, *motor_starts)
+                                                          if x.bus == bus] + [b for b in injections if b == bus]
+        if busy:
+            raise SimulationError(f"unit {name}: the study puts a device on its bus {bus}, which runs in the substep; "
+                                  "put it on the transformer's other side")
+        ctx.interfaces[tr.label] = (float(tau), bus, name)
     for sh in load_sheds:
         ctx.load_scale[sh.bus] = ctx.load_scale.get(sh.bus, 1.0) - sh.fraction
     for label in line_breakers:

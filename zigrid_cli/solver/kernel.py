@@ -53,7 +53,7 @@ from collections import namedtuple
 
 import numpy as np
 
-from zigrid_cli._numba import jit, jit_inline
+from zigrid_cli._numba import jit, jit_call, jit_inline
 from zigrid_cli.inverters.kernel import inverters_correct, inverters_predict
 from zigrid_cli.machines.kernel import units_correct, units_predict
 from zigrid_cli.network.columns import (
@@ -61,6 +61,9 @@ from zigrid_cli.network.columns import (
     S_BT, S_BT_BE, S_BT_TR, S_HM, S_HT, S_RM, S_RT, S_UT, U, WF, WT,
 )
 from zigrid_cli.network.follower import followers_emf, followers_track
+from zigrid_cli.solver.substep import (
+    link_inject_main, link_inject_sub, link_integrals, link_store_main, link_store_sub,
+)
 
 #: d: the branch rows (columns in network.columns); f, t: nodes, ground mapped to the extra node ``n`` (whose voltage stays 0), so the
 #: loops need no test for ground; cls: boundaries of the branch classes (see
@@ -81,8 +84,12 @@ Solve = namedtuple("Solve", "size inv_ptr inv set_ptr node_ptr nodes rhs v buf s
 #: Recorder: every-th step, rows of node voltages, chosen branch currents, the
 #: states (ux) and algebraic values (ua) of the synchronous units and those (ix,
 #: ia) of the inverter units, and the followers' states (fz: network/follower.py's zs,
-#: the motors' EMFs and slips).
-Record = namedtuple("Record", "every t v i branches ux ua ix ia fz row")
+#: the motors' EMFs and slips); vi: the running integrals of the bus nodes' voltages
+#: (``advance``'s ``acc``: the first acc.size nodes), each step's end value times its
+#: length, from which the box means between recorded rows come (Simulation.bus_v_mean:
+#: the bus measurements, free of what the output rate would alias); no columns in a run
+#: without them.
+Record = namedtuple("Record", "every t v i branches ux ua ix ia fz row vi")
 #: Capture: every step from time t_from[0] on (until its rows are full), the voltages
 #: of chosen nodes, the currents of chosen branches and the EMFs of others (each
 #: step's, as the step saw it), at full rate (the window the harmonic metrics are
@@ -342,11 +349,11 @@ def _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf, sparse, pe
 
 
 @jit_inline
-def _use_rule(be, d, s):
+def _use_rule(be, d, s, n):
     """Put the history coefficients of a rule in use: backward Euler (``be``) or
-    trapezoidal, in the branch rows and the folded branches' section rows."""
+    trapezoidal, in the first ``n`` branch rows and the folded branches' section rows."""
     ca, cb = (A_BE, B_BE) if be else (A_TR, B_TR)
-    for k in range(d.shape[0]):
+    for k in range(n):
         d[k, A] = d[k, ca]
         d[k, B] = d[k, cb]
     for k in range(s.shape[0]):
@@ -564,8 +571,64 @@ def _record_units(r, X, A, rx, ra):
             ra[r, m, c] = A[m, c]
 
 
+@jit_inline
+def _capture_row(t_b, cap, v, d):
+    """A row of a capture (``Capture``) at ``t_b``, once its window has begun."""
+    c_from, ct, cx, cnodes, cbranches, cemfs, crow = cap
+    if t_b >= c_from[0] and crow[0] < ct.size:
+        r = crow[0]
+        ct[r] = t_b
+        for q in range(cnodes.size):
+            cx[r, q] = v[cnodes[q]]
+        for q in range(cbranches.size):
+            cx[r, cnodes.size + q] = d[cbranches[q], I]
+        for q in range(cemfs.size):
+            cx[r, cnodes.size + cbranches.size + q] = d[cemfs[q], E]
+        crow[0] = r + 1
+
+
+@jit_call
+def _substep(t_start, t_end, damped, omega, sub, iv, casc, conv, v):
+    """The substep's k steps from ``t_start`` to ``t_end`` (solver/substep.py): the
+    same stages as a main step, on the substep's rows, solve and units, and the
+    interface links' substep ends. In a damped main step (after a switching) its first
+    substep is two backward-Euler half steps."""
+    sb = sub.br
+    d, f, t, cls, sec, sn, xn, xw = sb.d, sb.f, sb.t, sb.cls, sb.s, sb.sn, sb.xn, sb.xw
+    (size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, _v, buf, sparse, perm_ptr, perm_r, perm_c, row_ptr,
+     l_ptr, l_idx, l_val, u_ptr, u_idx, u_val, u_dinv) = sub.sol
+    k = sub.k[0]
+    hs = (t_end - t_start) / k
+    for j in range(k):
+        ta0 = t_start + j * hs
+        tb0 = t_end if j == k - 1 else t_start + (j + 1) * hs
+        n_half = 1
+        if damped and j == 0:
+            n_half = 2
+            _use_rule(True, d, sec, f.size)
+            _history(f, t, d, sec, rhs, cls[4], xn, xw)
+        hh = (tb0 - ta0) / n_half
+        bh = B_BE if n_half == 2 else B_TR
+        for q in range(n_half):
+            last = q == n_half - 1
+            t_a = ta0 if q == 0 else ta0 + hh
+            t_b = tb0 if last else ta0 + hh
+            if iv is not None:
+                inverters_predict(t_a, t_b, hh, bh, omega, iv, sub.d, sub.f, rhs, casc, conv, 1)
+            link_inject_sub(t_b, sub.link, rhs)
+            _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf, sparse, perm_ptr, perm_r, perm_c,
+                   row_ptr, l_ptr, l_idx, l_val, u_ptr, u_idx, u_val, u_dinv)
+            link_store_sub(t_b, sub.link, v)
+            if n_half == 2 and last:
+                _use_rule(False, d, sec, f.size)
+            _update(cls, f, t, d, sec, sn, xn, xw, v, rhs)
+            if iv is not None:
+                inverters_correct(t_b, hh, omega, iv, sub.d, v, casc, conv, 1)
+            _capture_row(t_b, sub.cap, v, sub.d)
+
+
 @jit
-def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec, cap, casc, conv, tw, fl):
+def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec, cap, casc, conv, tw, fl, sub, acc):
     """Take up to ``n_steps`` steps of ``dt`` from time ``t0`` (step count ``k0``, for
     the output decimation).
 
@@ -579,8 +642,13 @@ def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec
     control; ``conv``: None, or the converter stage's work array when a unit needs
     it (switching, sampled control, a DC link); ``tw``: None, or the Bergeron
     lines (``Travelling``); ``fl``: None, or the EMFs that follow a bus voltage's angle
-    (network/follower.py). All six are direct arguments, so that numba prunes their
-    code from the specialisation for None (see inverters/kernel.py).
+    (network/follower.py); ``sub``: None, or the substep (solver/substep.py: its rows,
+    solve and interface links), whose k steps each main step takes first; ``acc``: None,
+    or the bus nodes' running integrals (``Record``'s vi; a run with a switching bridge,
+    whose ripple the output rate would alias). All eight are direct arguments, so that
+    numba prunes their code from the specialisation for None (see inverters/kernel.py):
+    the integrals' loop, present, costs an averaged 9-bus step a fifth of its time
+    (docs/benchmarks.md), which a run without switching does not need.
     """
     # unpacked once here (with reference counting, taking an array out of a tuple in
     # the loop cost an atomic pair per array per step; without it, as compiled now,
@@ -590,11 +658,14 @@ def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec
     (size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf, sparse, perm_ptr, perm_r, perm_c, row_ptr,
      l_ptr, l_idx, l_val, u_ptr, u_idx, u_val, u_dinv) = sol
     sbr, pending, i_last, fired_flag = sw
-    every, rt, rv, ri, rbranches, rux, rua, rix, ria, rfz, row = rec
-    c_from, ct, cx, cnodes, cbranches, cemfs, crow = cap
+    every, rt, rv, ri, rbranches, rux, rua, rix, ria, rfz, row, rvi = rec
     # Coefficients may have changed since the last call (a switching): history afresh.
-    _use_rule(cda > 0, d, sec)
+    _use_rule(cda > 0, d, sec, f.size)
     _history(f, t, d, sec, rhs, cls[4], xn, xw)
+    if sub is not None:  # the substep's rows: trapezoidal (its damping is its own, _substep)
+        sb = sub.br
+        _use_rule(False, sb.d, sb.s, sb.f.size)
+        _history(sb.f, sb.t, sb.d, sb.s, sub.sol.rhs, sb.cls[4], sb.xn, sb.xw)
     n_nodes = v.size - 1
     for s in range(n_steps):
         t_start = t0 + s * dt
@@ -609,6 +680,8 @@ def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec
             cda -= 1
         h = dt / n_sub
         t_mid = t0 + (s + 0.5) * dt
+        if sub is not None:  # the substep's k steps over this step first (solver/substep.py)
+            _substep(t_start, t_end, damped, omega, sub, iv, casc, conv, v)
         for q in range(n_sub):
             last = q == n_sub - 1
             t_a = t_start if q == 0 else t_mid
@@ -619,35 +692,36 @@ def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec
             if un is not None:
                 units_predict(t_b, h, omega, un, d, f, rhs)
             if iv is not None:
-                inverters_predict(t_a, t_b, h, bh, omega, iv, d, f, rhs, casc, conv)
+                inverters_predict(t_a, t_b, h, bh, omega, iv, d, f, rhs, casc, conv, 0)
             if fl is not None:
                 followers_emf(t_b, omega, fl.br, fl.E, fl.psi, fl.theta0, fl.Z, fl.zs, d, f, rhs)
             if tw is not None:
                 _tw_inject(t_b, tw.node, tw.y, tw.hh, tw.tau, tw.bt, tw.buf, tw.head, tw.cur, tw.ih, rhs)
+            if sub is not None:
+                link_inject_main(t_b, sub.link, rhs)
             _solve(size, inv_ptr, inv, set_ptr, node_ptr, nodes, rhs, v, buf, sparse, perm_ptr, perm_r, perm_c, row_ptr,
                    l_ptr, l_idx, l_val, u_ptr, u_idx, u_val, u_dinv)
             if tw is not None:
                 _tw_store(t_b, tw.node, tw.y, tw.bt, tw.buf, tw.head, tw.cur, tw.ih, v)
+            if sub is not None:
+                link_store_main(t_b, sub.link, v)
             if damped and last and cda == 0:
-                _use_rule(False, d, sec)  # the next step's history is trapezoidal again
+                _use_rule(False, d, sec, f.size)  # the next step's history is trapezoidal again
             _update(cls, f, t, d, sec, sn, xn, xw, v, rhs)
             if un is not None:
                 units_correct(h, omega, un, d, v)
             if iv is not None:
-                inverters_correct(t_b, h, omega, iv, d, v, casc, conv)
+                inverters_correct(t_b, h, omega, iv, d, v, casc, conv, 0)
             if fl is not None:
                 followers_track(t_b, h, omega, fl.node, fl.theta0, fl.itf, fl.psi, fl.Z, fl.zs, v)
 
-        if t_end >= c_from[0] and crow[0] < ct.size:
-            r = crow[0]
-            ct[r] = t_end
-            for q in range(cnodes.size):
-                cx[r, q] = v[cnodes[q]]
-            for q in range(cbranches.size):
-                cx[r, cnodes.size + q] = d[cbranches[q], I]
-            for q in range(cemfs.size):
-                cx[r, cnodes.size + cbranches.size + q] = d[cemfs[q], E]
-            crow[0] = r + 1
+        if acc is not None:  # the bus nodes' running integrals
+            hstep = t_end - t_start
+            for n in range(acc.size):
+                acc[n] += hstep * v[n]
+            if sub is not None:  # the substep's nodes: over its substeps
+                link_integrals(t_start, t_end, sub.link, v, acc)
+        _capture_row(t_end, cap, v, d)
 
         fired = False
         for p in range(sbr.size):
@@ -675,6 +749,9 @@ def advance(t0, k0, n_steps, dt, omega, cda, vmax, br, emf, un, iv, sw, sol, rec
                     rv[r, n] = v[n]
                 for q in range(rbranches.size):
                     ri[r, q] = d[rbranches[q], I]
+                if acc is not None:
+                    for n in range(acc.size):
+                        rvi[r, n] = acc[n]
                 if un is not None:
                     _record_units(r, un.X, un.A, rux, rua)
                 if iv is not None:

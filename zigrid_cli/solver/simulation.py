@@ -36,15 +36,16 @@ import numpy as np
 from zigrid_cli import interrupt
 from zigrid_cli.errors import SimulationError
 from zigrid_cli.inverters import layout as IL
+from zigrid_cli.inverters.converter import CONVERTERS
 from zigrid_cli.inverters.unit import IbrUnit, init_inverters, pack_inverters
 from zigrid_cli.machines import layout as ML
 from zigrid_cli.machines.unit import SgUnit, choose_evaluation, init_units, pack_units
 from zigrid_cli.network import columns as C
 from zigrid_cli.network.builder import Network
-from zigrid_cli.network.companion import coefficients
 from zigrid_cli.network.factor import Factor, factorise
 from zigrid_cli.solver import kernel as K
-from zigrid_cli.solver.assembly import RING_MARGIN, assemble
+from zigrid_cli.solver import substep as SS
+from zigrid_cli.solver.assembly import RING_MARGIN, SubstepPlan, assemble, step_coefficients
 
 #: Node voltage (per unit, instantaneous) beyond which a run is declared diverged.
 V_DIVERGED_PU = 10.0
@@ -85,10 +86,16 @@ class Simulation:
         inverters: Sequence[IbrUnit] = (),
         s_base_mva: float = 100.0,
         fold_units: bool = True,
+        substep: tuple[int, Sequence[str]] | None = None,
+        substep_nodes: tuple[int, Sequence[int]] | None = None,
     ) -> None:
         """``fold_units``: each synchronous machine behind its bus's one series branch
         folded with it (network/merge.py; False keeps every bus in the matrix, the same
-        results to rounding, slower: what tests compare the folding with)."""
+        results to rounding, slower: what tests compare the folding with).
+        ``substep``: ``(k, units)``, the inverter units that run in a substep of
+        ``dt / k`` behind their interface links (solver/substep.py; the network built
+        with them, solver/grid_network.py); ``substep_nodes``: ``(k, nodes)``, the nodes
+        of a substep given directly (a network of its own, without units)."""
         if not dt > 0:
             raise ValueError("dt must be > 0")
         self.net = net
@@ -122,7 +129,18 @@ class Simulation:
         # each machine behind its step-up transformer: one computational branch, its bus out of the
         # matrix; a recorded machine current is the folded row's own, so recording does not stop it
         fold = [u.branches for u in self.units] if fold_units else []
-        asm = assemble(net, self.dt, keep_apart=apart, fold=fold, steady=start == "steady")
+        self.subplan: SubstepPlan | None = None
+        fast: frozenset[str] = frozenset()
+        if substep is not None:
+            k, names = substep
+            fast = frozenset(names)
+            missing = fast - {u.name for u in self.inverters}
+            if missing or int(k) < 1:
+                raise SimulationError(f"substep: {', '.join(sorted(missing)) or 'k < 1'}: only inverter units, k >= 1")
+            self.subplan = SubstepPlan.of(net, int(k), [n for u in self.inverters if u.name in fast for n in u.nodes])
+        elif substep_nodes is not None:
+            self.subplan = SubstepPlan.of(net, int(substep_nodes[0]), substep_nodes[1])
+        asm = assemble(net, self.dt, keep_apart=apart, fold=fold, steady=start == "steady", sub=self.subplan)
         self._coef_cache[self.dt] = asm.nominal
         self.plan, self.br, self.emf, self.sw = asm.plan, asm.br, asm.emf, asm.sw
         self.tw, self.fl, self.v = asm.tw, asm.fl, asm.v
@@ -130,7 +148,13 @@ class Simulation:
         d = self.br.d
         # the units, packed and initialised from the assembled network's steady state
         self.un = pack_units(self.units, cmap, s_base_mva, self.dt)
-        self.iv = pack_inverters(self.inverters, cmap, s_base_mva, self.dt)
+        self.iv = pack_inverters(self.inverters, cmap, s_base_mva, self.dt,
+                                 (self.dt / self.subplan.k, fast) if self.subplan is not None else None)
+        self.sub_br, self.link = asm.sub_br, asm.link
+        self.sub: SS.Substep | None = None  # set with the factorisation (_refactor)
+        none = np.zeros(0, np.int64)
+        self.sub_cap = K.Capture(np.array([np.inf]), np.zeros(0), np.zeros((0, 0)), none, none, none,
+                                 np.zeros(1, np.int64))
         # None for a family without units: the time loop is then compiled without their code
         self._un = self.un if self.units else None
         self._iv = self.iv if self.inverters else None
@@ -162,12 +186,23 @@ class Simulation:
         rows = int(math.floor(t_max / self.dt / record_every + 1e-9)) + 2 + ROW_MARGIN
         self._rec_names = list(record_branches)
         nu, ni = len(self.units), len(self.inverters)
+        # the bus nodes' running integrals (kernel.Record's vi, advance's acc): over the nodes up
+        # to the last bus node (the grid's buses are its first nodes, solver/grid_network.py),
+        # in a run with a switching bridge (whose ripple the output rate would alias; without
+        # one, nothing sits at its multiples: the samples are the measurement, as they were)
+        pwm = any(getattr(CONVERTERS.entry(u.params.model).module, "PWM", False) for u in self.inverters)
+        pwm = pwm or self.subplan is not None  # (a substep's link sums its end's integral anyway)
+        n_acc = 1 + max((x for b in net.bus_nodes.values() for x in b), default=-1) if pwm else 0
+        self.acc = np.zeros(n_acc) if pwm else None
         self.rec = K.Record(
             int(record_every), np.zeros(rows), np.zeros((rows, n)), np.zeros((rows, idx.size)), cmap[idx],
             np.zeros((rows, nu, ML.N_STATE)), np.zeros((rows, nu, ML.N_ALG)),
             np.zeros((rows, ni, IL.N_STATE)), np.zeros((rows, ni, IL.N_ALG)),
             np.zeros((rows,) + (self.fl.zs.shape if self.fl is not None else (0, 0))), np.zeros(1, np.int64),
+            np.zeros((rows, n_acc)),
         )
+        #: the start's node phasors (the box means' first row, bus_v_mean), None for a de-energised start
+        self._v0 = asm.steady.v.copy() if asm.steady is not None else None
         self.rec.v[0] = self.v[:n]
         self.rec.i[0] = d[cmap[idx], C.I]
         self.rec.ux[0] = self.un.X
@@ -180,13 +215,15 @@ class Simulation:
         none = np.zeros(0, np.int64)
         self.cap = K.Capture(np.array([np.inf]), np.zeros(0), np.zeros((0, 0)), none, none, none, np.zeros(1, np.int64))
         self.events: list[tuple[float, str]] = []
+        self._cap_of: dict[int, tuple[int, int, int]] = {}
+        self._cap_from = math.inf
         self._refactor(self.dt)
 
     # -- topology
     def _nominal(self, h: float) -> np.ndarray:
         c = self._coef_cache.get(h)
         if c is None:
-            c = coefficients(self.net.kind, self.net.r, self.net.l, self.net.c, h)
+            c = step_coefficients(self.net, h, self.subplan)
             self._coef_cache[h] = c
         return c
 
@@ -202,16 +239,29 @@ class Simulation:
         self.br.d[:, [C.G, C.A_TR, C.B_TR, C.A_BE, C.B_BE]] = ccoef
         self.br.s[:, : C.S_N_COEF] = self.plan.section_coefficients(coef)
         fac = self._factors.get(key)
+        sp = self.subplan
         if fac is None:
             g = coef[:, 0].copy()
             p = self.plan
             g[p.fold_machine] = 0.0
             g[p.fold_partner] = 0.0
-            fac = factorise(self.net, g, fold=(p.fold_node, p.f[: p.n_fold], p.wf[: p.n_fold] ** 2 * ccoef[: p.n_fold, 0]))
+            fold = (p.fold_node, p.f[: p.n_fold], p.wf[: p.n_fold] ** 2 * ccoef[: p.n_fold, 0])
+            if sp is None:
+                fac = factorise(self.net, g, fold=fold)
+            else:  # the two rates apart: no branch joins them (solver/substep.py)
+                main = np.setdiff1d(np.arange(self.net.n_nodes), sp.nodes)
+                fac = (factorise(self.net, g, fold=fold, nodes=main), factorise(self.net, g, nodes=sp.nodes))
             self._factors[key] = fac
-        self.factor = fac
+        n1 = self.net.n_nodes + 1
+        if sp is None:
+            self.factor = fac
+        else:
+            self.factor, sub_fac = fac
+            self.sub = SS.Substep(np.array([sp.k], np.int64), self.sub_br,
+                                  K.Solve(*sub_fac.solve_args(np.zeros(n1), self.v)), self.link, self.br.d,
+                                  self.plan.f, self.sub_cap)
         # work: the gathered right-hand sides (and, for a sparse LU, its solution vector)
-        self.sol = K.Solve(*fac.solve_args(np.zeros(self.net.n_nodes + 1), self.v))
+        self.sol = K.Solve(*self.factor.solve_args(np.zeros(n1), self.v))
 
     def _set_poles(self, poles: np.ndarray, closed: int) -> None:
         self.closed[poles] = closed
@@ -317,7 +367,7 @@ class Simulation:
             done, status, self.cda = K.advance(
                 t0, self.k_total, min(left, block), h, self.omega, self.cda, self.vmax,
                 self.br, self.emf, self._un, self._iv, self.sw, self.sol, self.rec, self.cap, self.casc, self.conv,
-                self.tw, self.fl,
+                self.tw, self.fl, self.sub, self.acc,
             )
             left -= done
             self.k_total += done
@@ -340,6 +390,10 @@ class Simulation:
                 self.status = "diverged"
             if self.rec.row[0] >= self.rec.t.size:
                 raise SimulationError("the recorder is full (more shortened steps than it was sized for)")
+            if self.link is not None and (self.link.hm[1] > 0 or self.link.hs[1] > 0):
+                raise SimulationError(
+                    f"a substep interface's history buffer overflowed at t = {self.time:.6f} s: more than {RING_MARGIN} "
+                    "shortened steps within one main step")
             if self.tw is not None and self.tw.head[1] > 0:
                 raise SimulationError(
                     f"a Bergeron line's history buffer overflowed at t = {self.time:.6f} s: more than {RING_MARGIN} "
@@ -379,6 +433,56 @@ class Simulation:
         self.cap = K.Capture(np.array([t_from]), np.zeros(rows), np.zeros((rows, n)),
                              np.array(nodes, dtype=np.int64), comp, ecomp, np.zeros(1, np.int64))
 
+    def capture_inverters(self, t_from: float, substep_from: float | None = None) -> None:
+        """Capture every inverter's bus voltages, bridge currents and bridge EMFs from
+        ``t_from`` on, each at its own step (a substep unit's at every substep, from
+        ``substep_from`` on if that is earlier: the substep's waveforms)."""
+        fast = [m for m, u in enumerate(self.inverters) if self.iv.Q[m, IL.RATE] == 1.0]
+        slow = [m for m in range(len(self.inverters)) if m not in fast]
+        inv = self.inverters
+        self.capture(t_from, [n for m in slow for n in inv[m].nodes], [k for m in slow for k in inv[m].branches],
+                     [k for m in slow for k in inv[m].branches])
+        self._cap_of = {m: (0, j, len(slow)) for j, m in enumerate(slow)}
+        self._cap_from = t_from
+        if fast:
+            hs = self.dt / self.subplan.k
+            s_from = t_from if substep_from is None else min(t_from, substep_from)
+            rows = int(math.ceil((self.t_max - s_from) / hs)) + 2 + ROW_MARGIN * self.subplan.k
+            br = np.array([self._own(k) for m in fast for k in inv[m].branches], dtype=np.int64)
+            nodes = np.array([n for m in fast for n in inv[m].nodes], dtype=np.int64)
+            self.sub_cap = K.Capture(np.array([s_from]), np.zeros(rows), np.zeros((rows, 9 * len(fast))), nodes, br,
+                                     br.copy(), np.zeros(1, np.int64))
+            self.sub = self.sub._replace(cap=self.sub_cap)
+            self._cap_of.update({m: (1, j, len(fast)) for j, m in enumerate(fast)})
+
+    def captured_inverter(self, m: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(times, bus voltages, bridge currents, bridge EMFs) of inverter ``m``'s capture
+        (:meth:`capture_inverters`), each (rows, 3); the currents as the bridge branch's
+        (bus to ground)."""
+        if m not in self._cap_of:
+            e = np.zeros((0, 3))
+            return np.zeros(0), e, e, e
+        which, j, n = self._cap_of[m]
+        cap = self.cap if which == 0 else self.sub_cap
+        r = int(cap.row[0])
+        t = cap.t[:r]
+        # the window asked for (a substep capture may start earlier, for its waveforms)
+        r0 = int(np.searchsorted(t, self._cap_from - 1e-9 * self.dt)) if which == 1 else 0
+        x = cap.x[r0:r]
+        return (t[r0:], x[:, 3 * j: 3 * j + 3], x[:, 3 * n + 3 * j: 3 * n + 3 * j + 3],
+                x[:, 6 * n + 3 * j: 6 * n + 3 * j + 3])
+
+    def substep_waveforms(self) -> tuple[np.ndarray, dict[str, tuple[np.ndarray, np.ndarray]]]:
+        """(times, per substep unit its bus voltages and its bridge currents into the bus,
+        each (rows, 3), system per unit) of the substep's capture, every row it holds."""
+        out: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+        r = int(self.sub_cap.row[0])
+        for m, (which, j, n) in self._cap_of.items():
+            if which == 1:
+                x = self.sub_cap.x[:r]
+                out[self.inverters[m].name] = (x[:, 3 * j: 3 * j + 3], -x[:, 3 * n + 3 * j: 3 * n + 3 * j + 3])
+        return self.sub_cap.t[:r], out
+
     def captured(self) -> tuple[np.ndarray, np.ndarray]:
         """(times, channels) of the capture window: the nodes' voltages, the branches'
         currents, then the EMFs."""
@@ -399,6 +503,42 @@ class Simulation:
     def bus_v(self, bus: int) -> np.ndarray:
         """Recorded phase voltages of a bus, shape (rows, 3)."""
         return self.rec.v[: self.n_rows, list(self.net.bus_nodes[bus])]
+
+    def bus_v_mean(self, bus: int, rows: slice = slice(None)) -> np.ndarray:
+        """The phase voltages of a bus averaged over each interval between the recorded
+        rows ``rows`` (of the recorder's), shape (rows, 3), their fundamental's gain
+        divided out: what the bus measurements read (``positive_sequence_rms``, the
+        PLL), free of the components that sampling at the rows would alias onto the
+        fundamental (a switching bridge's ripple at multiples of the output rate).
+
+        Each node's mean is of its values at its own steps (the substep's at a substep
+        node) over the interval ``T``; N = T/h samples of a sinusoid at the rated
+        frequency average to it times ``G = sin(N w h / 2) / (N sin(w h / 2))`` behind a
+        lag of ``(T - h)/2``: divided by ``|G|``, the lag left (half an output interval).
+        The first row is that of the start's steady state over the first interval."""
+        idx = list(self.net.bus_nodes[bus])
+        n = self.n_rows
+        t = self.rec.t[:n][rows]
+        if self.acc is None or t.size < 2:  # a run without switching: the samples themselves
+            return self.rec.v[:n][rows][:, idx]
+        vi = self.rec.vi[:n][rows][:, idx]
+        T = np.diff(t)
+        h = np.array([self.dt / self.subplan.k if self.subplan is not None and x in set(self.subplan.nodes.tolist())
+                      else self.dt for x in idx])
+        w = self.omega
+
+        def gain(T: np.ndarray) -> np.ndarray:
+            N = T[:, None] / h[None, :]
+            return np.sin(0.5 * N * w * h) / (N * np.sin(0.5 * w * h))
+
+        out = np.empty_like(vi)
+        out[1:] = np.diff(vi, axis=0) / T[:, None] / gain(T)
+        if self._v0 is not None:  # the start's steady state, behind the same lag
+            lag = 0.5 * (T[0] - h)
+            out[0] = (self._v0[idx] * np.exp(1j * w * (t[0] - lag))).real
+        else:
+            out[0] = self.rec.v[:n][rows][0, idx]
+        return out
 
     def branch_i(self, name: str) -> np.ndarray:
         """Recorded current of a branch named in ``record_branches``."""

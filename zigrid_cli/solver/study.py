@@ -88,6 +88,7 @@ def prepare_study(
     protection: Any = None,
     fold_units: bool = True,
     injections: Sequence[int] = (),
+    substep: tuple[int, Sequence[str]] | None = None,
 ) -> tuple[PowerFlowResult, StudyNetwork, Simulation]:
     """Everything a run does before its first step, in order: the power flow, the
     network with the devices the events need, its assembly and steady state, every
@@ -98,7 +99,8 @@ def prepare_study(
     is bad input too: an InputError on the scenario's ``grid``. ``fold_units``:
     Simulation's (False keeps every machine's bus in the network matrix, where an
     impedance scan injects); ``injections``: the buses of an impedance scan's
-    current injections (components/injection.py)."""
+    current injections (components/injection.py); ``substep``: ``(k, units)``, the
+    inverter units that run in a substep of ``dt / k`` (solver/substep.py)."""
     try:
         pf = solve_power_flow(grid)
         req = NetworkNeeds()
@@ -109,10 +111,11 @@ def prepare_study(
             line_breakers=tuple(sorted(req.line_breakers)), faults=tuple(req.faults), load_steps=tuple(req.load_steps),
             load_sheds=tuple(req.load_sheds), motor_starts=tuple(req.motor_starts),
             injections=tuple(sorted(set(injections) | req.injections)),
+            substep={u: dt for u in substep[1]} if substep is not None else None,
         )
         sim = Simulation(study.net, dt, t_max=t_end, record_every=record_every, units=study.units,
                          inverters=study.inverters, s_base_mva=grid.s_base_mva, record_branches=record_branches,
-                         fold_units=fold_units)
+                         fold_units=fold_units, substep=substep)
     except SimulationError as exc:
         raise InputError(f"grid {grid.name} cannot start: {exc}", field="grid") from None
     return pf, study, sim
@@ -133,6 +136,8 @@ def run_study(
     progress: Callable[[float], None] | None = None,
     capture_cycles: int = HARMONIC_CYCLES,
     protection: Any = None,
+    substep: tuple[int, Sequence[str]] | None = None,
+    substep_waveforms: bool = False,
 ) -> StudyResult:
     """``t_end``, ``dt``, ``output_dt`` in s. ``sim``'s recorder holds every
     ``record_every``-th step (default: ``output_dt / dt``) at the end, whatever
@@ -145,6 +150,10 @@ def run_study(
     and the verdict see exactly the rows of a run without waveforms. (A run that
     diverges is the exception: divergence is looked for at every recorded step, so
     a finer recording stops it sooner.)
+
+    ``substep``: ``(k, units)`` (prepare_study); ``substep_waveforms``: capture the
+    substep units' bus voltages and bridge currents at every substep of the run
+    (``sim.substep_waveforms()``).
 
     ``protection`` (zigrid_cli/protection/relays.Protection): the relays, which add
     their devices to the network and sample every recorded row; the run then advances
@@ -163,17 +172,16 @@ def run_study(
     every = record_every or max(1, int(round(output_dt / dt)))
     rec_every = math.gcd(every, waveform_every) if waveform_every > 0 else every
     pf, study, sim = prepare_study(grid, params, kinds, events, t_end=t_end, dt=dt, record_every=rec_every,
-                                   record_branches=record_branches, protection=protection)
+                                   record_branches=record_branches, protection=protection, substep=substep)
     if protection is not None:
         if rec_every != every:
             raise InputError("protection samples the recorded rows: it cannot run with waveforms at another rate "
                              "than the output's yet", field="simulation.waveforms")
         protection.start(sim)
         protection.sample(sim)  # the start's row
-    if study.inverters and capture_cycles > 0:
-        bridges = [k for u in study.inverters for k in u.branches]
-        sim.capture(max(0.0, t_end - capture_cycles / grid.frequency_hz),
-                    [n for u in study.inverters for n in u.nodes], bridges, bridges)
+    if study.inverters and (capture_cycles > 0 or substep_waveforms):
+        t_cap = max(0.0, t_end - capture_cycles / grid.frequency_hz) if capture_cycles > 0 else t_end
+        sim.capture_inverters(t_cap, 0.0 if substep_waveforms else None)
     actions = sorted((a for ev in events for a in ev.actions(grid)), key=lambda a: a[0])
     applied: list[tuple[float, str]] = []
     n_blocks = 1  # the first chunk's rate is unknown (and may include compiling)
@@ -252,7 +260,7 @@ def _split_recording(sim: Simulation, every: int, waveform_every: int) -> Wavefo
     if n_reg < n or (sim.status == "diverged" and keep[-1] != n - 1):
         keep = np.append(keep, n - 1)
     sim.rec = rec._replace(every=every, t=rec.t[keep], v=rec.v[keep], i=rec.i[keep], ux=rec.ux[keep],
-                           ua=rec.ua[keep], ix=rec.ix[keep], ia=rec.ia[keep], fz=rec.fz[keep],
+                           ua=rec.ua[keep], ix=rec.ix[keep], ia=rec.ia[keep], fz=rec.fz[keep], vi=rec.vi[keep],
                            row=np.array([keep.size], np.int64))
     return waves
 

@@ -182,7 +182,8 @@ def _node_parts(sim):
             parent[find(int(net.f[k]))] = find(int(net.t[k]))
         if net.x.size and net.x[k] >= 0 and net.f[k] >= 0:
             parent[find(int(net.x[k]))] = find(int(net.f[k]))
-    for tw in net.travelling:  # a Bergeron line shares no matrix entry between its ends, but connects them
+    # a Bergeron line, a substep interface: no matrix entry between their ends, but connected
+    for tw in (*net.travelling, *net.interfaces):
         parent[find(int(tw.k))] = find(int(tw.m))
     return find
 

@@ -47,7 +47,8 @@ def on_time(mk, t_a, t_b, f_sw, d_on, d_off):
         s1 = s0 + half
         tb = min(t_b, s1)
         if tb > ta:
-            if n % 2 == 0:  # rising carrier: on until the crossing (turn-off edge)
+            if (int(n) & 1) == 0:  # rising carrier: on until the crossing (turn-off edge); the integer's
+                # parity, not float modulo (a library call, a good part of a switching step)
                 tc = min(s0 + 0.5 * (m + 1.0) * half + d_off, s1) if m > -1.0 else s0
                 if m >= 1.0:
                     tc = s1

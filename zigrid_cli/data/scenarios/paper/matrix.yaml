@@ -3,7 +3,8 @@
 # the averaged converter and inner control 'direct' (the paper's); the extra mixes
 # 3ibr-cascaded and 3ibr-limited run the same with the cascaded, current-limited inner control
 # and with 'direct' plus a current limit; the -switching
-# mixes run the paper's inverter mixes with the switching converter at 5 us. The single files
+# mixes run the paper's inverter mixes with the switching converter at 5 us, the -substep mixes
+# the same switching units in a 2 us substep of a 50 us grid step (the paper's way). The single files
 # <mix>-<event>.yaml hold the same cells (scripts/make_paper_scenarios.py).
 # docs/paper-reproduction.md is made from this sweep: `make report`.
 name: matrix
@@ -30,6 +31,11 @@ axes:
     1ibr2sg-switching: {units: {G1: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}, G2: {kind: sg}, G3: {kind: sg}}, simulation: {inverter_model: switching, dt: 5.0e-6}}
     2ibr1sg-switching: {units: {G1: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}, G2: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}, G3: {kind: sg}}, simulation: {inverter_model: switching, dt: 5.0e-6}}
     3ibr-switching: {units: {G1: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}, G2: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}, G3: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}}, simulation: {inverter_model: switching, dt: 5.0e-6}}
+    # the same, the paper's way (its RTDS runs): the switching units in a 2 us substep, the grid at 50 us
+    # (docs/substep.md)
+    1ibr2sg-substep: {units: {G1: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}, G2: {kind: sg}, G3: {kind: sg}}, simulation: {inverter_model: switching, dt: 50.0e-6, substep: {dt: 2.0e-6, units: [G1]}}}
+    2ibr1sg-substep: {units: {G1: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}, G2: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}, G3: {kind: sg}}, simulation: {inverter_model: switching, dt: 50.0e-6, substep: {dt: 2.0e-6, units: [G1, G2]}}}
+    3ibr-substep: {units: {G1: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}, G2: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}, G3: {kind: ibr, control: dynamic_vsg, params: {inner: direct}}}, simulation: {inverter_model: switching, dt: 50.0e-6, substep: {dt: 2.0e-6, units: [G1, G2, G3]}}}
   event:
     loadstep:
       events:
