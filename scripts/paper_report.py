@@ -29,7 +29,9 @@ SWITCHING = {f"{m}-switching": f"{MIXES[m]}, switching" for m in ("1ibr2sg", "2i
 # not the paper's: grid-following units where its mixes have grid-forming ones, and its 3 SG with UFLS
 GFL = {"1gfl2sg": "1 GFL + 2 SG", "2gfl1sg": "2 GFL + 1 SG"}
 UFLS = {"3sg-ufls": "3 SG, UFLS"}
-ALL = {**MIXES, **EXTRA, **GFL, **UFLS, **SWITCHING}
+#: the switching units in 2 us substeps of a 50 us step, the paper's way (docs/substep.md)
+SUBSTEP = {f"{m}-substep": f"{MIXES[m]}, switching in a substep" for m in ("1ibr2sg", "2ibr1sg", "3ibr")}
+ALL = {**MIXES, **EXTRA, **GFL, **UFLS, **SWITCHING, **SUBSTEP}
 EVENTS = {"loadstep": "+90 MW load step", "fault15ms": "15 ms fault, line 5-7", "fault300ms": "300 ms fault, line 5-7",
           "trip-g1": "unit 1 trip", "islanding": "islanding (5-7 and 6-9 open)"}
 UNITS = ("G1", "G2", "G3")
@@ -143,12 +145,14 @@ def side_by_side(c) -> list[str]:
                f"{fmt(w.bus_v(5, 'v_final_pu'))}, {fmt(w.bus_v(6, 'v_final_pu'))}, {fmt(w.bus_v(8, 'v_final_pu'))} pu; "
                f"{w.outcome} | "
                f"{'the same verdict' if a.outcome == w.outcome else 'a different verdict'} |")
-    out += ["", "| mix | event | averaged: verdict, COI nadir | switching: verdict, COI nadir |", "|---|---|---|---|"]
+    out += ["", "| mix | event | averaged: verdict, COI nadir | switching at 5 µs: verdict, COI nadir | "
+            "switching in 2 µs substeps of 50 µs (the paper's way): verdict, COI nadir |", "|---|---|---|---|---|"]
     for m in ("1ibr2sg", "2ibr1sg", "3ibr"):
         for e in EVENTS:
-            a, w = c(m, e), c(f"{m}-switching", e)
+            a, w, s_ = c(m, e), c(f"{m}-switching", e), c(f"{m}-substep", e)
             out.append(f"| {MIXES[m]} | {e} | {a.outcome}, {fmt(a.sysm('freq_nadir_hz'))} Hz | "
-                       f"{w.outcome}, {fmt(w.sysm('freq_nadir_hz'))} Hz |")
+                       f"{w.outcome}, {fmt(w.sysm('freq_nadir_hz'))} Hz | "
+                       f"{s_.outcome}, {fmt(s_.sysm('freq_nadir_hz'))} Hz |")
     return out
 
 
@@ -204,6 +208,8 @@ def figures(cases: dict) -> list[str]:
         series = []
         for ax, (g1, sub) in zip(axs[0], panels):
             for mix, label in ALL.items():
+                if mix in SUBSTEP:  # on the switching mix's line to the figure's width (the table gives both)
+                    continue
                 c = cases[(mix, ev)]
                 f = c.d["system_freq_hz"] if g1 is None else _island_series(c, g1)
                 if f is None:
@@ -429,7 +435,9 @@ table below gives the least damped mode found over the units.
 ## Averaged and switching bridge side by side
 
 The same mixes with the switching two-level bridge (5 kHz carrier, control
-sampled at half the carrier period, 5 µs step) instead of the averaged one.
+sampled at half the carrier period, 5 µs step) instead of the averaged one; in the
+last table also with the switching units in 2 µs substeps of a 50 µs step, as the
+paper's RTDS runs them (`docs/substep.md`).
 Unit powers of a switching unit are what its control measures (averages over
 one carrier period); the averaged model's are instantaneous.
 
