@@ -97,7 +97,7 @@ class Protection:
         assert m is not None
         for r in range(self._row, sim.n_rows):
             t = float(sim.rec.t[r])
-            m.push(t, sim.rec.v[r])
+            m.push(t, sim.node_v_row(r))  # as the bus measurements read it (a switching bridge's ripple out)
             for rl in self.relays:
                 if rl.operated_at is None:
                     self._time(sim, rl, t)

@@ -61,6 +61,7 @@ from zigrid_cli.network.columns import (
     S_BT, S_BT_BE, S_BT_TR, S_HM, S_HT, S_RM, S_RT, S_UT, U, WF, WT,
 )
 from zigrid_cli.network.follower import followers_emf, followers_track
+from zigrid_cli.solver.ring import ring_at
 from zigrid_cli.solver.substep import (
     link_inject_main, link_inject_sub, link_integrals, link_store_main, link_store_sub,
 )
@@ -496,19 +497,9 @@ def _update(cls, f, t, d, s, sn, xn, xw, v, rh):
 def _tw_inject(t_b, node, y, hh, tau, bt, buf, head, cur, ih, rhs):
     """Bergeron lines: the history sources I_k(t_b) from the values at t_b - tau,
     linearly interpolated between the two stored steps around it, into ``rhs``."""
-    ns = bt.size
     hd = head[0]
     for j in range(y.size):
-        target = t_b - tau[j]
-        c = cur[j]
-        while c != hd:  # the cursor only moves forward: amortised one look per step
-            nx = c + 1
-            if nx == ns:
-                nx = 0
-            if bt[nx] <= target:
-                c = nx
-            else:
-                break
+        c, nx, w = ring_at(t_b - tau[j], bt, hd, cur[j])
         cur[j] = c
         q = 4 * j
         vk = buf[c, q]
@@ -516,10 +507,6 @@ def _tw_inject(t_b, node, y, hh, tau, bt, buf, head, cur, ih, rhs):
         vm = buf[c, q + 2]
         im = buf[c, q + 3]
         if c != hd:
-            nx = c + 1
-            if nx == ns:
-                nx = 0
-            w = (target - bt[c]) / (bt[nx] - bt[c])
             vk += w * (buf[nx, q] - vk)
             ik += w * (buf[nx, q + 1] - ik)
             vm += w * (buf[nx, q + 2] - vm)

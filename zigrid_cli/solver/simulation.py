@@ -540,6 +540,24 @@ class Simulation:
             out[0] = self.rec.v[:n][rows][0, idx]
         return out
 
+    def node_v_row(self, r: int) -> np.ndarray:
+        """Every node's voltage at recorded row ``r`` as the bus measurements read it: in a
+        run with a switching bridge, the bus nodes' means over the interval before the row
+        (:meth:`bus_v_mean`, a row at a time: what the relays sample); otherwise, and for
+        the other nodes, the row's own values."""
+        v = self.rec.v[r].copy()
+        if self.acc is None or r == 0:
+            return v
+        T = float(self.rec.t[r] - self.rec.t[r - 1])
+        n = self.acc.size
+        h = np.full(n, self.dt)
+        if self.subplan is not None:
+            h[self.subplan.nodes] = self.dt / self.subplan.k
+        N = T / h
+        g = np.sin(0.5 * N * self.omega * h) / (N * np.sin(0.5 * self.omega * h))
+        v[:n] = (self.rec.vi[r] - self.rec.vi[r - 1]) / T / g
+        return v
+
     def branch_i(self, name: str) -> np.ndarray:
         """Recorded current of a branch named in ``record_branches``."""
         return self.rec.i[: self.n_rows, self._rec_names.index(name)]

@@ -38,6 +38,7 @@ from __future__ import annotations
 from collections import namedtuple
 
 from zigrid_cli._numba import jit_inline
+from zigrid_cli.solver.ring import ring_at
 
 #: Substep interface links, L phases (network/interface.py). node: 2L nodes (2j the
 #: substep end k, 2j+1 the main end m); wk, wm: the port weights; y: 1/(Z_c + R/4);
@@ -64,28 +65,6 @@ SUBSTEP_STEP_STATE = {"am": None, "as_": None, "ih": None}
 
 
 @jit_inline
-def _ring_at(target, bt, hd, c):
-    """The slot ``c`` of a ring at or before ``target`` (the cursor, moved only forward
-    from its last place) and the weight of the next slot in the linear interpolation
-    between them (0 at the newest slot: its values at or after it)."""
-    ns = bt.size
-    while c != hd:
-        nx = c + 1
-        if nx == ns:
-            nx = 0
-        if bt[nx] <= target:
-            c = nx
-        else:
-            break
-    if c == hd:
-        return c, c, 0.0
-    nx = c + 1
-    if nx == ns:
-        nx = 0
-    return c, nx, (target - bt[c]) / (bt[nx] - bt[c])
-
-
-@jit_inline
 def _link_source(y, q, vs, is_, vo, io):
     """The history source I of an end from the far end's (vo, io) and its own (vs, is_)
     port values one travel time back (network/interface.py)."""
@@ -101,9 +80,9 @@ def _inject(t_b, ln, rhs, own_t, own, own_head, own_cur, far_t, far, far_head, f
     Every link has the same travel time (the main step), so each ring is looked up
     once for all of them."""
     target = t_b - ln.tau[0]
-    c0, c1, wo = _ring_at(target, own_t, own_head[0], own_cur[0])
+    c0, c1, wo = ring_at(target, own_t, own_head[0], own_cur[0])
     own_cur[0] = c0
-    f0, f1, wf = _ring_at(target, far_t, far_head[0], far_cur[0])
+    f0, f1, wf = ring_at(target, far_t, far_head[0], far_cur[0])
     far_cur[0] = f0
     for j in range(ln.y.size):
         q = 2 * j
