@@ -7,7 +7,7 @@ Q within 1 % of the unit's rating, unit frequencies within 0.01 Hz, peak fault
 currents within 2 %, the bridge current's THD within 0.5 points); one switching unit
 with two machines likewise. The difference that stays is the interface's own: the
 capacitance its travel time implies, (w h)^2 / X (docs/substep.md), which the units'
-reactive power carries from the start (0.3-0.7 % of their ratings here).
+reactive power carries from the start (0.3-0.85 % of their ratings here).
 """
 
 from __future__ import annotations

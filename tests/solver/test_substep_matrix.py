@@ -20,15 +20,8 @@ def _metrics(name: str) -> dict:
     return compute_run(load_scenario(scenario_path(f"paper/{name}"))).metrics
 
 
-ISLANDING = pytest.mark.xfail(strict=True, reason=(
-    "G1's island settles near 53.3 Hz on its power limit; behind the interface it settles 0.027-0.033 Hz "
-    "lower (0.5 % of the 6.7 Hz excursion; the verdicts agree), with its voltages 0.14 % higher. The averaged "
-    "unit behind the interface with k = 1 (no interpolation) shows the same 0.021 Hz; the interface's implied "
-    "capacitance added to a single-rate run accounts for 0.0025 Hz of it: cause not found"))
-
-
 @pytest.mark.parametrize("mix", MIXES)
-@pytest.mark.parametrize("event", [e if e != "islanding" else pytest.param(e, marks=ISLANDING) for e in EVENTS])
+@pytest.mark.parametrize("event", EVENTS)
 def test_substep_matrix_cell_as_single_rate(mix, event):
     a = _metrics(f"{mix}-switching-{event}")
     b = _metrics(f"{mix}-substep-{event}")

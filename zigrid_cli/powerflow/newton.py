@@ -77,8 +77,10 @@ class PowerFlowResult:
 MAX_SWITCH_ROUNDS = 20
 
 
-def solve_power_flow(grid: Grid, tol: float = 1e-12, max_iter: int = 30) -> PowerFlowResult:
-    Y = build_ybus(grid)
+def solve_power_flow(grid: Grid, tol: float = 1e-12, max_iter: int = 30,
+                     interfaces: dict[str, float] | None = None) -> PowerFlowResult:
+    """``interfaces``: the transformers that are substep interfaces (build_ybus)."""
+    Y = build_ybus(grid, interfaces)
     idx = grid.bus_index()
     n = len(grid.buses)
     sb = grid.s_base_mva

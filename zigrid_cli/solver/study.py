@@ -102,7 +102,16 @@ def prepare_study(
     current injections (components/injection.py); ``substep``: ``(k, units)``, the
     inverter units that run in a substep of ``dt / k`` (solver/substep.py)."""
     try:
-        pf = solve_power_flow(grid)
+        links = {}
+        if substep is not None:  # the power flow with the interfaces the run has (powerflow/ybus.py)
+            from zigrid_cli.components.substep_interface import interface_transformer
+
+            for u in substep[1]:
+                tr = interface_transformer(grid, u)
+                if isinstance(tr, str):
+                    raise InputError(tr, field="simulation.substep.units")
+                links[tr.label] = dt
+        pf = solve_power_flow(grid, interfaces=links)
         req = NetworkNeeds()
         for ev in [*events, *([protection] if protection is not None else [])]:
             ev.needs(grid, req)
