@@ -61,7 +61,7 @@ from zigrid_cli.network.columns import (
     S_BT, S_BT_BE, S_BT_TR, S_HM, S_HT, S_RM, S_RT, S_UT, U, WF, WT,
 )
 from zigrid_cli.network.follower import followers_emf, followers_track
-from zigrid_cli.solver.ring import ring_at
+from zigrid_cli.solver.ring import ring_at, ring_push
 from zigrid_cli.solver.substep import (
     link_inject_main, link_inject_sub, link_integrals, link_store_main, link_store_sub,
 )
@@ -530,11 +530,7 @@ def _tw_store(t_b, node, y, bt, buf, head, cur, ih, v):
     """Bergeron lines: store the solved step (end voltages and currents into the
     line, i = v/Z + I) in the next slot of the ring buffer."""
     ns = bt.size
-    hd = head[0] + 1
-    if hd == ns:
-        hd = 0
-    head[0] = hd
-    bt[hd] = t_b
+    hd = ring_push(t_b, bt, head)
     for j in range(y.size):
         if cur[j] == hd:  # the buffer is too short: history lost (simulation.py stops the run)
             cur[j] = hd + 1 if hd + 1 < ns else 0

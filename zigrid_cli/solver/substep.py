@@ -38,7 +38,7 @@ from __future__ import annotations
 from collections import namedtuple
 
 from zigrid_cli._numba import jit_inline
-from zigrid_cli.solver.ring import ring_at
+from zigrid_cli.solver.ring import ring_at, ring_push
 
 #: Substep interface links, L phases (network/interface.py). node: 2L nodes (2j the
 #: substep end k, 2j+1 the main end m); wk, wm: the port weights; y: 1/(Z_c + R/4);
@@ -118,11 +118,7 @@ def _store(t_b, bt, buf, head, c1, c2, node, w, y, ih, side, v):
     """The solved step's port values of one end (``side`` 0: k, 1: m) into the next
     slot of its ring."""
     ns = bt.size
-    hd = head[0] + 1
-    if hd == ns:
-        hd = 0
-    head[0] = hd
-    bt[hd] = t_b
+    hd = ring_push(t_b, bt, head)
     for c in (c1, c2):
         if c[0] == hd:  # the ring is too short: history lost (simulation.py stops the run)
             c[0] = hd + 1 if hd + 1 < ns else 0
