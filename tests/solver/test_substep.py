@@ -151,3 +151,15 @@ def test_substep_waveforms_on_request():
     assert np.hypot(c[0], c[1]) / (np.sqrt(2 / 3) * 16.5) == pytest.approx(1.040, abs=1e-3)
     assert _run(_doc("1ibr2sg-switching-loadstep", [], 0.05, {"dt": 50e-6, "substep": {
         "dt": 2e-6, "units": ["G1"]}})).substep_waveforms is None
+
+
+def test_a_substep_run_without_events_starts_flat_to_the_interpolation():
+    # the steady start is the links' exact delay; the substep end reads the main end linearly
+    # interpolated between main steps, an amplitude error up to (w h)^2/8 = 4.4e-5 at 50 us:
+    # the averaged units (no PWM ripple) stay within 1e-5 of their rating and 1e-5 Hz over 1 s
+    doc = _doc("3ibr-loadstep", [], 1.0, {"dt": 50e-6, "substep": {"dt": 10e-6, "units": ["G1", "G2", "G3"]}})
+    rr = _run(doc)
+    for u, rating in _ratings(rr).items():
+        p = rr.cols[f"{u}_p_cycle_mw"][20:]
+        assert np.ptp(p) < 1e-5 * rating, (u, np.ptp(p))
+        assert np.nanmax(np.abs(rr.cols[f"{u}_freq_hz"] - 60.0)) < 1e-5

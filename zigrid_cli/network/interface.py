@@ -43,7 +43,6 @@ that is linear over the step.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -77,16 +76,6 @@ def constants(x_pu: float, w_b: float, tau: float) -> float:
     return (x_pu / w_b) / tau
 
 
-def implied_susceptance(x_pu: float, w_b: float, tau: float) -> float:
-    """``B_c = w_b C`` of the link's capacitance ``C = tau^2 / L`` (per unit, system base)."""
-    return (w_b * tau) ** 2 / x_pu
-
-
-def quarter_wave_hz(tau: float) -> float:
-    """The frequency at which the link is a quarter wavelength: ``1 / (4 tau)``."""
-    return 1.0 / (4.0 * tau)
-
-
 def node_two_port(link: InterfaceLink, omega: float) -> np.ndarray:
     """2x2 node admittance ``[i_k, i_m] = Y [v_k, v_m]`` of the link in sinusoidal steady
     state at ``omega``, its end conductances included. The delay is a whole number of
@@ -101,9 +90,3 @@ def end_conductance(link: InterfaceLink) -> tuple[float, float]:
     """The conductances to ground at ends k and m: ``w^2 / (Z_c + R/4)``."""
     z = link.zc + link.r / 4
     return link.wk**2 / z, link.wm**2 / z
-
-
-def check_step(link: InterfaceLink, h: float) -> None:
-    """The link's travel time must be the main step (its stage reads one step back)."""
-    if not math.isclose(link.tau, h, rel_tol=1e-12):
-        raise ValueError(f"{link.name}: travel time {link.tau:g} s is not the main step {h:g} s")

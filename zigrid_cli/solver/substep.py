@@ -59,9 +59,7 @@ Link = namedtuple("Link", "node wk wm y q tau bm am hm bs as_ hs cmm cms css csm
 #: channels (kernel.Capture, at every substep).
 Substep = namedtuple("Substep", "k br sol link d f cap")
 
-#: What carries from one step to the next (analysis/floquet.py): the substep's rows and
-#: solve as the main ones', and the link's stored values
-SUBSTEP_STEP_STATE = {"am": None, "as_": None, "ih": None}
+#: (No step-state declaration: the small-signal analysis refuses a run with a substep.)
 
 
 @jit_inline
